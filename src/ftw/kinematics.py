@@ -1,0 +1,222 @@
+"""Kinematics of the planar 3R arm: Eqs. (1)-(3), and the arm left after a locked joint.
+
+Points in the plane are handled as complex numbers inside (x + iy), which keeps the
+two-link sub-problems short; the public functions take and return real arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ftw.robot import Arm
+
+__all__ = [
+    "forward",
+    "jacobian",
+    "null_vector",
+    "locked_joint_solutions",
+    "locked_joint_singular_angles",
+    "wrap_angle",
+]
+
+
+def wrap_angle(angle, lower):
+    """Map ``angle`` into the turn [lower, lower + 2π)."""
+    return lower + np.mod(np.asarray(angle) - lower, 2.0 * np.pi)
+
+
+def _as_complex(points) -> np.ndarray:
+    points = np.asarray(points, dtype=float)
+    return points[..., 0] + 1j * points[..., 1]
+
+
+def _forward_complex(links, q):
+    q = np.asarray(q, dtype=float)
+    t1 = q[..., 0]
+    t12 = t1 + q[..., 1]
+    t123 = t12 + q[..., 2]
+    return links[0] * np.exp(1j * t1) + links[1] * np.exp(1j * t12) + links[2] * np.exp(1j * t123)
+
+
+def forward(arm: Arm, q) -> np.ndarray:
+    """End-effector position f(θ), paper Eq. (1).
+
+    Parameters
+    ----------
+    arm : Arm
+    q : (..., 3) array
+        Joint angles in radians.
+
+    Returns
+    -------
+    (..., 2) array
+        Positions in metres.
+
+    Examples
+    --------
+    >>> from ftw.robot import preset
+    >>> forward(preset("pa10"), np.radians([0, 90, 90])).round(3).tolist()
+    [0.0, 0.5]
+    """
+    z = _forward_complex(arm.links, q)
+    return np.stack([z.real, z.imag], axis=-1) + 0.0
+
+
+def jacobian(arm: Arm, q) -> np.ndarray:
+    """Manipulator Jacobian J of paper Eq. (2).
+
+    Parameters
+    ----------
+    q : (..., 3) array
+
+    Returns
+    -------
+    (..., 2, 3) array
+        ∂f/∂q_j in column j.
+    """
+    q = np.asarray(q, dtype=float)
+    l1, l2, l3 = arm.links
+    t1 = q[..., 0]
+    t12 = t1 + q[..., 1]
+    t123 = t12 + q[..., 2]
+    # Column j is i * (end - position of joint j): each joint swings everything beyond it.
+    c3 = 1j * l3 * np.exp(1j * t123)
+    c2 = 1j * l2 * np.exp(1j * t12) + c3
+    c1 = 1j * l1 * np.exp(1j * t1) + c2
+    columns = np.stack([c1, c2, c3], axis=-1)
+    return np.stack([columns.real, columns.imag], axis=-2)
+
+
+def null_vector(arm: Arm, q) -> np.ndarray:
+    """Canonical null vector n_J of the Jacobian, paper Eq. (3).
+
+    Its i-th entry vanishes exactly where the arm left after locking joint i is singular.
+
+    Parameters
+    ----------
+    q : (..., 3) array
+
+    Returns
+    -------
+    (..., 3) array
+    """
+    q = np.asarray(q, dtype=float)
+    l1, l2, l3 = arm.links
+    s2, s3, s23 = np.sin(q[..., 1]), np.sin(q[..., 2]), np.sin(q[..., 1] + q[..., 2])
+    return np.stack(
+        [l2 * l3 * s3, -l2 * l3 * s3 - l1 * l3 * s23, l1 * l2 * s2 + l1 * l3 * s23], axis=-1
+    )
+
+
+def _locked_solutions_complex(links, z, joint, theta):
+    """Both solutions of the two-link problem left when ``joint`` (0-based) is held at theta.
+
+    Returns q of shape (..., 2, 3) (branch σ = +1, -1 on axis -2) and the (...,) cosine of
+    the sub-problem's elbow angle; the solutions are real where |cosine| <= 1.
+    """
+    l1, l2, l3 = links
+    theta = np.asarray(theta, dtype=float)
+    z, theta = np.broadcast_arrays(z, theta)
+    sign = np.array([1.0, -1.0])
+    if joint == 0:
+        # Point seen from joint 2, in link 1's frame: a two-link (l2, l3) problem.
+        p = (z - l1 * np.exp(1j * theta)) * np.exp(-1j * theta)
+        cosine = (np.abs(p) ** 2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        q3 = sign * np.arccos(np.clip(cosine, -1, 1))[..., None]
+        q2 = np.angle(p)[..., None] - np.angle(l2 + l3 * np.exp(1j * q3))
+        q1 = np.broadcast_to(theta[..., None], q2.shape)
+    elif joint == 2:
+        # Links 2 and 3 make one rigid link of length |l2 + l3 e^{iθ3}|.
+        c = l2 + l3 * np.exp(1j * theta)
+        length, offset = np.abs(c), np.angle(c)
+        r = np.abs(z)
+        cosine = (r * r - l1 * l1 - length * length) / (2 * l1 * length)
+        elbow = sign * np.arccos(np.clip(cosine, -1, 1))[..., None]
+        q1 = np.angle(z)[..., None] - np.angle(l1 + length[..., None] * np.exp(1j * elbow))
+        q2 = elbow - offset[..., None]
+        q3 = np.broadcast_to(theta[..., None], q2.shape)
+    else:
+        # Joint 3 sits at the fixed vector c = l1 + l2 e^{iθ2} in link 1's frame.
+        c = l1 + l2 * np.exp(1j * theta)
+        length, offset = np.abs(c), np.angle(c)
+        r = np.abs(z)
+        cosine = (r * r - length * length - l3 * l3) / (2 * length * l3)
+        u = sign * np.arccos(np.clip(cosine, -1, 1))[..., None]
+        q3 = u + offset[..., None] - theta[..., None]
+        q1 = np.angle(z)[..., None] - offset[..., None] - np.angle(length[..., None] + l3 * np.exp(1j * u))
+        q2 = np.broadcast_to(theta[..., None], q1.shape)
+    return np.stack([q1, q2, q3], axis=-1), cosine
+
+
+def locked_joint_solutions(arm: Arm, points, joint: int, theta):
+    """Configurations reaching ``points`` with ``joint`` locked at ``theta``.
+
+    This is f restricted to the reduced configuration space ^iC(θ_i) of paper Eq. (5), solved
+    in closed form: the arm left after the lock is a two-link arm with two solutions.
+
+    Parameters
+    ----------
+    points : (..., 2) array
+    joint : int
+        0-based locked joint.
+    theta : array broadcastable with ``points[..., 0]``
+        Locked angle(s), radians.
+
+    Returns
+    -------
+    q : (..., 2, 3) array
+        The two solutions (elbow branch on axis -2); angles are not wrapped.
+    valid : (..., 2) bool array
+        Whether each solution exists.
+    """
+    q, cosine = _locked_solutions_complex(arm.links, _as_complex(points), joint, theta)
+    valid = np.abs(cosine) <= 1.0
+    return q, np.broadcast_to(valid[..., None], q.shape[:-1])
+
+
+def _singular_angles_complex(links, z, joint):
+    l1, l2, l3 = links
+    r = np.abs(z)
+    if joint == 0:
+        # |z - l1 e^{iθ}| = l2 ± l3  <=>  cos(θ - φ) = (r² + l1² - ρ²) / (2 l1 r)
+        radii = np.array([l2 + l3, abs(l2 - l3)])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cosine = (r[..., None] ** 2 + l1 * l1 - radii**2) / (2 * l1 * r[..., None])
+        base = np.angle(z)[..., None]
+        first, second = l1, r[..., None]
+    elif joint == 2:
+        # |l2 + l3 e^{iθ}| = r ± l1
+        radii = np.stack([r + l1, np.abs(r - l1)], axis=-1)
+        cosine = (radii**2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        base = np.zeros_like(r)[..., None]
+        first, second = l2, l3
+    else:
+        # |l1 + l2 e^{iθ}| = r ± l3
+        radii = np.stack([r + l3, np.abs(r - l3)], axis=-1)
+        cosine = (radii**2 - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+        base = np.zeros_like(r)[..., None]
+        first, second = l1, l2
+    del first, second
+    ok = np.abs(cosine) <= 1.0
+    angle = np.arccos(np.clip(cosine, -1, 1))
+    angles = np.concatenate([base + angle, base - angle], axis=-1)
+    return np.where(np.concatenate([ok, ok], axis=-1), angles, np.nan)
+
+
+def locked_joint_singular_angles(arm: Arm, points, joint: int) -> np.ndarray:
+    """Locked angles at which the arm left after locking ``joint`` is singular (n_Ji = 0).
+
+    These are the ends of the intervals of θ_i over which ``points`` stay reachable.
+
+    Parameters
+    ----------
+    points : (..., 2) array
+    joint : int
+        0-based.
+
+    Returns
+    -------
+    (..., 4) array
+        Angles in radians, NaN where there is none.
+    """
+    return _singular_angles_complex(arm.links, _as_complex(points), joint)

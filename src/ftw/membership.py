@@ -1,0 +1,251 @@
+"""Membership of workspace points in W0, Wi and WF (paper Eqs. 4-7 and the conditions of Sec. III).
+
+Everything here rests on one exact computation, :func:`feasible_intervals`: for each point,
+the set of angles θ_i at which joint i can be held while the other two joints, within given
+limits, still reach the point.  That set is the projection onto axis i of the part of the
+point's self-motion manifold that keeps the other joints within their limits.  It is a union of
+intervals whose ends are found in closed form (where the arm left after locking joint i is
+singular, n_Ji = 0, or where another joint reaches one of its limits), so no decision rests on
+sampling the manifold.
+
+* x ∈ W0 (Eq. 4) iff some θ1 ∈ [a1, ā1] is feasible with joints 2 and 3 in their artificial
+  limits: the projection onto axis 1 of the manifold inside the artificial box is not empty.
+* x ∈ Wi (Eq. 6) iff every θi ∈ [ai, āi] is feasible with the other joints within their
+  *physical* limits: the projection covers [ai, āi].
+* WF = W0 ∩ (∩_{i∈F} Wi) (Eq. 7).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ftw._validation import check_finite_array
+from ftw.kinematics import _as_complex, _locked_solutions_complex, _singular_angles_complex
+from ftw.robot import TWO_PI, Arm, Limits
+
+__all__ = [
+    "JointIntervals",
+    "Membership",
+    "feasible_intervals",
+    "in_w0",
+    "in_wi",
+    "in_wf",
+    "membership",
+    "limits_array",
+]
+
+_TOL = 1e-10
+_CHUNK = 16384
+
+
+def limits_array(limits) -> np.ndarray:
+    """(3, 2) radian array from a :class:`~ftw.robot.Limits` or an array of the same."""
+    if isinstance(limits, Limits):
+        return limits.array
+    return check_finite_array(limits, "limits", shape=(3, 2))
+
+
+def _inside(q, lower, upper):
+    """Whether angles q lie in the arc [lower, upper] of the circle (tolerant at both ends)."""
+    span = upper - lower
+    if span >= TWO_PI:
+        return np.ones(np.shape(q), dtype=bool)
+    offset = np.mod(q - lower + _TOL, TWO_PI) - _TOL
+    return offset <= span + _TOL
+
+
+@dataclasses.dataclass(frozen=True)
+class JointIntervals:
+    """Feasible angles of one joint at many points, as segments between sorted breakpoints.
+
+    Attributes
+    ----------
+    breaks : (N, M) array
+        Sorted breakpoints per point within the window (radians), NaN-padded at the end.
+    feasible : (N, M - 1) bool array
+        Whether the segment [breaks[:, k], breaks[:, k + 1]] is feasible; padding is False.
+    known : (N, M - 1) bool array
+        Whether segment k exists (both ends are breakpoints).
+    window : (2,) array
+        The angles considered, [lo, hi].
+    """
+
+    breaks: np.ndarray
+    feasible: np.ndarray
+    known: np.ndarray
+    window: np.ndarray
+
+    def _relevant(self, lower, upper):
+        start, end = self.breaks[:, :-1], self.breaks[:, 1:]
+        lower = np.asarray(lower, dtype=float)[..., None]
+        upper = np.asarray(upper, dtype=float)[..., None]
+        overlap = np.minimum(end, upper) - np.maximum(start, lower)
+        point = (upper - lower <= 0) & (start <= lower) & (lower <= end)
+        return self.known & ((overlap > 0) | point)
+
+    def covers(self, lower, upper) -> np.ndarray:
+        """(N,) bool: every angle in [lower, upper] is feasible (a Wi test)."""
+        inside = (lower >= self.window[0] - _TOL) & (upper <= self.window[1] + _TOL)
+        relevant = self._relevant(lower, upper)
+        return inside & ~(relevant & ~self.feasible).any(axis=1) & relevant.any(axis=1)
+
+    def meets(self, lower, upper) -> np.ndarray:
+        """(N,) bool: some angle in [lower, upper] is feasible (the W0 test)."""
+        return (self._relevant(lower, upper) & self.feasible).any(axis=1)
+
+    def half_width(self, centre) -> np.ndarray:
+        """(N,) largest Δ with [centre - Δ, centre + Δ] feasible; -inf if centre is not.
+
+        This is what a sweep of symmetric limits needs: x ∈ Wi(Δθ) iff Δθ_i <= half_width.
+        """
+        start, end = self.breaks[:, :-1], self.breaks[:, 1:]
+        gap = np.maximum(np.maximum(start - centre, centre - end), 0.0)
+        blocked = self.known & ~self.feasible
+        width = np.where(blocked, gap, np.inf).min(axis=1)
+        width = np.minimum(width, np.minimum(centre - self.window[0], self.window[1] - centre))
+        reached = self.meets(centre, centre)
+        return np.where(reached, width, -np.inf)
+
+    def distance(self, centre) -> np.ndarray:
+        """(N,) distance from ``centre`` to the nearest feasible angle; inf if there is none.
+
+        x ∈ W0(Δθ) iff Δθ_1 >= distance(θ*_1) of the projection onto axis 1.
+        """
+        start, end = self.breaks[:, :-1], self.breaks[:, 1:]
+        gap = np.maximum(np.maximum(start - centre, centre - end), 0.0)
+        return np.where(self.known & self.feasible, gap, np.inf).min(axis=1)
+
+
+def _feasible_chunk(links, z, joint, limits, window):
+    lo, hi = float(window[0]), float(window[1])
+    others = [j for j in range(3) if j != joint]
+    if hi - lo <= 0:
+        breaks = np.full((z.shape[0], 2), lo)
+        mids = breaks[:, :1]
+    else:
+        candidates = [_singular_angles_complex(links, z, joint)]
+        for j in others:
+            if limits[j, 1] - limits[j, 0] >= TWO_PI:
+                continue
+            for value in limits[j]:
+                q, cosine = _locked_solutions_complex(links, z, j, value)
+                theta = np.where(np.abs(cosine)[..., None] <= 1.0, q[..., joint], np.nan)
+                candidates.append(theta)
+        cand = np.concatenate(candidates, axis=-1)
+        cand = lo + np.mod(cand - lo, TWO_PI)
+        cand = np.where(cand <= hi, cand, np.nan)
+        ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
+        breaks = np.sort(np.concatenate([ends, cand], axis=1), axis=1)
+        mids = 0.5 * (breaks[:, :-1] + breaks[:, 1:])
+    known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
+    safe_mids = np.where(known, mids, lo)
+    q, cosine = _locked_solutions_complex(links, z[:, None], joint, safe_mids)
+    ok = (np.abs(cosine) <= 1.0)[..., None]
+    for j in others:
+        ok = ok & _inside(q[..., j], limits[j, 0], limits[j, 1])
+    feasible = ok.any(axis=-1) & known
+    return breaks, feasible, known
+
+
+def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> JointIntervals:
+    """Angles at which ``joint`` can be held while the others, within ``limits``, reach each point.
+
+    Parameters
+    ----------
+    arm : Arm
+    points : (N, 2) array
+        Workspace points, metres.
+    joint : int
+        0-based joint whose angle is projected on.
+    limits : (3, 2) array or Limits
+        Limits for the other two joints (radians); row ``joint`` is the default window.
+    window : (2,) array, optional, keyword-only
+        The range of θ_joint considered (radians), at most one turn.
+
+    Returns
+    -------
+    JointIntervals
+    """
+    limits = limits_array(limits)
+    window = limits[joint] if window is None else np.asarray(window, dtype=float)
+    if window[1] - window[0] > TWO_PI:
+        window = np.array([window[0], window[0] + TWO_PI])
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    z = _as_complex(points)
+    parts = [
+        _feasible_chunk(arm.links, z[s : s + _CHUNK], joint, limits, window)
+        for s in range(0, max(len(z), 1), _CHUNK)
+    ]
+    if len(z) == 0:
+        parts = [(np.zeros((0, 2)), np.zeros((0, 1), bool), np.zeros((0, 1), bool))]
+    width = max(p[0].shape[1] for p in parts)
+
+    def pad(a, fill, w):
+        return np.pad(a, ((0, 0), (0, w - a.shape[1])), constant_values=fill)
+
+    breaks = np.concatenate([pad(p[0], np.nan, width) for p in parts])
+    feasible = np.concatenate([pad(p[1], False, width - 1) for p in parts])
+    known = np.concatenate([pad(p[2], False, width - 1) for p in parts])
+    return JointIntervals(breaks, feasible, known, np.asarray(window, dtype=float))
+
+
+def _wi_limits(arm: Arm, limits: np.ndarray, joint: int) -> np.ndarray:
+    """Physical limits for the healthy joints, the artificial range for the locked one."""
+    physical = arm.physical.array.copy()
+    physical[joint] = limits[joint]
+    return physical
+
+
+def in_w0(arm: Arm, points, limits) -> np.ndarray:
+    """(N,) bool: points in the pre-failure workspace W0 = f(box of artificial limits), Eq. (4).
+
+    Examples
+    --------
+    >>> from ftw.robot import preset, symmetric_limits
+    >>> arm = preset("pa10")
+    >>> in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], symmetric_limits(arm, [24.4, 45.1, 40.9])).tolist()
+    [True, False]
+    """
+    limits = limits_array(limits)
+    return feasible_intervals(arm, points, 0, limits).meets(limits[0, 0], limits[0, 1])
+
+
+def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
+    """(N,) bool: points in Wi, reachable after joint ``joint`` (1-based) locks anywhere in its range, Eq. (6)."""
+    limits = limits_array(limits)
+    index = int(joint) - 1
+    if index not in (0, 1, 2):
+        from ftw._validation import FtwInputError
+
+        raise FtwInputError("joint", f"joints are numbered 1, 2, 3; got {joint!r}")
+    intervals = feasible_intervals(arm, points, index, _wi_limits(arm, limits, index))
+    return intervals.covers(limits[index, 0], limits[index, 1])
+
+
+@dataclasses.dataclass(frozen=True)
+class Membership:
+    """Membership of N points: ``w0`` (N,), ``wi`` (3, N) for W1..W3, ``wf`` (N,)."""
+
+    w0: np.ndarray
+    wi: np.ndarray
+    wf: np.ndarray
+
+
+def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
+    """Membership of ``points`` in W0, W1, W2, W3 and WF at once (Eqs. 4, 6, 7).
+
+    ``failures`` (1-based joints, default ``arm.failures``) is the failure index set F.
+    """
+    limits = limits_array(limits)
+    failures = arm.failures if failures is None else tuple(failures)
+    w0 = in_w0(arm, points, limits)
+    wi = np.stack([in_wi(arm, points, limits, j) for j in (1, 2, 3)])
+    wf = w0 & wi[[f - 1 for f in failures]].all(axis=0)
+    return Membership(w0, wi, wf)
+
+
+def in_wf(arm: Arm, points, limits, *, failures=None) -> np.ndarray:
+    """(N,) bool: points in the failure-tolerant workspace WF = W0 ∩ (∩_{i∈F} Wi), Eq. (7)."""
+    return membership(arm, points, limits, failures=failures).wf

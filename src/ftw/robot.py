@@ -1,0 +1,258 @@
+"""Robot model: a planar 3R arm, its physical limits, nominal configuration and failure set.
+
+Paper Sec. II.  Interfaces take degrees and metres; everything stored here is in radians.
+Joint numbers are 1-based wherever a user sees them (``failures``, TOML files, the CLI) and
+0-based inside arrays.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ftw._validation import FtwInputError, check_finite_array
+
+__all__ = ["Arm", "Limits", "load_arm", "preset", "preset_names", "symmetric_limits"]
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Arm:
+    """A planar revolute arm with three joints.
+
+    Attributes
+    ----------
+    name : str
+    links : (3,) float array
+        Link lengths l1, l2, l3 in metres.
+    lower, upper : (3,) float array
+        Physical limits b_i and b̄_i in radians; ``-inf``/``inf`` for a joint without limits.
+    nominal : (3,) float array
+        The configuration θ* around which symmetric artificial limits are placed (radians).
+    failures : tuple of int
+        The failure index set F, 1-based (paper Eq. 7).
+    """
+
+    name: str
+    links: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    nominal: np.ndarray
+    failures: tuple[int, ...] = (1, 2, 3)
+
+    def __post_init__(self):
+        links = check_finite_array(self.links, "links", shape=(-1,))
+        if links.shape != (3,):
+            raise FtwInputError("links", f"ftw models planar 3R arms: give 3 lengths, got {len(links)}")
+        if not (links > 0).all() or not np.isfinite(links).all():
+            raise FtwInputError("links", f"link lengths must be finite and > 0 m, got {links.tolist()}")
+        lower = check_finite_array(self.lower, "lower", shape=(3,))
+        upper = check_finite_array(self.upper, "upper", shape=(3,))
+        if not (lower < upper).all():
+            raise FtwInputError("lower", "each physical lower limit must be below its upper limit")
+        nominal = check_finite_array(self.nominal, "nominal", shape=(3,))
+        if not np.isfinite(nominal).all():
+            raise FtwInputError("nominal", "the nominal configuration must be finite")
+        if not ((lower <= nominal) & (nominal <= upper)).all():
+            raise FtwInputError("nominal", "the nominal configuration must lie within the physical limits")
+        failures = tuple(sorted({int(f) for f in self.failures}))
+        if not failures or any(f not in (1, 2, 3) for f in failures):
+            raise FtwInputError("failures", f"joints are numbered 1, 2, 3; got {list(self.failures)}")
+        for field, value in [("links", links), ("lower", lower), ("upper", upper), ("nominal", nominal)]:
+            value.setflags(write=False)
+            object.__setattr__(self, field, value)
+        object.__setattr__(self, "failures", failures)
+
+    @property
+    def reach(self) -> float:
+        """Largest distance from the base the end effector can reach, l1 + l2 + l3 (m)."""
+        return float(self.links.sum())
+
+    @property
+    def physical(self) -> Limits:
+        """The physical limits B as a :class:`Limits`; a joint without limits spans 2π around θ*."""
+        return Limits(self, self.lower, self.upper, _check=False)
+
+    def unlimited(self, joint: int) -> bool:
+        """Whether 0-based ``joint`` has a physical range of a full turn or more."""
+        return bool(self.upper[joint] - self.lower[joint] >= TWO_PI)
+
+    def with_failures(self, failures) -> Arm:
+        """A copy of this arm with another failure index set (1-based)."""
+        return dataclasses.replace(self, failures=tuple(failures))
+
+    def to_dict(self) -> dict:
+        """The arm in the units of its robot file (metres and degrees)."""
+        return {
+            "name": self.name,
+            "links": self.links.tolist(),
+            "lower": np.degrees(self.lower).tolist(),
+            "upper": np.degrees(self.upper).tolist(),
+            "nominal": np.degrees(self.nominal).tolist(),
+            "failures": list(self.failures),
+        }
+
+    def __repr__(self) -> str:
+        d = self.to_dict()
+        return f"Arm(name={d['name']!r}, links={d['links']}, lower={d['lower']}, upper={d['upper']}, nominal={d['nominal']})"
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Limits:
+    """Artificial joint limits [a_i, ā_i] of an arm, in radians (paper Sec. II).
+
+    Use :func:`symmetric_limits` for the paper's θ* ± Δθ, or give ``lower`` and ``upper``.
+    """
+
+    arm: Arm
+    lower: np.ndarray
+    upper: np.ndarray
+    _check: dataclasses.InitVar[bool] = True
+
+    def __post_init__(self, _check):
+        lower = np.array(self.lower, dtype=float)
+        upper = np.array(self.upper, dtype=float)
+        if _check:
+            lower = check_finite_array(lower, "lower", shape=(3,))
+            upper = check_finite_array(upper, "upper", shape=(3,))
+            if not (np.isfinite(lower).all() and np.isfinite(upper).all()):
+                raise FtwInputError("limits", "artificial limits must be finite")
+            if not (lower <= upper).all():
+                raise FtwInputError("limits", "each artificial lower limit must not exceed its upper limit")
+            tol = 1e-9
+            for j in range(3):
+                if lower[j] < self.arm.lower[j] - tol or upper[j] > self.arm.upper[j] + tol:
+                    raise FtwInputError(
+                        "limits",
+                        f"joint {j + 1}: [{math.degrees(lower[j]):g}, {math.degrees(upper[j]):g}] deg "
+                        f"leaves the physical range [{math.degrees(self.arm.lower[j]):g}, "
+                        f"{math.degrees(self.arm.upper[j]):g}] deg",
+                    )
+                if upper[j] - lower[j] > TWO_PI:
+                    raise FtwInputError("limits", f"joint {j + 1}: an artificial range is at most 360 deg")
+        else:
+            # Physical limits of an unlimited joint: one full turn centred on θ*.
+            for j in range(3):
+                if upper[j] - lower[j] >= TWO_PI:
+                    lower[j] = self.arm.nominal[j] - math.pi
+                    upper[j] = self.arm.nominal[j] + math.pi
+        lower.setflags(write=False)
+        upper.setflags(write=False)
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
+
+    @property
+    def array(self) -> np.ndarray:
+        """(3, 2) array of [lower, upper] per joint, radians."""
+        return np.stack([self.lower, self.upper], axis=1)
+
+    @property
+    def dtheta(self) -> np.ndarray | None:
+        """(3,) half-widths Δθ (radians) when the limits are symmetric about θ*, else None."""
+        below = self.arm.nominal - self.lower
+        above = self.upper - self.arm.nominal
+        return below if np.allclose(below, above, atol=1e-12) else None
+
+    def to_dict(self) -> dict:
+        """Limits in degrees, with ``dtheta`` where symmetric."""
+        out = {"lower": np.degrees(self.lower).tolist(), "upper": np.degrees(self.upper).tolist()}
+        dtheta = self.dtheta
+        out["dtheta"] = None if dtheta is None else np.degrees(dtheta).tolist()
+        return out
+
+
+def symmetric_limits(arm: Arm, dtheta_degrees, *, argument: str = "dtheta") -> Limits:
+    """Artificial limits θ* ± Δθ (paper Sec. II), Δθ given in degrees.
+
+    Examples
+    --------
+    >>> limits = symmetric_limits(preset("pa10"), [24.4, 45.1, 40.9])
+    >>> np.degrees(limits.upper).round(1).tolist()
+    [24.4, 135.1, 130.9]
+    """
+    dtheta = check_finite_array(dtheta_degrees, argument, shape=(3,), nonnegative=True)
+    half = np.radians(dtheta)
+    lower, upper = arm.nominal - half, arm.nominal + half
+    tol = 1e-9
+    for j in range(3):
+        if lower[j] < arm.lower[j] - tol or upper[j] > arm.upper[j] + tol:
+            lo, hi = math.degrees(arm.lower[j]), math.degrees(arm.upper[j])
+            nom = math.degrees(arm.nominal[j])
+            most = min(nom - lo, hi - nom)
+            raise FtwInputError(
+                argument,
+                f"joint {j + 1}: {dtheta[j]:g} deg puts an artificial limit outside the physical "
+                f"range [{lo:g}, {hi:g}] deg; allowed 0 to {most:g} deg",
+            )
+    return Limits(arm, np.clip(lower, arm.lower, arm.upper), np.clip(upper, arm.lower, arm.upper))
+
+
+def _arm_from_mapping(data, source: str) -> Arm:
+    if not isinstance(data, dict):
+        raise FtwInputError(source, "expected a table of keys")
+    missing = [key for key in ("links", "lower", "upper", "nominal") if key not in data]
+    if missing:
+        raise FtwInputError(source, f"missing key(s) {', '.join(missing)}; need links, lower, upper, nominal")
+    unknown = set(data) - {"name", "links", "lower", "upper", "nominal", "failures"}
+    if unknown:
+        raise FtwInputError(source, f"unknown key(s) {', '.join(sorted(unknown))}")
+    values = {}
+    for key in ("links", "lower", "upper", "nominal"):
+        try:
+            values[key] = check_finite_array(data[key], key, shape=(3,))
+        except FtwInputError as error:
+            raise FtwInputError(source, str(error)) from None
+    try:
+        return Arm(
+            name=str(data.get("name", Path(source).stem)),
+            links=values["links"],
+            lower=np.radians(values["lower"]),
+            upper=np.radians(values["upper"]),
+            nominal=np.radians(values["nominal"]),
+            failures=tuple(data.get("failures", (1, 2, 3))),
+        )
+    except FtwInputError as error:
+        raise FtwInputError(source, str(error)) from None
+    except (TypeError, ValueError) as error:
+        raise FtwInputError(source, str(error)) from None
+
+
+def load_arm(path) -> Arm:
+    """Read an arm from a TOML robot file (metres and degrees; see ``presets/pa10.toml``)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise FtwInputError(str(path), f"cannot read robot file ({error.__class__.__name__})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise FtwInputError(str(path), f"not a valid TOML robot file ({error})") from None
+    return _arm_from_mapping(data, str(path))
+
+
+def preset_names() -> list[str]:
+    """Names of the robots shipped with ftw."""
+    folder = resources.files("ftw") / "presets"
+    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def preset(name: str) -> Arm:
+    """A robot shipped with ftw, by name (``"pa10"``).
+
+    Examples
+    --------
+    >>> preset("pa10").links.tolist()
+    [0.45, 0.5, 0.45]
+    """
+    names = preset_names()
+    if name not in names:
+        raise FtwInputError("robot", f"unknown preset {name!r}; choose one of {', '.join(names)}")
+    text = (resources.files("ftw") / "presets" / f"{name}.toml").read_text(encoding="utf-8")
+    return _arm_from_mapping(tomllib.loads(text), name)
