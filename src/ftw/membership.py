@@ -34,6 +34,8 @@ __all__ = [
     "in_wf",
     "membership",
     "limits_array",
+    "w0_distance_table",
+    "wi_half_widths",
 ]
 
 _TOL = 1e-10
@@ -249,3 +251,88 @@ def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
 def in_wf(arm: Arm, points, limits, *, failures=None) -> np.ndarray:
     """(N,) bool: points in the failure-tolerant workspace WF = W0 ∩ (∩_{i∈F} Wi), Eq. (7)."""
     return membership(arm, points, limits, failures=failures).wf
+
+
+def _wrap_signed(angle):
+    return np.mod(angle + np.pi, TWO_PI) - np.pi
+
+
+def _distance_table_chunk(links, z, centre, values2, values3, window):
+    lo, hi = float(window[0]), float(window[1])
+    candidates = [_singular_angles_complex(links, z, 0)]
+    for joint, values in ((1, values2), (2, values3)):
+        for value in np.concatenate([centre[joint] - values, centre[joint] + values]):
+            q, cosine = _locked_solutions_complex(links, z, joint, value)
+            candidates.append(np.where(np.abs(cosine)[..., None] <= 1.0, q[..., 0], np.nan))
+    cand = lo + np.mod(np.concatenate(candidates, axis=-1) - lo, TWO_PI)
+    cand = np.where(cand <= hi, cand, np.nan)
+    ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
+    breaks = np.sort(np.concatenate([ends, cand], axis=1), axis=1)
+    start, end = breaks[:, :-1], breaks[:, 1:]
+    mids = 0.5 * (start + end)
+    known = np.isfinite(mids)
+    q, cosine = _locked_solutions_complex(links, z[:, None], 0, np.where(known, mids, lo))
+    # Within a segment each branch keeps the class of (|q2 - θ2*|, |q3 - θ3*|) among the
+    # lattice values, because every crossing of a lattice value is a breakpoint.
+    d2 = np.abs(_wrap_signed(q[..., 1] - centre[1]))
+    d3 = np.abs(_wrap_signed(q[..., 2] - centre[2]))
+    k2 = np.searchsorted(values2, d2 - _TOL)
+    k3 = np.searchsorted(values3, d3 - _TOL)
+    gap = np.maximum(np.maximum(start - centre[0], centre[0] - end), 0.0)
+    ok = np.broadcast_to((known & (np.abs(cosine) <= 1.0))[..., None], k2.shape)
+    gap = np.broadcast_to(gap[..., None], ok.shape)
+    n2, n3 = len(values2) + 1, len(values3) + 1
+    table = np.full(z.shape[0] * n2 * n3, np.inf)
+    rows = np.broadcast_to(np.arange(z.shape[0])[:, None, None], ok.shape)
+    flat = (rows * n2 + k2) * n3 + k3
+    np.minimum.at(table, flat[ok], gap[ok])
+    table = table.reshape(z.shape[0], n2, n3)
+    table = np.minimum.accumulate(np.minimum.accumulate(table, axis=1), axis=2)
+    return table[:, :-1, :-1]
+
+
+def w0_distance_table(arm: Arm, points, dtheta2, dtheta3, *, dtheta1_max) -> np.ndarray:
+    """For symmetric limits on a lattice: how far joint 1 must reach for each point to be in W0.
+
+    ``table[n, k, l]`` is the distance from θ1* to the projection onto axis 1 of point n's
+    self-motion manifold inside |q2 - θ2*| <= dtheta2[k], |q3 - θ3*| <= dtheta3[l].  Point n is
+    in W0(Δθ) iff Δθ1 >= table[n, k, l], so one pass serves every Δθ1 (paper Sec. III sweep).
+    Breakpoints are found in closed form for every lattice value at once.
+
+    Parameters
+    ----------
+    points : (N, 2) array
+    dtheta2, dtheta3 : (K2,), (K3,) sorted arrays
+        Half-widths of joints 2 and 3, radians.
+    dtheta1_max : float, keyword-only
+        Largest Δθ1 of interest (radians); farther distances come out as inf.
+
+    Returns
+    -------
+    (N, K2, K3) array
+    """
+    values2 = np.sort(np.asarray(dtheta2, dtype=float))
+    values3 = np.sort(np.asarray(dtheta3, dtype=float))
+    centre = arm.nominal
+    window = np.array([centre[0] - dtheta1_max, centre[0] + dtheta1_max])
+    z = _as_complex(np.asarray(points, dtype=float).reshape(-1, 2))
+    chunk = max(1024, _CHUNK // max(1, (len(values2) + len(values3)) // 4))
+    parts = [
+        _distance_table_chunk(arm.links, z[s : s + chunk], centre, values2, values3, window)
+        for s in range(0, len(z), chunk)
+    ]
+    if not parts:
+        return np.zeros((0, len(values2), len(values3)))
+    return np.concatenate(parts)
+
+
+def wi_half_widths(arm: Arm, points) -> np.ndarray:
+    """(3, N) largest symmetric Δθ_i about θ_i* for which each point is in Wi (Eq. 6); -inf if none.
+
+    Wi depends on the artificial limits only through [a_i, ā_i], so this one number per point
+    and joint decides Wi for every symmetric design.
+    """
+    physical = arm.physical.array
+    return np.stack(
+        [feasible_intervals(arm, points, j, physical).half_width(arm.nominal[j]) for j in range(3)]
+    )

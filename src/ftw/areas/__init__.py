@@ -1,0 +1,28 @@
+"""Workspace areas: brute-force grid counts (Sec. III) and exact boundary integrals (Secs. IV-V)."""
+
+from __future__ import annotations
+
+import enum
+
+from ftw._validation import check_choice
+from ftw.areas.grid import Grid, grid_areas, make_grid
+from ftw.areas.result import Areas
+
+__all__ = ["Areas", "Grid", "Method", "areas", "grid_areas", "make_grid"]
+
+
+class Method(enum.Enum):
+    """How areas are computed."""
+
+    GRID = "grid"
+    EXACT = "exact"
+
+
+def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=None) -> Areas:
+    """Areas of W0, W1-W3, WF and A0max for one design, by ``method`` ("grid" or "exact")."""
+    method = check_choice(method, Method, "method")
+    if method == "grid":
+        return grid_areas(arm, limits, resolution=resolution, failures=failures)
+    from ftw.areas.exact import exact_areas
+
+    return exact_areas(arm, limits, failures=failures)

@@ -1,0 +1,74 @@
+"""The areas of one design, whichever method computed them."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+__all__ = ["Areas"]
+
+
+def _ratio(numerator: float, denominator: float) -> float:
+    return float(numerator / denominator) if denominator > 0 else 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Areas:
+    """Workspace areas of one design, m² (paper Sec. II, Table I).
+
+    Attributes
+    ----------
+    A0, AF, A0max : float
+        Areas of W0, WF and of W0 with physical limits only.
+    Ai : (3,) tuple of float
+        Areas of W1, W2, W3 (Eq. 6), each on its own (not intersected with W0).
+    method : str
+        ``"grid"`` or ``"exact"``.
+    errors : dict
+        Error estimate (m²) per area for the grid method, zeros for the exact one.
+    details : dict
+        Method-specific extras (resolution and cell size; boundary loops).
+    """
+
+    A0: float
+    AF: float
+    A0max: float
+    Ai: tuple[float, float, float]
+    method: str
+    errors: dict = dataclasses.field(default_factory=dict)
+    details: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def A0_over_A0max(self) -> float:
+        """Normalised pre-failure area A0/A0max (the paper's first objective)."""
+        return _ratio(self.A0, self.A0max)
+
+    @property
+    def AF_over_A0(self) -> float:
+        """Normalised failure-tolerant area AF/A0 (the second objective); 0 where A0 = 0."""
+        return _ratio(self.AF, self.A0)
+
+    def to_dict(self) -> dict:
+        """Plain JSON-ready dict with the keys the command line prints."""
+        out = {
+            "A0": self.A0,
+            "AF": self.AF,
+            "A0max": self.A0max,
+            "A1": self.Ai[0],
+            "A2": self.Ai[1],
+            "A3": self.Ai[2],
+            "A0_over_A0max": self.A0_over_A0max,
+            "AF_over_A0": self.AF_over_A0,
+            "method": self.method,
+        }
+        if self.errors:
+            out["errors"] = {k: float(v) for k, v in self.errors.items()}
+        out.update(self.details)
+        return out
+
+    def as_array(self) -> np.ndarray:
+        """(8,) array: A0, AF, A1, A2, A3, A0max, A0/A0max, AF/A0."""
+        return np.array(
+            [self.A0, self.AF, *self.Ai, self.A0max, self.A0_over_A0max, self.AF_over_A0]
+        )

@@ -1,0 +1,351 @@
+"""Sweep of symmetric artificial limits over a lattice of Δθ (paper Sec. III, Figs. 2-3).
+
+The grid sweep does the Δθ-independent work once: each grid point's Wi half-widths
+(:func:`~ftw.membership.wi_half_widths`) and its W0 distance table
+(:func:`~ftw.membership.w0_distance_table`) decide its membership for every design of the
+lattice, so 2,160 designs cost about as much as a few designs evaluated one at a time.
+Work is split into chunks of grid points, run on all cores, and journalled so that an
+interrupted sweep resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import csv
+import dataclasses
+import hashlib
+import itertools
+import json
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ftw._io import atomic_write
+from ftw._validation import FtwInputError, check_choice, check_finite_array
+from ftw.areas import Method
+from ftw.areas.grid import make_grid
+from ftw.membership import in_w0, w0_distance_table, wi_half_widths
+from ftw.pareto import pareto_mask
+from ftw.robot import Arm, symmetric_limits
+
+__all__ = ["Lattice", "SweepResult", "read_sweep", "sweep", "COLUMNS"]
+
+COLUMNS = ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3", "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
+_TOL = 1e-9
+
+
+@dataclasses.dataclass(frozen=True)
+class Lattice:
+    """A lattice of symmetric half-widths Δθ, degrees: every combination of the three value lists."""
+
+    dtheta1: tuple[float, ...]
+    dtheta2: tuple[float, ...]
+    dtheta3: tuple[float, ...]
+
+    @classmethod
+    def from_range(cls, start=(5, 5, 5), stop=(90, 50, 60), step=5) -> Lattice:
+        """Values start, start + step, ... up to and including stop, per joint (the paper's default).
+
+        Examples
+        --------
+        >>> len(Lattice.from_range().designs)
+        2160
+        """
+        start = check_finite_array(start, "from", shape=(3,), nonnegative=True)
+        stop = check_finite_array(stop, "to", shape=(3,), nonnegative=True)
+        step = np.broadcast_to(check_finite_array(step, "step", positive=True), (3,))
+        if not (np.isfinite(start).all() and np.isfinite(stop).all() and np.isfinite(step).all()):
+            raise FtwInputError("from", "lattice bounds must be finite")
+        if (stop < start).any():
+            raise FtwInputError("to", f"each upper end must be >= the lower end {start.tolist()}")
+        values = []
+        for a, b, s in zip(start, stop, step, strict=True):
+            count = int(np.floor((b - a) / s + 1e-9)) + 1
+            if count > 10_000:
+                raise FtwInputError("step", f"{count} values on one axis; use a step of at least {(b - a) / 10_000:g}")
+            values.append(tuple(float(v) for v in np.round(a + s * np.arange(count), 9)))
+        return cls(*values)
+
+    @property
+    def axes(self) -> list[np.ndarray]:
+        """The three value lists as arrays (degrees)."""
+        return [np.array(v, dtype=float) for v in (self.dtheta1, self.dtheta2, self.dtheta3)]
+
+    @property
+    def designs(self) -> np.ndarray:
+        """(n, 3) array of Δθ (degrees), Δθ3 varying fastest."""
+        return np.array(list(itertools.product(self.dtheta1, self.dtheta2, self.dtheta3)), dtype=float)
+
+    def check(self, arm: Arm) -> None:
+        """Refuse a lattice whose largest Δθ puts a limit outside the arm's physical range."""
+        symmetric_limits(arm, [max(v) for v in (self.dtheta1, self.dtheta2, self.dtheta3)], argument="to")
+
+
+@dataclasses.dataclass
+class SweepResult:
+    """Areas of every design of a sweep.
+
+    Attributes
+    ----------
+    designs : (n, 3) array
+        Δθ per design, degrees.
+    areas : (n, 5) array
+        A0, AF, A1, A2, A3 per design, m².
+    A0max : float
+    pareto : (n,) bool array
+        Pareto optimal for maximising (A0/A0max, AF/A0); see :func:`ftw.pareto.pareto_mask`.
+    meta : dict
+        Robot, method, resolution and lattice.
+    """
+
+    designs: np.ndarray
+    areas: np.ndarray
+    A0max: float
+    meta: dict
+    pareto: np.ndarray = dataclasses.field(init=False)
+
+    def __post_init__(self):
+        self.pareto = pareto_mask(self.objectives)
+
+    @property
+    def objectives(self) -> np.ndarray:
+        """(n, 2) array: A0/A0max and AF/A0 (0 where A0 = 0)."""
+        a0, af = self.areas[:, 0], self.areas[:, 1]
+        ratio = np.divide(af, a0, out=np.zeros_like(af), where=a0 > 0)
+        return np.stack([a0 / self.A0max if self.A0max > 0 else np.zeros_like(a0), ratio], axis=1)
+
+    def rows(self) -> list[dict]:
+        """One dict per design with the keys of :data:`COLUMNS`."""
+        objectives = self.objectives
+        out = []
+        for k in range(len(self.designs)):
+            d = self.designs[k]
+            a = self.areas[k]
+            out.append(
+                {
+                    "d1": float(d[0]), "d2": float(d[1]), "d3": float(d[2]),
+                    "A0": float(a[0]), "AF": float(a[1]),
+                    "A1": float(a[2]), "A2": float(a[3]), "A3": float(a[4]),
+                    "A0max": float(self.A0max),
+                    "A0_over_A0max": float(objectives[k, 0]), "AF_over_A0": float(objectives[k, 1]),
+                    "pareto": bool(self.pareto[k]),
+                }
+            )
+        return out
+
+    def pareto_rows(self) -> list[dict]:
+        """Rows of the Pareto-optimal designs, by increasing A0/A0max."""
+        rows = [row for row in self.rows() if row["pareto"]]
+        return sorted(rows, key=lambda row: (row["A0_over_A0max"], -row["AF_over_A0"]))
+
+    def write(self, path) -> list[Path]:
+        """Write ``path`` (CSV, one row per design) and a JSON twin beside it, atomically."""
+        path = Path(path)
+        rows = self.rows()
+        with atomic_write(path, newline="") as file:
+            writer = csv.DictWriter(file, fieldnames=COLUMNS)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: (repr(v) if isinstance(v, float) else str(v).lower()) for k, v in row.items()})
+        twin = path.with_suffix(".json")
+        with atomic_write(twin) as file:
+            json.dump({"meta": self.meta, "designs": rows}, file, indent=1)
+        return [path, twin]
+
+
+def read_sweep(path) -> SweepResult:
+    """Read a sweep written by :meth:`SweepResult.write` (its CSV, or the JSON twin)."""
+    path = Path(path)
+    argument = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise FtwInputError(argument, f"cannot read sweep file ({error.__class__.__name__})") from None
+    meta = {}
+    try:
+        if path.suffix == ".json":
+            data = json.loads(text)
+            rows, meta = data["designs"], data.get("meta", {})
+        else:
+            rows = list(csv.DictReader(text.splitlines()))
+            twin = path.with_suffix(".json")
+            if twin.exists():
+                try:
+                    meta = json.loads(twin.read_text(encoding="utf-8")).get("meta", {})
+                except (OSError, ValueError):
+                    meta = {}
+        if not rows:
+            raise ValueError("no designs")
+        missing = [c for c in COLUMNS[:9] if c not in rows[0]]
+        if missing:
+            raise ValueError(f"missing column(s) {', '.join(missing)}")
+        designs = np.array([[float(r["d1"]), float(r["d2"]), float(r["d3"])] for r in rows])
+        areas = np.array([[float(r[c]) for c in ("A0", "AF", "A1", "A2", "A3")] for r in rows])
+        a0max = float(rows[0]["A0max"])
+    except (ValueError, KeyError, TypeError, AttributeError) as error:
+        raise FtwInputError(argument, f"not an ftw sweep file ({error})") from None
+    if not (np.isfinite(designs).all() and np.isfinite(areas).all() and np.isfinite(a0max)):
+        raise FtwInputError(argument, "not an ftw sweep file (non-finite values)")
+    return SweepResult(designs, areas, a0max, meta)
+
+
+def _grid_chunk(arm: Arm, points, axes_radians, failures):
+    """Counts of member cells of W0, WF, W1-W3 for every design, and of W0max, over ``points``."""
+    v1, v2, v3 = axes_radians
+    table = w0_distance_table(arm, points, v2, v3, dtheta1_max=float(v1.max()))
+    half = wi_half_widths(arm, points)
+    in_w0_all = table[:, None, :, :] <= v1[None, :, None, None] + _TOL
+    in_wi = [half[j][:, None] >= axis[None, :] - _TOL for j, axis in enumerate(axes_radians)]
+    shape = (len(v1), len(v2), len(v3))
+    expand = [(slice(None), slice(None), None, None), (slice(None), None, slice(None), None),
+              (slice(None), None, None, slice(None))]
+    wf = in_w0_all.copy()
+    for j in failures:
+        wf &= in_wi[j - 1][expand[j - 1]]
+    counts = np.empty(shape + (5,), dtype=np.int64)
+    counts[..., 0] = in_w0_all.sum(axis=0)
+    counts[..., 1] = wf.sum(axis=0)
+    for j in range(3):
+        counts[..., 2 + j] = np.broadcast_to(in_wi[j].sum(axis=0)[expand[j][1:]], shape)
+    full = int(in_w0(arm, points, arm.physical).sum())
+    return counts.reshape(-1, 5), full
+
+
+def _config_key(meta: dict) -> str:
+    return hashlib.sha256(json.dumps(meta, sort_keys=True).encode()).hexdigest()[:16]
+
+
+class _Journal:
+    """Finished chunks of a sweep, kept on disk so that an interrupted sweep can resume."""
+
+    def __init__(self, folder, meta):
+        self.folder = Path(folder) if folder is not None else None
+        if self.folder is None:
+            return
+        key = _config_key(meta)
+        stamp = self.folder / "config.json"
+        if self.folder.exists():
+            try:
+                same = json.loads(stamp.read_text())["key"] == key
+            except (OSError, ValueError, KeyError):
+                same = False
+            if not same:
+                shutil.rmtree(self.folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        with atomic_write(stamp) as file:
+            json.dump({"key": key, "meta": meta}, file)
+
+    def load(self, chunk: int):
+        if self.folder is None:
+            return None
+        path = self.folder / f"chunk-{chunk:05d}.npz"
+        if not path.exists():
+            return None
+        try:
+            with np.load(path) as data:
+                return data["counts"], int(data["full"])
+        except (OSError, ValueError, KeyError):
+            return None
+
+    def save(self, chunk: int, result) -> None:
+        if self.folder is None:
+            return
+        with atomic_write(self.folder / f"chunk-{chunk:05d}.npz", "wb") as file:
+            np.savez(file, counts=result[0], full=result[1])
+
+    def remove(self) -> None:
+        if self.folder is not None:
+            shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def sweep(
+    arm: Arm,
+    lattice: Lattice | None = None,
+    *,
+    method: str = "grid",
+    resolution: int = 200,
+    workers: int | None = None,
+    journal=None,
+    progress: Callable[[int, int], None] | None = None,
+    failures=None,
+) -> SweepResult:
+    """Areas of every design of a lattice of symmetric limits (paper Sec. III).
+
+    Parameters
+    ----------
+    arm : Arm
+    lattice : Lattice, optional
+        Default: the paper's [5, 5, 5] to [90, 50, 60] degrees in steps of 5 (2,160 designs).
+    method : {"grid", "exact"}, keyword-only
+    resolution : int, keyword-only
+        Grid cells a side (grid method).
+    workers : int, optional, keyword-only
+        Processes to use; default every core.
+    journal : path, optional, keyword-only
+        Folder where finished work is kept; a sweep given the same folder and settings
+        resumes from it.  Removed when the sweep completes.
+    progress : callable(done, total), optional, keyword-only
+    failures : sequence of int, optional, keyword-only
+        Failure index set F (1-based), default ``arm.failures``.
+
+    Returns
+    -------
+    SweepResult
+    """
+    method = check_choice(method, Method, "method")
+    lattice = Lattice.from_range() if lattice is None else lattice
+    lattice.check(arm)
+    failures = arm.failures if failures is None else tuple(sorted(set(failures)))
+    workers = os.cpu_count() or 1 if workers is None else int(workers)
+    if workers < 1:
+        raise FtwInputError("workers", f"expected a whole number >= 1, got {workers}")
+    meta = {
+        "robot": arm.to_dict(),
+        "method": method,
+        "failures": list(failures),
+        "lattice": [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)],
+    }
+    if method == "exact":
+        from ftw.areas.exact import exact_sweep_areas
+
+        areas, a0max = exact_sweep_areas(
+            arm, lattice.designs, workers=workers, journal=journal, progress=progress,
+            failures=failures, meta=meta,
+        )
+        return SweepResult(lattice.designs, areas, a0max, meta)
+    grid = make_grid(arm, resolution)
+    meta["resolution"] = grid.resolution
+    meta["cell"] = grid.cell
+    axes = [np.radians(axis) for axis in lattice.axes]
+    n_chunks = max(4 * workers, -(-len(grid.points) // 8192))
+    chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
+    book = _Journal(journal, meta)
+    results = {k: book.load(k) for k in range(n_chunks)}
+    todo = [k for k, r in results.items() if r is None]
+    done = n_chunks - len(todo)
+    if progress:
+        progress(done, n_chunks)
+
+    def finish(k, result):
+        nonlocal done
+        results[k] = result
+        book.save(k, result)
+        done += 1
+        if progress:
+            progress(done, n_chunks)
+
+    if workers == 1 or len(todo) <= 1:
+        for k in todo:
+            finish(k, _grid_chunk(arm, grid.points[chunks[k]], axes, failures))
+    else:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_grid_chunk, arm, grid.points[chunks[k]], axes, failures): k for k in todo}
+            for future in concurrent.futures.as_completed(futures):
+                finish(futures[future], future.result())
+    counts = sum(results[k][0] for k in range(n_chunks))
+    full = sum(results[k][1] for k in range(n_chunks))
+    book.remove()
+    return SweepResult(lattice.designs, counts * grid.cell_area, full * grid.cell_area, meta)
