@@ -1,0 +1,46 @@
+"""ftw: the failure-tolerant workspace of planar kinematically redundant robots.
+
+Implements Naik, Maciejewski, Roberts, Hoover and Ben-Gharbia, "An Example of Computing the
+Failure-Tolerant Workspace Area for a Planar Kinematically Redundant Robot".  The pipeline,
+one module per concept, in the order data flows:
+
+robot (Sec. II) → kinematics (Eqs. 1-3) → manifolds (Sec. III) → membership (Eqs. 4-7) →
+areas.grid (Sec. III) / areas.exact (Secs. IV-V) → sweep (Sec. III) → pareto → figures → cli.
+"""
+
+from ftw._validation import FtwInputError
+from ftw.areas import Areas, areas, grid_areas
+from ftw.kinematics import forward, jacobian, null_vector
+from ftw.manifolds import Manifold, self_motion_manifolds
+from ftw.membership import in_w0, in_wf, in_wi, membership
+from ftw.pareto import pareto_mask
+from ftw.robot import Arm, Limits, load_arm, preset, preset_names, symmetric_limits
+from ftw.sweep import Lattice, SweepResult, read_sweep, sweep
+
+__all__ = [
+    "Areas",
+    "Arm",
+    "FtwInputError",
+    "Lattice",
+    "Limits",
+    "Manifold",
+    "SweepResult",
+    "areas",
+    "forward",
+    "grid_areas",
+    "in_w0",
+    "in_wf",
+    "in_wi",
+    "jacobian",
+    "load_arm",
+    "membership",
+    "null_vector",
+    "pareto_mask",
+    "preset",
+    "preset_names",
+    "read_sweep",
+    "self_motion_manifolds",
+    "sweep",
+    "symmetric_limits",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,265 @@
+"""Command-line interface: a thin shell over the library (``ftw --help``).
+
+Every number printed here comes from one library call (named in each command's help), and
+every user error becomes one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ftw._validation import FtwInputError
+
+__all__ = ["main"]
+
+_OPTION_NAMES = {"failures": "--fail", "robot_file": "--robot-file", "from": "--from", "to": "--to"}
+
+
+def _fail(message: str):
+    click.echo(f"ftw: error: {message}", err=True)
+    sys.exit(2)
+
+
+def _argument_text(error: FtwInputError) -> str:
+    name = error.argument
+    if name.startswith("-") or "/" in name or "." in name:
+        return str(error)
+    option = _OPTION_NAMES.get(name, "--" + name.replace("_", "-"))
+    return option + str(error)[len(name) :]
+
+
+def _robot_options(function):
+    function = click.option("--robot-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+                            help="TOML robot file (links in m; lower, upper, nominal in degrees).")(function)
+    function = click.option("--robot", default=None, metavar="NAME",
+                            help="Preset robot (default pa10; see `ftw robots`).")(function)
+    return function
+
+
+def _limit_options(function):
+    function = click.option("--fail", "fail", type=int, multiple=True, metavar="J",
+                            help="Failure-prone joints (1-based), repeat or list: --fail 2 --fail 3. Default: all.")(function)
+    function = click.option("--upper", nargs=3, type=float, default=None, metavar="U1 U2 U3",
+                            help="Artificial upper limits in degrees (with --lower, instead of --dtheta).")(function)
+    function = click.option("--lower", nargs=3, type=float, default=None, metavar="L1 L2 L3",
+                            help="Artificial lower limits in degrees (with --upper).")(function)
+    function = click.option("--dtheta", nargs=3, type=float, default=None, metavar="D1 D2 D3",
+                            help="Symmetric artificial limits θ* ± Δθ, degrees.")(function)
+    return function
+
+
+def _load_robot(robot, robot_file):
+    from ftw.robot import load_arm, preset
+
+    if robot and robot_file:
+        raise FtwInputError("robot", "give --robot or --robot-file, not both")
+    return load_arm(robot_file) if robot_file else preset(robot or "pa10")
+
+
+def _load_limits(arm, dtheta, lower, upper):
+    from ftw.robot import Limits, symmetric_limits
+
+    if dtheta is not None and (lower is not None or upper is not None):
+        raise FtwInputError("dtheta", "give --dtheta or --lower/--upper, not both")
+    if dtheta is not None:
+        return symmetric_limits(arm, dtheta)
+    if lower is None or upper is None:
+        raise FtwInputError("dtheta", "give Δθ as three numbers in degrees, or both --lower and --upper")
+    try:
+        return Limits(arm, np.radians(lower), np.radians(upper))
+    except FtwInputError as error:
+        raise FtwInputError("lower", str(error).removeprefix("limits: ")) from None
+
+
+def _failures(arm, fail):
+    if not fail:
+        return arm.failures
+    if any(f not in (1, 2, 3) for f in fail):
+        raise FtwInputError("failures", f"joints are numbered 1, 2, 3; got {list(fail)}")
+    return tuple(sorted(set(fail)))
+
+
+def _fix_fail_argv(argv):
+    """Let ``--fail 2 3`` mean ``--fail 2 --fail 3`` (click takes one value per option)."""
+    out, k = [], 0
+    while k < len(argv):
+        out.append(argv[k])
+        if argv[k] == "--fail":
+            k += 1
+            first = True
+            while k < len(argv) and (argv[k].lstrip("-").isdigit() and not argv[k].startswith("--")):
+                if not first:
+                    out.append("--fail")
+                out.append(argv[k])
+                first = False
+                k += 1
+            continue
+        k += 1
+    return out
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="ftw")
+def cli():
+    """Failure-tolerant workspace of planar 3R robots (Naik et al.): areas, sweeps, Pareto fronts.
+
+    Angles are in degrees and lengths in metres.
+    """
+
+
+@cli.command()
+def robots():
+    """List the preset robots (library: ftw.preset_names, ftw.preset)."""
+    from ftw.robot import preset, preset_names
+
+    for name in preset_names():
+        arm = preset(name).to_dict()
+        click.echo(f"{name}: links {arm['links']} m, lower {arm['lower']}°, upper {arm['upper']}°, nominal {arm['nominal']}°")
+
+
+def _area_table(result: dict) -> str:
+    lines = [f"robot {result['robot']['name']}, method {result['method']}"]
+    limits = result["limits"]
+    lines.append("limits (deg): " + ", ".join(f"q{j + 1} [{lo:g}, {hi:g}]" for j, (lo, hi) in enumerate(zip(limits["lower"], limits["upper"], strict=True))))
+    if result["method"] == "grid":
+        lines.append(f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm")
+    lines.append(f"{'area':<10}{'m^2':>12}" + (f"{'± bound':>12}" if "errors" in result else ""))
+    for key in ("A0", "AF", "A1", "A2", "A3", "A0max"):
+        row = f"{key:<10}{result[key]:>12.6f}"
+        if "errors" in result:
+            row += f"{result['errors'][key]:>12.6f}"
+        lines.append(row)
+    lines.append(f"{'A0/A0max':<10}{result['A0_over_A0max']:>12.6f}")
+    lines.append(f"{'AF/A0':<10}{result['AF_over_A0']:>12.6f}")
+    return "\n".join(lines)
+
+
+@cli.command()
+@_robot_options
+@_limit_options
+@click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
+@click.option("--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_json):
+    """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
+    from ftw.areas import areas
+
+    arm = _load_robot(robot, robot_file)
+    limits = _load_limits(arm, dtheta, lower, upper)
+    failures = _failures(arm, fail)
+    result = areas(arm, limits, method=method, resolution=resolution, failures=failures)
+    out = result.to_dict()
+    out.update({"robot": arm.to_dict(), "limits": limits.to_dict(), "failures": list(failures)})
+    if as_json:
+        click.echo(json.dumps(out, indent=2))
+    else:
+        click.echo(_area_table(out))
+
+
+def _progress_bar(label):
+    state = {}
+
+    def update(done, total):
+        bar = state.get("bar")
+        if bar is None:
+            bar = click.progressbar(length=total, label=label, file=sys.stderr, show_eta=True)
+            bar.__enter__()
+            state["bar"] = bar
+            state["last"] = 0
+        bar.update(done - state["last"])
+        state["last"] = done
+        if done >= total:
+            bar.__exit__(None, None, None)
+
+    return update
+
+
+@cli.command()
+@_robot_options
+@click.option("--from", "start", nargs=3, type=float, default=(5, 5, 5), show_default=True, metavar="D1 D2 D3")
+@click.option("--to", "stop", nargs=3, type=float, default=(90, 50, 60), show_default=True, metavar="D1 D2 D3")
+@click.option("--step", type=float, default=5, show_default=True, help="Lattice step, degrees.")
+@click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
+@click.option("--resolution", type=int, default=200, show_default=True)
+@click.option("--workers", type=int, default=None, help="Processes (default: every core).")
+@click.option("--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints (1-based).")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=Path("sweep.csv"), show_default=True,
+              help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.")
+def sweep(robot, robot_file, start, stop, step, method, resolution, workers, fail, out):
+    """Sweep symmetric limits over a lattice of Δθ (library: ftw.sweep)."""
+    from ftw.sweep import Lattice
+    from ftw.sweep import sweep as run
+
+    arm = _load_robot(robot, robot_file)
+    lattice = Lattice.from_range(start, stop, step)
+    failures = _failures(arm, fail)
+    result = run(arm, lattice, method=method, resolution=resolution, workers=workers,
+                 journal=out.with_name(out.name + ".partial"), progress=_progress_bar("sweep"),
+                 failures=failures)
+    paths = result.write(out)
+    click.echo(f"{len(result.designs)} designs, {int(result.pareto.sum())} Pareto optimal; A0max = {result.A0max:.6f} m^2")
+    click.echo("wrote " + ", ".join(map(str, paths)))
+
+
+@cli.command()
+@click.argument("sweep_file", type=click.Path(path_type=Path))
+@click.option("--json", "as_json", is_flag=True)
+def pareto(sweep_file, as_json):
+    """List the Pareto-optimal designs of a sweep file (library: ftw.read_sweep(...).pareto_rows())."""
+    from ftw.sweep import read_sweep
+
+    rows = read_sweep(sweep_file).pareto_rows()
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+        return
+    click.echo(f"{'d1':>6}{'d2':>6}{'d3':>6}{'A0':>10}{'AF':>10}{'A0/A0max':>10}{'AF/A0':>10}")
+    for row in rows:
+        click.echo(f"{row['d1']:>6g}{row['d2']:>6g}{row['d3']:>6g}{row['A0']:>10.4f}{row['AF']:>10.4f}"
+                   f"{row['A0_over_A0max']:>10.4f}{row['AF_over_A0']:>10.4f}")
+
+
+@cli.command()
+@click.argument("sweep_file", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("figures"), show_default=True)
+def figures(sweep_file, out):
+    """Draw Figs. 2 and 3 (PNG and SVG) from a sweep file (library: ftw.figures.sweep_figures)."""
+    from ftw.figures import sweep_figures
+    from ftw.sweep import read_sweep
+
+    for path in sweep_figures(read_sweep(sweep_file), out):
+        click.echo(f"wrote {path}")
+
+
+def main(argv=None):
+    """Entry point of the ``ftw`` console script."""
+    argv = _fix_fail_argv(list(sys.argv[1:] if argv is None else argv))
+    try:
+        cli.main(args=argv, prog_name="ftw", standalone_mode=False)
+    except FtwInputError as error:
+        _fail(_argument_text(error))
+    except click.UsageError as error:
+        if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
+            click.echo(error.ctx.get_help() if error.ctx else "", err=True)
+            sys.exit(2)
+        hint = f" (see `ftw {error.ctx.command.name} --help`)" if error.ctx and error.ctx.command.name != "cli" else ""
+        _fail(error.format_message().replace("\n", " ") + hint)
+    except click.ClickException as error:
+        _fail(error.format_message().replace("\n", " "))
+    except click.exceptions.Abort:
+        click.echo("ftw: interrupted", err=True)
+        sys.exit(130)
+    except KeyboardInterrupt:
+        click.echo("ftw: interrupted; run the same command again to resume", err=True)
+        sys.exit(130)
+    except BrokenPipeError:  # pragma: no cover
+        sys.exit(0)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
