@@ -34,22 +34,51 @@ def _argument_text(error: FtwInputError) -> str:
 
 
 def _robot_options(function):
-    function = click.option("--robot-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
-                            help="TOML robot file (links in m; lower, upper, nominal in degrees).")(function)
-    function = click.option("--robot", default=None, metavar="NAME",
-                            help="Preset robot (default pa10; see `ftw robots`).")(function)
+    function = click.option(
+        "--robot-file",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        help="TOML robot file (links in m; lower, upper, nominal in degrees).",
+    )(function)
+    function = click.option(
+        "--robot", default=None, metavar="NAME", help="Preset robot (default pa10; see `ftw robots`)."
+    )(function)
     return function
 
 
 def _limit_options(function):
-    function = click.option("--fail", "fail", type=int, multiple=True, metavar="J",
-                            help="Failure-prone joints (1-based), repeat or list: --fail 2 --fail 3. Default: all.")(function)
-    function = click.option("--upper", nargs=3, type=float, default=None, metavar="U1 U2 U3",
-                            help="Artificial upper limits in degrees (with --lower, instead of --dtheta).")(function)
-    function = click.option("--lower", nargs=3, type=float, default=None, metavar="L1 L2 L3",
-                            help="Artificial lower limits in degrees (with --upper).")(function)
-    function = click.option("--dtheta", nargs=3, type=float, default=None, metavar="D1 D2 D3",
-                            help="Symmetric artificial limits θ* ± Δθ, degrees.")(function)
+    function = click.option(
+        "--fail",
+        "fail",
+        type=int,
+        multiple=True,
+        metavar="J",
+        help="Failure-prone joints (1-based), repeat or list: --fail 2 --fail 3. Default: all.",
+    )(function)
+    function = click.option(
+        "--upper",
+        nargs=3,
+        type=float,
+        default=None,
+        metavar="U1 U2 U3",
+        help="Artificial upper limits in degrees (with --lower, instead of --dtheta).",
+    )(function)
+    function = click.option(
+        "--lower",
+        nargs=3,
+        type=float,
+        default=None,
+        metavar="L1 L2 L3",
+        help="Artificial lower limits in degrees (with --upper).",
+    )(function)
+    function = click.option(
+        "--dtheta",
+        nargs=3,
+        type=float,
+        default=None,
+        metavar="D1 D2 D3",
+        help="Symmetric artificial limits θ* ± Δθ, degrees.",
+    )(function)
     return function
 
 
@@ -119,15 +148,26 @@ def robots():
 
     for name in preset_names():
         arm = preset(name).to_dict()
-        click.echo(f"{name}: links {arm['links']} m, lower {arm['lower']}°, upper {arm['upper']}°, nominal {arm['nominal']}°")
+        click.echo(
+            f"{name}: links {arm['links']} m, lower {arm['lower']}°, upper {arm['upper']}°, "
+            f"nominal {arm['nominal']}°"
+        )
 
 
 def _area_table(result: dict) -> str:
     lines = [f"robot {result['robot']['name']}, method {result['method']}"]
     limits = result["limits"]
-    lines.append("limits (deg): " + ", ".join(f"q{j + 1} [{lo:g}, {hi:g}]" for j, (lo, hi) in enumerate(zip(limits["lower"], limits["upper"], strict=True))))
+    lines.append(
+        "limits (deg): "
+        + ", ".join(
+            f"q{j + 1} [{lo:g}, {hi:g}]"
+            for j, (lo, hi) in enumerate(zip(limits["lower"], limits["upper"], strict=True))
+        )
+    )
     if result["method"] == "grid":
-        lines.append(f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm")
+        lines.append(
+            f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm"
+        )
     lines.append(f"{'area':<10}{'m^2':>12}" + (f"{'± bound':>12}" if "errors" in result else ""))
     for key in ("A0", "AF", "A1", "A2", "A3", "A0max"):
         row = f"{key:<10}{result[key]:>12.6f}"
@@ -143,7 +183,9 @@ def _area_table(result: dict) -> str:
 @_robot_options
 @_limit_options
 @click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
-@click.option("--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method).")
+@click.option(
+    "--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method)."
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_json):
     """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
@@ -181,15 +223,24 @@ def _progress_bar(label):
 
 @cli.command()
 @_robot_options
-@click.option("--from", "start", nargs=3, type=float, default=(5, 5, 5), show_default=True, metavar="D1 D2 D3")
-@click.option("--to", "stop", nargs=3, type=float, default=(90, 50, 60), show_default=True, metavar="D1 D2 D3")
+@click.option(
+    "--from", "start", nargs=3, type=float, default=(5, 5, 5), show_default=True, metavar="D1 D2 D3"
+)
+@click.option(
+    "--to", "stop", nargs=3, type=float, default=(90, 50, 60), show_default=True, metavar="D1 D2 D3"
+)
 @click.option("--step", type=float, default=5, show_default=True, help="Lattice step, degrees.")
 @click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
 @click.option("--resolution", type=int, default=200, show_default=True)
 @click.option("--workers", type=int, default=None, help="Processes (default: every core).")
 @click.option("--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints (1-based).")
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=Path("sweep.csv"), show_default=True,
-              help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.")
+@click.option(
+    "--out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=Path("sweep.csv"),
+    show_default=True,
+    help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.",
+)
 def sweep(robot, robot_file, start, stop, step, method, resolution, workers, fail, out):
     """Sweep symmetric limits over a lattice of Δθ (library: ftw.sweep)."""
     from ftw.sweep import Lattice
@@ -198,11 +249,21 @@ def sweep(robot, robot_file, start, stop, step, method, resolution, workers, fai
     arm = _load_robot(robot, robot_file)
     lattice = Lattice.from_range(start, stop, step)
     failures = _failures(arm, fail)
-    result = run(arm, lattice, method=method, resolution=resolution, workers=workers,
-                 journal=out.with_name(out.name + ".partial"), progress=_progress_bar("sweep"),
-                 failures=failures)
+    result = run(
+        arm,
+        lattice,
+        method=method,
+        resolution=resolution,
+        workers=workers,
+        journal=out.with_name(out.name + ".partial"),
+        progress=_progress_bar("sweep"),
+        failures=failures,
+    )
     paths = result.write(out)
-    click.echo(f"{len(result.designs)} designs, {int(result.pareto.sum())} Pareto optimal; A0max = {result.A0max:.6f} m^2")
+    click.echo(
+        f"{len(result.designs)} designs, {int(result.pareto.sum())} Pareto optimal; "
+        f"A0max = {result.A0max:.6f} m^2"
+    )
     click.echo("wrote " + ", ".join(map(str, paths)))
 
 
@@ -219,13 +280,17 @@ def pareto(sweep_file, as_json):
         return
     click.echo(f"{'d1':>6}{'d2':>6}{'d3':>6}{'A0':>10}{'AF':>10}{'A0/A0max':>10}{'AF/A0':>10}")
     for row in rows:
-        click.echo(f"{row['d1']:>6g}{row['d2']:>6g}{row['d3']:>6g}{row['A0']:>10.4f}{row['AF']:>10.4f}"
-                   f"{row['A0_over_A0max']:>10.4f}{row['AF_over_A0']:>10.4f}")
+        click.echo(
+            f"{row['d1']:>6g}{row['d2']:>6g}{row['d3']:>6g}{row['A0']:>10.4f}{row['AF']:>10.4f}"
+            f"{row['A0_over_A0max']:>10.4f}{row['AF_over_A0']:>10.4f}"
+        )
 
 
 @cli.command()
 @click.argument("sweep_file", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("figures"), show_default=True)
+@click.option(
+    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("figures"), show_default=True
+)
 def figures(sweep_file, out):
     """Draw Figs. 2 and 3 (PNG and SVG) from a sweep file (library: ftw.figures.sweep_figures)."""
     from ftw.figures import sweep_figures
@@ -246,7 +311,11 @@ def main(argv=None):
         if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
             click.echo(error.ctx.get_help() if error.ctx else "", err=True)
             sys.exit(2)
-        hint = f" (see `ftw {error.ctx.command.name} --help`)" if error.ctx and error.ctx.command.name != "cli" else ""
+        hint = (
+            f" (see `ftw {error.ctx.command.name} --help`)"
+            if error.ctx and error.ctx.command.name != "cli"
+            else ""
+        )
         _fail(error.format_message().replace("\n", " ") + hint)
     except click.ClickException as error:
         _fail(error.format_message().replace("\n", " "))

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-
-
 __all__ = ["plot_tradeoff", "save_figure", "sweep_figures"]
 
 
@@ -44,7 +42,10 @@ def plot_tradeoff(result, *, normalised: bool = False, ax=None) -> dict:
     ax = _axes(ax)
     if normalised:
         x, y = result.objectives[:, 0], result.objectives[:, 1]
-        xlabel, ylabel = "$A_0/A_{0max}$ (pre-failure, normalised)", "$A_F/A_0$ (failure tolerant, normalised)"
+        xlabel, ylabel = (
+            "$A_0/A_{0max}$ (pre-failure, normalised)",
+            "$A_F/A_0$ (failure tolerant, normalised)",
+        )
         title = "Fig. 3. Normalised trade-off over the artificial-limit sweep"
     else:
         x, y = result.areas[:, 0], result.areas[:, 1]
@@ -52,18 +53,33 @@ def plot_tradeoff(result, *, normalised: bool = False, ax=None) -> dict:
         title = "Fig. 2. Trade-off between $A_0$ and $A_F$ over the artificial-limit sweep"
     designs = ax.scatter(x, y, s=6, color="0.45", label=f"designs ({len(x)})")
     mask = result.pareto
-    pareto = ax.scatter(x[mask], y[mask], s=40, marker="*", color="red", label=f"Pareto optimal ({int(mask.sum())})")
+    pareto = ax.scatter(
+        x[mask], y[mask], s=40, marker="*", color="red", label=f"Pareto optimal ({int(mask.sum())})"
+    )
     artists = {"ax": ax, "designs": designs, "pareto": pareto}
     if normalised:
         from matplotlib.patches import Rectangle
 
-        interest = Rectangle((0.15, 0.15), 0.1, 0.1, fill=False, edgecolor="blue", linewidth=1.2,
-                             label=r"$A_F/A_0 \approx A_0/A_{0max} \approx 0.2$")
+        interest = Rectangle(
+            (0.15, 0.15),
+            0.1,
+            0.1,
+            fill=False,
+            edgecolor="blue",
+            linewidth=1.2,
+            label=r"$A_F/A_0 \approx A_0/A_{0max} \approx 0.2$",
+        )
         ax.add_patch(interest)
         artists["interest"] = interest
     method = result.meta.get("method", "grid")
-    detail = f", {result.meta['resolution']}² grid" if method == "grid" and "resolution" in result.meta else ""
-    ax.set(xlabel=xlabel, ylabel=ylabel, title=f"{title}\n({result.meta.get('robot', {}).get('name', 'arm')}, {method}{detail})")
+    detail = (
+        f", {result.meta['resolution']}² grid" if method == "grid" and "resolution" in result.meta else ""
+    )
+    ax.set(
+        xlabel=xlabel,
+        ylabel=ylabel,
+        title=f"{title}\n({result.meta.get('robot', {}).get('name', 'arm')}, {method}{detail})",
+    )
     ax.title.set_fontsize(10)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
@@ -96,5 +112,3 @@ def sweep_figures(result, folder) -> list[Path]:
         paths += save_figure(figure, folder / name)
         plt.close(figure)
     return paths
-
-

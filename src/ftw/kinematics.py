@@ -20,6 +20,11 @@ __all__ = [
 ]
 
 
+# A two-link sub-problem is solvable when |cos| <= 1; rounding can push an exactly singular
+# configuration (a straight elbow) a hair past 1, so accept that hair.
+_REACH = 1.0 + 1e-12
+
+
 def wrap_angle(angle, lower):
     """Map ``angle`` into the turn [lower, lower + 2π)."""
     return lower + np.mod(np.asarray(angle) - lower, 2.0 * np.pi)
@@ -103,9 +108,7 @@ def null_vector(arm: Arm, q) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     l1, l2, l3 = arm.links
     s2, s3, s23 = np.sin(q[..., 1]), np.sin(q[..., 2]), np.sin(q[..., 1] + q[..., 2])
-    return np.stack(
-        [l2 * l3 * s3, -l2 * l3 * s3 - l1 * l3 * s23, l1 * l2 * s2 + l1 * l3 * s23], axis=-1
-    )
+    return np.stack([l2 * l3 * s3, -l2 * l3 * s3 - l1 * l3 * s23, l1 * l2 * s2 + l1 * l3 * s23], axis=-1)
 
 
 def _locked_solutions_complex(links, z, joint, theta):
@@ -170,7 +173,7 @@ def locked_joint_solutions(arm: Arm, points, joint: int, theta):
         Whether each solution exists.
     """
     q, cosine = _locked_solutions_complex(arm.links, _as_complex(points), joint, theta)
-    valid = np.abs(cosine) <= 1.0
+    valid = np.abs(cosine) <= _REACH
     return q, np.broadcast_to(valid[..., None], q.shape[:-1])
 
 
@@ -197,7 +200,7 @@ def _singular_angles_complex(links, z, joint):
         base = np.zeros_like(r)[..., None]
         first, second = l1, l2
     del first, second
-    ok = np.abs(cosine) <= 1.0
+    ok = np.abs(cosine) <= _REACH
     angle = np.arccos(np.clip(cosine, -1, 1))
     angles = np.concatenate([base + angle, base - angle], axis=-1)
     return np.where(np.concatenate([ok, ok], axis=-1), angles, np.nan)

@@ -100,7 +100,7 @@ def self_motion_manifolds(arm: Arm, point, *, samples: int = 721) -> list[Manifo
     z = complex(x, y)
     r, phi = abs(z), math.atan2(y, x)
     if r < 1e-15:
-        reach = (abs(l1 - l2) <= l3 <= l1 + l2)
+        reach = abs(l1 - l2) <= l3 <= l1 + l2
         arcs = [(-math.pi, math.pi)] if reach else []
     else:
         c_out = (r * r + l3 * l3 - (l1 + l2) ** 2) / (2 * r * l3)

@@ -22,7 +22,7 @@ import dataclasses
 import numpy as np
 
 from ftw._validation import check_finite_array
-from ftw.kinematics import _as_complex, _locked_solutions_complex, _singular_angles_complex
+from ftw.kinematics import _REACH, _as_complex, _locked_solutions_complex, _singular_angles_complex
 from ftw.robot import TWO_PI, Arm, Limits
 
 __all__ = [
@@ -133,7 +133,7 @@ def _feasible_chunk(links, z, joint, limits, window):
                 continue
             for value in limits[j]:
                 q, cosine = _locked_solutions_complex(links, z, j, value)
-                theta = np.where(np.abs(cosine)[..., None] <= 1.0, q[..., joint], np.nan)
+                theta = np.where(np.abs(cosine)[..., None] <= _REACH, q[..., joint], np.nan)
                 candidates.append(theta)
         cand = np.concatenate(candidates, axis=-1)
         cand = lo + np.mod(cand - lo, TWO_PI)
@@ -144,7 +144,7 @@ def _feasible_chunk(links, z, joint, limits, window):
     known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
     safe_mids = np.where(known, mids, lo)
     q, cosine = _locked_solutions_complex(links, z[:, None], joint, safe_mids)
-    ok = (np.abs(cosine) <= 1.0)[..., None]
+    ok = (np.abs(cosine) <= _REACH)[..., None]
     for j in others:
         ok = ok & _inside(q[..., j], limits[j, 0], limits[j, 1])
     feasible = ok.any(axis=-1) & known
@@ -215,7 +215,7 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
 
 
 def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
-    """(N,) bool: points in Wi, reachable after joint ``joint`` (1-based) locks anywhere in its range, Eq. (6)."""
+    """(N,) bool: points in Wi, reachable after ``joint`` (1-based) locks anywhere in its range, Eq. (6)."""
     limits = limits_array(limits)
     index = int(joint) - 1
     if index not in (0, 1, 2):
@@ -263,7 +263,7 @@ def _distance_table_chunk(links, z, centre, values2, values3, window):
     for joint, values in ((1, values2), (2, values3)):
         for value in np.concatenate([centre[joint] - values, centre[joint] + values]):
             q, cosine = _locked_solutions_complex(links, z, joint, value)
-            candidates.append(np.where(np.abs(cosine)[..., None] <= 1.0, q[..., 0], np.nan))
+            candidates.append(np.where(np.abs(cosine)[..., None] <= _REACH, q[..., 0], np.nan))
     cand = lo + np.mod(np.concatenate(candidates, axis=-1) - lo, TWO_PI)
     cand = np.where(cand <= hi, cand, np.nan)
     ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
@@ -279,7 +279,7 @@ def _distance_table_chunk(links, z, centre, values2, values3, window):
     k2 = np.searchsorted(values2, d2 - _TOL)
     k3 = np.searchsorted(values3, d3 - _TOL)
     gap = np.maximum(np.maximum(start - centre[0], centre[0] - end), 0.0)
-    ok = np.broadcast_to((known & (np.abs(cosine) <= 1.0))[..., None], k2.shape)
+    ok = np.broadcast_to((known & (np.abs(cosine) <= _REACH))[..., None], k2.shape)
     gap = np.broadcast_to(gap[..., None], ok.shape)
     n2, n3 = len(values2) + 1, len(values3) + 1
     table = np.full(z.shape[0] * n2 * n3, np.inf)

@@ -100,7 +100,10 @@ class Arm:
 
     def __repr__(self) -> str:
         d = self.to_dict()
-        return f"Arm(name={d['name']!r}, links={d['links']}, lower={d['lower']}, upper={d['upper']}, nominal={d['nominal']})"
+        return (
+            f"Arm(name={d['name']!r}, links={d['links']}, lower={d['lower']}, "
+            f"upper={d['upper']}, nominal={d['nominal']})"
+        )
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

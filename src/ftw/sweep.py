@@ -65,7 +65,9 @@ class Lattice:
         for a, b, s in zip(start, stop, step, strict=True):
             count = int(np.floor((b - a) / s + 1e-9)) + 1
             if count > 10_000:
-                raise FtwInputError("step", f"{count} values on one axis; use a step of at least {(b - a) / 10_000:g}")
+                raise FtwInputError(
+                    "step", f"{count} values on one axis; use a step of at least {(b - a) / 10_000:g}"
+                )
             values.append(tuple(float(v) for v in np.round(a + s * np.arange(count), 9)))
         return cls(*values)
 
@@ -126,11 +128,17 @@ class SweepResult:
             a = self.areas[k]
             out.append(
                 {
-                    "d1": float(d[0]), "d2": float(d[1]), "d3": float(d[2]),
-                    "A0": float(a[0]), "AF": float(a[1]),
-                    "A1": float(a[2]), "A2": float(a[3]), "A3": float(a[4]),
+                    "d1": float(d[0]),
+                    "d2": float(d[1]),
+                    "d3": float(d[2]),
+                    "A0": float(a[0]),
+                    "AF": float(a[1]),
+                    "A1": float(a[2]),
+                    "A2": float(a[3]),
+                    "A3": float(a[4]),
                     "A0max": float(self.A0max),
-                    "A0_over_A0max": float(objectives[k, 0]), "AF_over_A0": float(objectives[k, 1]),
+                    "A0_over_A0max": float(objectives[k, 0]),
+                    "AF_over_A0": float(objectives[k, 1]),
                     "pareto": bool(self.pareto[k]),
                 }
             )
@@ -149,7 +157,9 @@ class SweepResult:
             writer = csv.DictWriter(file, fieldnames=COLUMNS)
             writer.writeheader()
             for row in rows:
-                writer.writerow({k: (repr(v) if isinstance(v, float) else str(v).lower()) for k, v in row.items()})
+                writer.writerow(
+                    {k: (repr(v) if isinstance(v, float) else str(v).lower()) for k, v in row.items()}
+                )
         twin = path.with_suffix(".json")
         with atomic_write(twin) as file:
             json.dump({"meta": self.meta, "designs": rows}, file, indent=1)
@@ -200,8 +210,11 @@ def _grid_chunk(arm: Arm, points, axes_radians, failures):
     in_w0_all = table[:, None, :, :] <= v1[None, :, None, None] + _TOL
     in_wi = [half[j][:, None] >= axis[None, :] - _TOL for j, axis in enumerate(axes_radians)]
     shape = (len(v1), len(v2), len(v3))
-    expand = [(slice(None), slice(None), None, None), (slice(None), None, slice(None), None),
-              (slice(None), None, None, slice(None))]
+    expand = [
+        (slice(None), slice(None), None, None),
+        (slice(None), None, slice(None), None),
+        (slice(None), None, None, slice(None)),
+    ]
     wf = in_w0_all.copy()
     for j in failures:
         wf &= in_wi[j - 1][expand[j - 1]]
@@ -312,8 +325,13 @@ def sweep(
         from ftw.areas.exact import exact_sweep_areas
 
         areas, a0max = exact_sweep_areas(
-            arm, lattice.designs, workers=workers, journal=journal, progress=progress,
-            failures=failures, meta=meta,
+            arm,
+            lattice.designs,
+            workers=workers,
+            journal=journal,
+            progress=progress,
+            failures=failures,
+            meta=meta,
         )
         return SweepResult(lattice.designs, areas, a0max, meta)
     grid = make_grid(arm, resolution)

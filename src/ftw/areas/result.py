@@ -69,6 +69,4 @@ class Areas:
 
     def as_array(self) -> np.ndarray:
         """(8,) array: A0, AF, A1, A2, A3, A0max, A0/A0max, AF/A0."""
-        return np.array(
-            [self.A0, self.AF, *self.Ai, self.A0max, self.A0_over_A0max, self.AF_over_A0]
-        )
+        return np.array([self.A0, self.AF, *self.Ai, self.A0max, self.A0_over_A0max, self.AF_over_A0])

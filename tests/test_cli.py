@@ -1,0 +1,83 @@
+import json
+
+import pytest
+
+from ftw.cli import main
+
+
+def run(capsys, *argv):
+    with pytest.raises(SystemExit) as info:
+        main(list(argv))
+        raise SystemExit(0)
+    out, err = capsys.readouterr()
+    return info.value.code or 0, out, err
+
+
+def test_area_json_has_the_documented_keys(capsys):
+    code, out, _ = run(capsys, "area", "--robot", "pa10", "--dtheta", "24.4", "45.1", "40.9",
+                       "--method", "grid", "--resolution", "120", "--json")
+    assert code == 0
+    data = json.loads(out)
+    for key in ("A0", "AF", "A0max", "A1", "A2", "A3", "A0_over_A0max", "AF_over_A0", "robot", "limits",
+                "method", "resolution"):
+        assert key in data
+    assert data["limits"]["dtheta"] == pytest.approx([24.4, 45.1, 40.9])
+    assert data["AF"] <= data["A0"] <= data["A0max"]
+
+
+def test_area_table_and_failure_set(capsys):
+    code, out, _ = run(capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--resolution", "80", "--fail", "2", "3")
+    assert code == 0 and "A0/A0max" in out
+
+
+def test_asymmetric_limits_on_the_command_line(capsys):
+    code, out, _ = run(capsys, "area", "--lower", "-10", "60", "50", "--upper", "30", "120", "130",
+                       "--resolution", "60", "--json")
+    assert code == 0 and json.loads(out)["limits"]["dtheta"] is None
+
+
+@pytest.mark.parametrize(
+    "argv, names",
+    [
+        (["area", "--robot", "nope", "--dtheta", "1", "1", "1"], "--robot"),
+        (["area", "--dtheta", "100", "50", "60"], "--dtheta"),
+        (["area", "--dtheta", "x", "50", "60"], "--dtheta"),
+        (["area", "--dtheta", "5", "5", "5", "--resolution", "100000000"], "--resolution"),
+        (["area", "--dtheta", "5", "5", "5", "--resolution", "1"], "--resolution"),
+        (["area", "--dtheta", "5", "5", "5", "--fail", "7"], "--fail"),
+        (["area", "--dtheta", "5", "5", "5", "--method", "magic"], "--method"),
+        (["area", "--robot-file", "/nonexistent.toml", "--dtheta", "5", "5", "5"], "nonexistent"),
+        (["pareto", "/nonexistent.csv"], "nonexistent"),
+        (["sweep", "--to", "95", "50", "60", "--resolution", "20"], "--to"),
+    ],
+)
+def test_user_errors_are_one_line_with_status_2(capsys, argv, names, tmp_path):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert names in err
+
+
+def test_broken_robot_file_and_bad_sweep_file(capsys, tmp_path):
+    robot = tmp_path / "arm.toml"
+    robot.write_text("links = [0.45, 0.5]\n")
+    code, _, err = run(capsys, "area", "--robot-file", str(robot), "--dtheta", "5", "5", "5")
+    assert code == 2 and "missing key" in err
+    sweep_file = tmp_path / "s.csv"
+    sweep_file.write_text("a,b\n1,2\n")
+    code, _, err = run(capsys, "pareto", str(sweep_file))
+    assert code == 2 and "not an ftw sweep file" in err
+
+
+def test_sweep_pareto_and_figures(capsys, tmp_path):
+    out = tmp_path / "s.csv"
+    code, text, _ = run(capsys, "sweep", "--from", "10", "20", "20", "--to", "30", "40", "40", "--step", "10",
+                        "--resolution", "40", "--workers", "1", "--out", str(out))
+    assert code == 0 and out.exists() and "27 designs" in text
+    code, text, _ = run(capsys, "pareto", str(out), "--json")
+    rows = json.loads(text)
+    assert code == 0 and rows and all(row["pareto"] for row in rows)
+    code, text, _ = run(capsys, "figures", str(out), "--out", str(tmp_path / "fig"))
+    assert code == 0
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == [
+        "fig2_tradeoff.png", "fig2_tradeoff.svg", "fig3_tradeoff_normalised.png", "fig3_tradeoff_normalised.svg"]

@@ -1,0 +1,65 @@
+import json
+
+import numpy as np
+import pytest
+
+from common import PA10
+from ftw.areas import grid_areas
+from ftw.robot import symmetric_limits
+from ftw.sweep import COLUMNS, Lattice, read_sweep, sweep
+
+SMALL = Lattice((10.0, 25.0, 40.0), (20.0, 45.0), (15.0, 40.0))
+
+
+def test_default_lattice_is_the_papers():
+    lattice = Lattice.from_range()
+    assert len(lattice.designs) == 2160
+    assert lattice.designs[0].tolist() == [5, 5, 5] and lattice.designs[-1].tolist() == [90, 50, 60]
+
+
+def test_sweep_equals_designs_evaluated_one_at_a_time():
+    result = sweep(PA10, SMALL, resolution=80, workers=2)
+    for design, row in zip(result.designs, result.areas, strict=True):
+        single = grid_areas(PA10, symmetric_limits(PA10, design), resolution=80)
+        cell = single.details["cell"] ** 2
+        expected = np.array([single.A0, single.AF, *single.Ai])
+        assert np.abs(row - expected).max() <= 2 * cell + 1e-12, design
+        assert result.A0max == pytest.approx(single.A0max)
+
+
+def test_interrupted_sweep_resumes(tmp_path):
+    journal = tmp_path / "s.partial"
+    calls = []
+
+    def stop_early(done, total):
+        calls.append(done)
+        if done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep(PA10, SMALL, resolution=60, workers=1, journal=journal, progress=stop_early)
+    assert len(list(journal.glob("chunk-*.npz"))) == 3
+    seen = []
+    resumed = sweep(PA10, SMALL, resolution=60, workers=1, journal=journal, progress=lambda d, t: seen.append(d))
+    assert seen[0] == 3  # three chunks came from the journal
+    fresh = sweep(PA10, SMALL, resolution=60, workers=1)
+    assert np.array_equal(resumed.areas, fresh.areas)
+    assert not journal.exists()
+
+
+def test_write_and_read_back(tmp_path):
+    result = sweep(PA10, SMALL, resolution=40, workers=1)
+    csv_path, json_path = result.write(tmp_path / "s.csv")
+    header = csv_path.read_text().splitlines()[0].split(",")
+    assert header == COLUMNS
+    back = read_sweep(csv_path)
+    assert np.array_equal(back.areas, result.areas) and np.array_equal(back.pareto, result.pareto)
+    assert json.loads(json_path.read_text())["meta"]["resolution"] == 40
+    assert np.array_equal(read_sweep(json_path).designs, result.designs)
+
+
+def test_lattice_outside_physical_range_is_refused():
+    from ftw import FtwInputError
+
+    with pytest.raises(FtwInputError, match="--to|to"):
+        sweep(PA10, Lattice.from_range((5, 5, 5), (100, 50, 60), 5), resolution=20)
