@@ -34,10 +34,14 @@ def grid_benchmarks():
     sweep_400, _ = timed(lambda: ftw.sweep(arm, lattice, resolution=400))
     print(f"grid: one design (A0, A1-A3, AF, A0max), resolution 400   {one_400:8.2f} s")
     print(f"grid: one design, resolution 200 (baseline B200)          {one_200:8.2f} s")
-    print(f"grid: default sweep, {len(result.designs)} designs, resolution 200  {sweep_200:8.2f} s"
-          f"  = {sweep_200 / one_200:5.2f} x B200  (target <= ~2)")
-    print(f"grid: default sweep, resolution 400                       {sweep_400:8.2f} s"
-          f"  = {sweep_400 / one_400:5.2f} x one design at 400  (target < 60 s)")
+    print(
+        f"grid: default sweep, {len(result.designs)} designs, resolution 200  {sweep_200:8.2f} s"
+        f"  = {sweep_200 / one_200:5.2f} x B200  (target <= ~2)"
+    )
+    print(
+        f"grid: default sweep, resolution 400                       {sweep_400:8.2f} s"
+        f"  = {sweep_400 / one_400:5.2f} x one design at 400  (target < 60 s)"
+    )
     return one_400
 
 

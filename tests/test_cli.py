@@ -14,25 +14,65 @@ def run(capsys, *argv):
 
 
 def test_area_json_has_the_documented_keys(capsys):
-    code, out, _ = run(capsys, "area", "--robot", "pa10", "--dtheta", "24.4", "45.1", "40.9",
-                       "--method", "grid", "--resolution", "120", "--json")
+    code, out, _ = run(
+        capsys,
+        "area",
+        "--robot",
+        "pa10",
+        "--dtheta",
+        "24.4",
+        "45.1",
+        "40.9",
+        "--method",
+        "grid",
+        "--resolution",
+        "120",
+        "--json",
+    )
     assert code == 0
     data = json.loads(out)
-    for key in ("A0", "AF", "A0max", "A1", "A2", "A3", "A0_over_A0max", "AF_over_A0", "robot", "limits",
-                "method", "resolution"):
+    for key in (
+        "A0",
+        "AF",
+        "A0max",
+        "A1",
+        "A2",
+        "A3",
+        "A0_over_A0max",
+        "AF_over_A0",
+        "robot",
+        "limits",
+        "method",
+        "resolution",
+    ):
         assert key in data
     assert data["limits"]["dtheta"] == pytest.approx([24.4, 45.1, 40.9])
     assert data["AF"] <= data["A0"] <= data["A0max"]
 
 
 def test_area_table_and_failure_set(capsys):
-    code, out, _ = run(capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--resolution", "80", "--fail", "2", "3")
+    code, out, _ = run(
+        capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--resolution", "80", "--fail", "2", "3"
+    )
     assert code == 0 and "A0/A0max" in out
 
 
 def test_asymmetric_limits_on_the_command_line(capsys):
-    code, out, _ = run(capsys, "area", "--lower", "-10", "60", "50", "--upper", "30", "120", "130",
-                       "--resolution", "60", "--json")
+    code, out, _ = run(
+        capsys,
+        "area",
+        "--lower",
+        "-10",
+        "60",
+        "50",
+        "--upper",
+        "30",
+        "120",
+        "130",
+        "--resolution",
+        "60",
+        "--json",
+    )
     assert code == 0 and json.loads(out)["limits"]["dtheta"] is None
 
 
@@ -71,8 +111,26 @@ def test_broken_robot_file_and_bad_sweep_file(capsys, tmp_path):
 
 def test_sweep_pareto_and_figures(capsys, tmp_path):
     out = tmp_path / "s.csv"
-    code, text, _ = run(capsys, "sweep", "--from", "10", "20", "20", "--to", "30", "40", "40", "--step", "10",
-                        "--resolution", "40", "--workers", "1", "--out", str(out))
+    code, text, _ = run(
+        capsys,
+        "sweep",
+        "--from",
+        "10",
+        "20",
+        "20",
+        "--to",
+        "30",
+        "40",
+        "40",
+        "--step",
+        "10",
+        "--resolution",
+        "40",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    )
     assert code == 0 and out.exists() and "27 designs" in text
     code, text, _ = run(capsys, "pareto", str(out), "--json")
     rows = json.loads(text)
@@ -80,4 +138,8 @@ def test_sweep_pareto_and_figures(capsys, tmp_path):
     code, text, _ = run(capsys, "figures", str(out), "--out", str(tmp_path / "fig"))
     assert code == 0
     assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == [
-        "fig2_tradeoff.png", "fig2_tradeoff.svg", "fig3_tradeoff_normalised.png", "fig3_tradeoff_normalised.svg"]
+        "fig2_tradeoff.png",
+        "fig2_tradeoff.svg",
+        "fig3_tradeoff_normalised.png",
+        "fig3_tradeoff_normalised.svg",
+    ]

@@ -37,8 +37,13 @@ def test_grid_converges_on_the_annulus():
 def test_free_first_joint_sweeps_an_annulus():
     # Joint 1 free: W0 is the annulus between the extreme radii |l1 + l2 e^{iq2} + l3 e^{i(q2+q3)}|
     # over the (q2, q3) box; here every cosine decreases on the box, so the extremes are corners.
-    arm = Arm("free1", PA10.links, np.array([-np.inf, *PA10.lower[1:]]), np.array([np.inf, *PA10.upper[1:]]),
-              PA10.nominal)
+    arm = Arm(
+        "free1",
+        PA10.links,
+        np.array([-np.inf, *PA10.lower[1:]]),
+        np.array([np.inf, *PA10.upper[1:]]),
+        PA10.nominal,
+    )
     limits = limits_deg(arm, [-180, 30, 20], [180, 60, 50])
     l1, l2, l3 = arm.links
 
@@ -67,8 +72,13 @@ def test_two_link_workspace_after_locking_joint_3(theta3):
 def test_two_link_workspace_with_a_limited_elbow():
     # Joint 1 free, joint 2 physically within [0, 90] deg, joint 3 locked at 40 deg.
     inf = np.inf
-    arm = Arm("elbow", np.array([0.45, 0.5, 0.45]), np.radians([-inf, 0, -150]), np.radians([inf, 90, 150]),
-              np.radians([0, 45, 40]))
+    arm = Arm(
+        "elbow",
+        np.array([0.45, 0.5, 0.45]),
+        np.radians([-inf, 0, -150]),
+        np.radians([inf, 90, 150]),
+        np.radians([0, 45, 40]),
+    )
     limits = limits_deg(arm, [-180, 0, 40], [180, 90, 40])
     l1, l2, l3 = arm.links
     link = l2 + l3 * np.exp(1j * np.radians(40))

@@ -3,7 +3,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from common import PA10
-from ftw.kinematics import forward, jacobian, locked_joint_singular_angles, locked_joint_solutions, null_vector
+from ftw.kinematics import (
+    forward,
+    jacobian,
+    locked_joint_singular_angles,
+    locked_joint_solutions,
+    null_vector,
+)
 
 angles = st.lists(st.floats(-np.pi, np.pi), min_size=3, max_size=3)
 

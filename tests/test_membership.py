@@ -12,7 +12,7 @@ dtheta = st.tuples(st.floats(1, 94), st.floats(1, 53), st.floats(1, 60))
 
 
 def _wrapped_inside(q, lower, upper):
-    return (np.mod(q - lower + 1e-9, 2 * np.pi) - 1e-9 <= upper - lower + 1e-9)
+    return np.mod(q - lower + 1e-9, 2 * np.pi) - 1e-9 <= upper - lower + 1e-9
 
 
 def test_images_of_the_box_are_in_w0():
@@ -65,8 +65,11 @@ def test_intervals_are_exact_at_their_ends():
     assert intervals.feasible.any()
     for theta in breaks[1:-1]:
         q, valid = locked_joint_solutions(PA10, point, 0, theta)
-        on_limit = [np.isclose(np.mod(q[0, :, j] - v + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-9).any()
-                    for j in (1, 2) for v in limits[j]]
+        on_limit = [
+            np.isclose(np.mod(q[0, :, j] - v + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-9).any()
+            for j in (1, 2)
+            for v in limits[j]
+        ]
         singular = np.allclose(q[0, 0], q[0, 1], atol=1e-5)
         assert any(on_limit) or singular
 

@@ -16,7 +16,11 @@ def brute_force(values):
     return keep
 
 
-@given(arrays(float, st.tuples(st.integers(1, 60), st.just(2)), elements=st.sampled_from([0.0, 0.25, 0.5, 1.0, 2.0])))
+@given(
+    arrays(
+        float, st.tuples(st.integers(1, 60), st.just(2)), elements=st.sampled_from([0.0, 0.25, 0.5, 1.0, 2.0])
+    )
+)
 def test_two_objective_filter_matches_definition_with_ties(values):
     assert (pareto_mask(values) == brute_force(values)).all()
 

@@ -16,8 +16,10 @@ def test_pa10_preset_matches_paper():
 
 def test_robot_file_round_trip(tmp_path):
     path = tmp_path / "arm.toml"
-    path.write_text('name = "x"\nlinks = [1, 2, 1.5]\nlower = [-90, -inf, -120]\nupper = [90, inf, 120]\n'
-                    "nominal = [0, 45, 30]\nfailures = [2]\n")
+    path.write_text(
+        'name = "x"\nlinks = [1, 2, 1.5]\nlower = [-90, -inf, -120]\nupper = [90, inf, 120]\n'
+        "nominal = [0, 45, 30]\nfailures = [2]\n"
+    )
     arm = load_arm(path)
     assert arm.name == "x" and arm.failures == (2,)
     assert arm.unlimited(1) and not arm.unlimited(0)

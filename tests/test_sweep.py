@@ -40,7 +40,9 @@ def test_interrupted_sweep_resumes(tmp_path):
         sweep(PA10, SMALL, resolution=60, workers=1, journal=journal, progress=stop_early)
     assert len(list(journal.glob("chunk-*.npz"))) == 3
     seen = []
-    resumed = sweep(PA10, SMALL, resolution=60, workers=1, journal=journal, progress=lambda d, t: seen.append(d))
+    resumed = sweep(
+        PA10, SMALL, resolution=60, workers=1, journal=journal, progress=lambda d, t: seen.append(d)
+    )
     assert seen[0] == 3  # three chunks came from the journal
     fresh = sweep(PA10, SMALL, resolution=60, workers=1)
     assert np.array_equal(resumed.areas, fresh.areas)
