@@ -1,0 +1,914 @@
+"""Exact workspace boundaries as loops of circular arcs (paper Sec. IV, Tables II-III).
+
+Every boundary curve of W0, Wi and WF of a planar 3R arm is a circular arc on which two joints
+are fixed and the third varies: about the base when joint 1 varies, about joint 2 when joint 2
+varies, about joint 3 when joint 3 varies.  The fixed values come from the conditions of the
+paper's tables: an artificial limit (a_i, ā_i), a physical limit (b_i, b̄_i), or a singularity
+of the arm left after a locked failure (n_Ji = 0, Eq. 3).
+
+Nothing is typed in by hand.  For each region ftw
+
+1. generates candidate arcs from the critical strata of a box of joint values: its edges (two
+   joints at limits), the singular curves of its faces (one joint at a limit, n_Jm = 0), and the
+   arm's own singular circles (θ2, θ3 ∈ {0, π});
+2. splits every candidate circle where it meets every other;
+3. tests a point just inside and just outside each piece with the exact membership test of
+   :mod:`ftw.membership`; a piece whose two sides differ is boundary, oriented with the region on
+   its left;
+4. chains the boundary pieces into closed loops, merging neighbours with the same condition.
+
+A chain that does not close means a boundary curve outside the candidate families; the region is
+then reported as unresolved (:class:`BoundaryError`) rather than given a wrong area.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ftw.membership import in_w0, in_wi, limits_array
+from ftw.robot import TWO_PI, Arm
+
+__all__ = ["Arc", "Boundary", "BoundaryError", "REGIONS", "arc_area_term", "corner_area_term", "region_boundary"]
+
+REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
+_GROUP_TOL = 1e-9  # circles closer than this (centre and radius, m) are the same circle
+_JOIN_TOL = 1e-7  # arc ends closer than this (m) are the same vertex
+_MIN_RADIUS = 1e-9
+_LOWER_BAR, _OVER_BAR = "\u0332", "\u0304"
+
+
+class BoundaryError(RuntimeError):
+    """A region's boundary could not be resolved into closed loops of known arcs."""
+
+
+def _limit_name(kind: str, joint: int) -> str:
+    letter = "a" if kind.startswith("artificial") else "b"
+    mark = _LOWER_BAR if kind.endswith("lower") else _OVER_BAR
+    return f"q{joint + 1} = {letter}{mark}{joint + 1}"
+
+
+@dataclasses.dataclass(frozen=True)
+class _Value:
+    """A value at which a joint is held on a candidate arc, and why."""
+
+    angle: float
+    condition: str
+
+
+def _box_values(arm: Arm, box: np.ndarray, kinds: list[tuple[str, str]]):
+    """Candidate fixed values per joint: the box's limits, plus θ2, θ3 ∈ {0, π} inside it."""
+    values = []
+    for j in range(3):
+        row = []
+        if box[j, 1] - box[j, 0] < TWO_PI - 1e-12:
+            row.append(_Value(float(box[j, 0]), _limit_name(kinds[j][0], j)))
+            row.append(_Value(float(box[j, 1]), _limit_name(kinds[j][1], j)))
+        if j > 0:
+            for angle in (0.0, math.pi):
+                inside = _angle_in(angle, box[j])
+                if inside is not None:
+                    text = "n_J1(q) = 0" if j == 2 else f"q2 = {int(round(math.degrees(angle)))}° (n_J3 = 0 with θ3 = 0 or π)"
+                    row.append(_Value(inside, text))
+        values.append(row)
+    return values
+
+
+def _angle_in(angle: float, interval) -> float | None:
+    """The representative of ``angle`` (mod 2π) inside ``interval``, or None."""
+    lo, hi = float(interval[0]), float(interval[1])
+    shifted = lo + (angle - lo) % TWO_PI
+    if shifted <= hi + 1e-12:
+        return min(shifted, hi)
+    if abs(shifted - TWO_PI - lo) < 1e-12:
+        return lo
+    return None
+
+
+def _face_singular_values(arm: Arm, joint: int, angle: float):
+    """Values of the other wrist joint on the singular curve of the face q_joint = angle.
+
+    joint 1 (q2 = c): n_J2 = 0  <=>  l2 sin q3 + l1 sin(c + q3) = 0, solved for q3;
+    joint 2 (q3 = c): n_J3 = 0  <=>  l2 sin q2 + l3 sin(q2 + c) = 0, solved for q2.
+    """
+    l1, l2, l3 = arm.links
+    if joint == 1:
+        base = -math.atan2(l1 * math.sin(angle), l2 + l1 * math.cos(angle))
+        return 2, [base, base + math.pi], "n_J2(q) = 0"
+    base = -math.atan2(l3 * math.sin(angle), l2 + l3 * math.cos(angle))
+    return 1, [base, base + math.pi], "n_J3(q) = 0"
+
+
+@dataclasses.dataclass(frozen=True)
+class _Candidate:
+    varying: int
+    fixed: tuple[float, float, float]  # NaN at the varying joint
+    conditions: tuple[str, str]
+    lower: float
+    upper: float
+
+
+def box_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
+    """Candidate boundary arcs of the image of a box of joint values (and of slices of it).
+
+    Edges of the box (two joints at limits, the third over its range), singular curves of its
+    faces (n_Jm = 0 on the face q_m = limit), and arcs with θ2 or θ3 at 0 or π (where n_J1 or the
+    whole Jacobian's rank drops).
+    """
+    box = np.asarray(box, dtype=float)
+    values = _box_values(arm, box, kinds)
+    out = []
+    for varying in range(3):
+        j, k = [m for m in range(3) if m != varying]
+        for vj in values[j]:
+            for vk in values[k]:
+                fixed = [math.nan] * 3
+                fixed[j], fixed[k] = vj.angle, vk.angle
+                out.append(_Candidate(varying, tuple(fixed), (vj.condition, vk.condition), *box[varying]))
+    for face in (1, 2):
+        for value in values[face][:2] if box[face, 1] - box[face, 0] < TWO_PI - 1e-12 else []:
+            other, solutions, text = _face_singular_values(arm, face, value.angle)
+            for solution in solutions:
+                inside = _angle_in(solution, box[other])
+                if inside is None:
+                    continue
+                fixed = [math.nan] * 3
+                fixed[face], fixed[other] = value.angle, inside
+                conditions = (text, value.condition) if other < face else (value.condition, text)
+                out.append(_Candidate(0, tuple(fixed), conditions, *box[0]))
+    return out
+
+
+def slice_corner_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
+    """Arcs traced by corners of the post-failure workspace of a locked joint 1.
+
+    With joint 1 locked at θ, links 2-3 form the same two-link arm rotated by θ, and the corners
+    where a boundary arc of one elbow branch crosses one of the other branch keep their
+    (q2, q3) as θ varies: they trace circles about the base.  The elbow flip of (q2, q3) is
+    (q2 + 2 arg(l2 + l3 e^{iq3}), -q3).  Two kinds of crossing give fixed values:
+
+    * q2 = c on one branch and q2 = c' on the other:  arg(l2 + l3 e^{iq3}) = (c' - c) / 2;
+    * q2 = c on one branch and q3 = c' on the other:  q3 = -c'.
+    """
+    box = np.asarray(box, dtype=float)
+    l2, l3 = float(arm.links[1]), float(arm.links[2])
+    if box[1, 1] - box[1, 0] >= TWO_PI - 1e-12:
+        return []
+    out = []
+    limits2 = [(float(box[1, 0]), _limit_name(kinds[1][0], 1)), (float(box[1, 1]), _limit_name(kinds[1][1], 1))]
+    for c, name in limits2:
+        for c_other, name_other in limits2:
+            if c_other == c:
+                continue
+            for gamma in ((c_other - c) / 2, (c_other - c) / 2 + math.pi):
+                ratio = l2 * math.sin(gamma) / l3
+                if abs(ratio) > 1:
+                    continue
+                for s in (gamma + math.asin(ratio), gamma + math.pi - math.asin(ratio)):
+                    beta = math.atan2(l3 * math.sin(s), l2 + l3 * math.cos(s))
+                    if abs(math.remainder(c + 2 * beta - c_other, TWO_PI)) > 1e-9:
+                        continue
+                    inside = _angle_in(s, box[2])
+                    if inside is not None:
+                        text = f"other elbow branch at {name_other.split(' = ')[1]}"
+                        out.append(_Candidate(0, (math.nan, c, inside), (name, text), *box[0]))
+        if box[2, 1] - box[2, 0] < TWO_PI - 1e-12:
+            for k, value in enumerate(box[2]):
+                inside = _angle_in(-float(value), box[2])
+                if inside is not None:
+                    text = f"other elbow branch at {_limit_name(kinds[2][k], 2).split(' = ')[1]}"
+                    out.append(_Candidate(0, (math.nan, c, inside), (name, text), *box[0]))
+    return out
+
+
+def _circle_arrays(links, varying, q1, q2, q3):
+    """Centre (complex), radius and angle offset of the circle traced when ``varying`` turns."""
+    l1, l2, l3 = links
+    if varying == 0:
+        reach = l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3))
+        return np.zeros_like(reach), np.abs(reach), np.angle(reach)
+    if varying == 1:
+        tail = l2 + l3 * np.exp(1j * q3)
+        return l1 * np.exp(1j * q1) + 0j, np.abs(tail), q1 + np.angle(tail)
+    centre = l1 * np.exp(1j * q1) + l2 * np.exp(1j * (q1 + q2))
+    return centre, np.full(np.shape(centre), float(l3)), q1 + q2
+
+
+def _circle(links, varying, fixed):
+    centre, radius, offset = _circle_arrays(links, varying, *(np.asarray(f, dtype=float) for f in fixed))
+    return complex(centre), float(radius), float(offset)
+
+
+# -- corners of a post-failure workspace that move as the locked angle varies --------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class _SliceArc:
+    """A boundary arc of the workspace left with joint ``locked`` held at θ.
+
+    kind "limit": joint ``joint`` held at ``value``; kind "singular": the two-link arm left is
+    straight (value +1) or folded (value -1).
+    """
+
+    kind: str
+    joint: int
+    value: float
+    condition: str
+
+
+@dataclasses.dataclass(frozen=True)
+class _Corner:
+    """A curve traced by a crossing of two slice arcs as the locked joint turns over [lower, upper]."""
+
+    locked: int
+    first: _SliceArc
+    second: _SliceArc
+    sign: float
+    lower: float
+    upper: float
+
+    @property
+    def conditions(self):
+        return (self.first.condition, self.second.condition)
+
+
+def _slice_circle(links, locked, arc: _SliceArc, theta):
+    theta = np.asarray(theta, dtype=float)
+    l1, l2, l3 = links
+    if arc.kind == "singular":
+        if locked == 1:
+            inner = np.abs(l1 + l2 * np.exp(1j * theta))
+            return np.zeros(theta.shape, complex), np.abs(inner + arc.value * l3)
+        inner = np.abs(l2 + l3 * np.exp(1j * theta))
+        return np.zeros(theta.shape, complex), np.abs(l1 + arc.value * inner)
+    q = [np.zeros_like(theta)] * 3
+    q[locked] = theta
+    q[arc.joint] = np.full_like(theta, arc.value)
+    varying = ({0, 1, 2} - {locked, arc.joint}).pop()
+    centre, radius, _ = _circle_arrays(links, varying, *q)
+    return centre, radius
+
+
+def _corner_geometry(links, corner: _Corner, theta):
+    """Points of the corner curve at locked angles ``theta`` and the discriminant h² there."""
+    ca, ra = _slice_circle(links, corner.locked, corner.first, theta)
+    cb, rb = _slice_circle(links, corner.locked, corner.second, theta)
+    delta = cb - ca
+    distance = np.abs(delta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        along = (ra**2 - rb**2 + distance**2) / (2 * distance)
+        h2 = np.where(distance > 1e-12, ra**2 - along**2, -1.0)
+        point = ca + delta / distance * (along + 1j * corner.sign * np.sqrt(np.maximum(h2, 0.0)))
+    return point, h2
+
+
+def _corner_points(links, corner, theta):
+    return _corner_geometry(links, corner, theta)[0]
+
+
+def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
+    """Non-circular boundary curves of W2 (locked = 1) or W3 (locked = 2).
+
+    With joint 2 or 3 locked at θ, the two-link arm left changes shape with θ, so the corners
+    of its workspace where two boundary arcs cross (a joint limit on one elbow branch, another
+    limit or the singular circle on the other) move along curves that are not circles.  Each
+    is computed pointwise as the crossing of two circles.
+    """
+    box = np.asarray(box, dtype=float)
+    links = arm.links
+    arcs = []
+    for joint in range(3):
+        if joint == locked or box[joint, 1] - box[joint, 0] >= TWO_PI - 1e-12:
+            continue
+        for k in range(2):
+            arcs.append(_SliceArc("limit", joint, float(box[joint, k]), _limit_name(kinds[joint][k], joint)))
+    # The singular circles of the slice (links left straight or folded) are tangent to the
+    # joint-1 limit arcs for every θ and concentric with the others: they make no corners.
+    theta = np.linspace(box[locked, 0], box[locked, 1], 241)
+    out = []
+    for m, first in enumerate(arcs):
+        for second in arcs[m + 1 :]:
+            if first.joint != 0 and second.joint != 0:
+                continue  # both circles are centred on the base: they never cross
+            probe = _Corner(locked, first, second, 1.0, box[locked, 0], box[locked, 1])
+            _, h2 = _corner_geometry(links, probe, theta)
+            valid = h2 >= 0
+            if not valid.any():
+                continue
+            edges = np.flatnonzero(np.diff(valid.astype(int)))
+            bounds = np.concatenate([[0], edges + 1, [len(theta)]])
+            for lo_index, hi_index in zip(bounds[:-1], bounds[1:], strict=True):
+                if not valid[lo_index]:
+                    continue
+                lo, hi = theta[lo_index], theta[hi_index - 1]
+
+                def h2_at(t, probe=probe):
+                    return float(_corner_geometry(links, probe, np.array([t]))[1][0])
+
+                if lo_index > 0:
+                    lo = _root(h2_at, theta[lo_index - 1], lo)
+                if hi_index < len(theta):
+                    hi = _root(h2_at, hi, theta[hi_index])
+                if hi - lo <= 1e-12:
+                    continue
+                for sign in (1.0, -1.0):
+                    out.append(_Corner(locked, first, second, sign, float(lo), float(hi)))
+    return out
+
+
+def _root(function, a, b):
+    from scipy.optimize import brentq
+
+    fa, fb = function(a), function(b)
+    if fa == 0:
+        return a
+    if fb == 0 or fa * fb > 0:
+        return b
+    return brentq(function, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+
+
+@dataclasses.dataclass(frozen=True)
+class Arc:
+    """One boundary curve, traversed with its region on the left.
+
+    Attributes
+    ----------
+    joint : int
+        The varying joint, 1-based (for a corner curve, the locked joint whose angle moves it).
+    start, end : float
+        That joint's angle at the curve's two ends, radians, in the loop's direction.
+    fixed : dict
+        The two other joints (1-based keys) and their constant angles, radians; for a corner
+        curve, the joints held at a limit on either branch, and their limits.
+    conditions : tuple of str
+        Why each fixed joint has its value, in joint order (Tables II-III's last column).
+    kind : str
+        ``"arc"`` (a circular arc) or ``"corner"`` (a curve traced by a corner of a
+        post-failure workspace; not a circle).
+    centre : complex or None
+    radius : float or None
+        The circle of an arc.
+    area : float
+        The curve's Green's-theorem term ½∫(x dy - y dx) (Eqs. 8, 11), m².
+    """
+
+    joint: int
+    start: float
+    end: float
+    fixed: dict
+    conditions: tuple
+    kind: str
+    centre: complex | None
+    radius: float | None
+    area: float
+    source: object = dataclasses.field(default=None, repr=False, compare=False)
+    links: tuple = dataclasses.field(default=(0.0, 0.0, 0.0), repr=False, compare=False)
+
+    @property
+    def condition(self) -> str:
+        """The boundary condition satisfied, as in Tables II-III: "q1 = ā1 and q3 = a̲3"."""
+        if self.kind == "corner":
+            return f"corner: {self.conditions[0]} crosses {self.conditions[1]}"
+        return " and ".join(self.conditions)
+
+    def points(self, count: int = 64) -> np.ndarray:
+        """(count, 2) points along the curve in its direction, metres."""
+        t = np.linspace(self.start, self.end, count)
+        if self.kind == "corner":
+            z = _corner_points(self.links, self.source, t)
+        else:
+            q = [np.full_like(t, self.fixed.get(j, 0.0)) for j in (1, 2, 3)]
+            q[self.joint - 1] = t
+            l1, l2, l3 = self.links
+            z = l1 * np.exp(1j * q[0]) + l2 * np.exp(1j * (q[0] + q[1])) + l3 * np.exp(1j * (q[0] + q[1] + q[2]))
+        return np.stack([z.real, z.imag], axis=1)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict: degrees for angles, m² for the area."""
+        out = {
+            "joint": self.joint,
+            "from": math.degrees(self.start),
+            "to": math.degrees(self.end),
+            "fixed": {str(j): math.degrees(v) for j, v in sorted(self.fixed.items())},
+            "condition": self.condition,
+            "kind": self.kind,
+            "area": self.area,
+        }
+        if self.kind == "arc":
+            out["centre"] = [self.centre.real, self.centre.imag]
+            out["radius"] = self.radius
+        return out
+
+
+def arc_area_term(centre, radius, start_angle, end_angle):
+    """Green's-theorem term ½∫(x dy - y dx) along a circular arc, in closed form (Eq. 11).
+
+    On x = c + ρ e^{iβ} from β0 to β1 (either direction):
+    ½[ρ²(β1 - β0) + ρ c_x (sin β1 - sin β0) - ρ c_y (cos β1 - cos β0)].
+
+    Parameters
+    ----------
+    centre : complex or array of complex
+    radius, start_angle, end_angle : float or arrays
+
+    Examples
+    --------
+    >>> round(arc_area_term(0j, 1.0, 0.0, 2 * np.pi), 12) == round(np.pi, 12)
+    True
+    """
+    centre = np.asarray(centre)
+    return 0.5 * (
+        radius**2 * (end_angle - start_angle)
+        + radius * centre.real * (np.sin(end_angle) - np.sin(start_angle))
+        - radius * centre.imag * (np.cos(end_angle) - np.cos(start_angle))
+    )
+
+
+_GAUSS = np.polynomial.legendre.leggauss(48)
+
+
+def corner_area_term(links, corner: _Corner, start: float, end: float) -> float:
+    """½∫(x dy - y dx) along a corner curve from locked angle ``start`` to ``end``.
+
+    Not a circle, so no closed form: Gauss-Legendre quadrature (48 nodes) in u with
+    θ = start + (end - start)(1 - cos u)/2, which removes the square-root behaviour at the
+    ends where the two crossing arcs become tangent.  Converges to rounding error.
+    """
+    nodes, weights = _GAUSS
+    u = 0.5 * np.pi * (nodes + 1)
+    scale = 0.5 * np.pi
+    span = end - start
+
+    def position(v):
+        return _corner_points(links, corner, start + span * 0.5 * (1 - np.cos(v)))
+
+    step = 1e-6
+    x = position(u)
+    derivative = (position(u + step) - position(u - step)) / (2 * step)
+    integrand = 0.5 * (np.conj(x) * derivative).imag
+    return float(scale * np.dot(weights, integrand))
+
+
+@dataclasses.dataclass(frozen=True)
+class Boundary:
+    """A region's boundary: closed loops of curves, and the area they enclose.
+
+    Attributes
+    ----------
+    region : str
+    loops : list of list of Arc
+        Each loop closed, region on the left (outer loops counter-clockwise, holes clockwise).
+    area : float
+        Sum of the curves' Green's-theorem terms (Eq. 8), m².
+    """
+
+    region: str
+    loops: list
+    area: float
+
+    @property
+    def arcs(self) -> list[Arc]:
+        """All curves, loop after loop."""
+        return [arc for loop in self.loops for arc in loop]
+
+    @property
+    def signature(self) -> tuple:
+        """The boundary's combinatorics: per loop, the sequence of conditions (rotation-normalised)."""
+        loops = []
+        for loop in self.loops:
+            names = [f"{a.joint}|{a.condition}" for a in loop]
+            k = min(range(len(names)), key=lambda i: names[i:] + names[:i])
+            loops.append(tuple(names[k:] + names[:k]))
+        return tuple(sorted(loops))
+
+    def to_list(self) -> list[dict]:
+        """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
+        out = []
+        for number, loop in enumerate(self.loops):
+            for arc in loop:
+                row = arc.to_dict()
+                row["loop"] = number
+                out.append(row)
+        for index, row in enumerate(out):
+            row["curve"] = _curve_name(self.region, index)
+        return out
+
+
+def _curve_name(region: str, index: int) -> str:
+    letters = "abcdefghijklmno" if region in ("W0", "W0max") else "pqrstuvwxyzabcdefghijklmno"
+    return letters[index] if index < len(letters) else f"c{index}"
+
+
+# -- pieces ------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class _Circles:
+    """Candidate arcs grouped by geometric circle."""
+
+    centre: np.ndarray  # (G,) complex
+    radius: np.ndarray  # (G,)
+    members: list  # per group: list of (candidate, offset, start angle, span)
+
+
+def _group(arm: Arm, candidates) -> _Circles:
+    links = arm.links
+    centres, radii, members = [], [], []
+    for candidate in candidates:
+        centre, radius, offset = _circle(links, candidate.varying, candidate.fixed)
+        if radius < _MIN_RADIUS or candidate.upper - candidate.lower <= 1e-12:
+            continue
+        span = min(candidate.upper - candidate.lower, TWO_PI)
+        member = (candidate, offset, candidate.lower + offset, span)
+        for g in range(len(centres)):
+            if abs(centres[g] - centre) < _GROUP_TOL and abs(radii[g] - radius) < _GROUP_TOL:
+                members[g].append(member)
+                break
+        else:
+            centres.append(complex(centre))
+            radii.append(float(radius))
+            members.append([member])
+    return _Circles(np.array(centres, dtype=complex), np.array(radii), members)
+
+
+_SAMPLES = 193
+
+
+def _distinct_corners(links, corners, circles: _Circles):
+    """Drop corner curves that are circles already among the candidates, and duplicates."""
+    kept, samples = [], []
+    for corner in corners:
+        t = np.linspace(corner.lower, corner.upper, 7)
+        z = _corner_points(links, corner, t)
+        if len(circles.radius):
+            residual = np.abs(np.abs(z[:, None] - circles.centre[None, :]) - circles.radius[None, :])
+            if (residual.max(axis=0) < 1e-9).any():
+                continue
+        duplicate = False
+        for other, zo in zip(kept, samples, strict=True):
+            if other.locked == corner.locked and abs(other.lower - corner.lower) < 1e-12 and abs(other.upper - corner.upper) < 1e-12:
+                if np.abs(zo - z).max() < 1e-9:
+                    duplicate = True
+                    break
+        if not duplicate:
+            kept.append(corner)
+            samples.append(z)
+    return kept
+
+
+def _circle_crossings(circles: _Circles) -> list[list[float]]:
+    """Per circle, the angles (about its centre) where it meets the other circles."""
+    c, r = circles.centre, circles.radius
+    n = len(c)
+    out = [[] for _ in range(n)]
+    if n < 2:
+        return out
+    i, j = np.triu_indices(n, 1)
+    delta = c[j] - c[i]
+    d = np.abs(delta)
+    ok = (d > _GROUP_TOL) & (d <= r[i] + r[j] + 1e-12) & (d >= np.abs(r[i] - r[j]) - 1e-12)
+    i, j, delta, d = i[ok], j[ok], delta[ok], d[ok]
+    a = (r[i] ** 2 - r[j] ** 2 + d**2) / (2 * d)
+    h = np.sqrt(np.maximum(r[i] ** 2 - a**2, 0.0))
+    unit = delta / d
+    for sign in (1.0, -1.0):
+        point = c[i] + unit * (a + 1j * sign * h)
+        for a_i, a_j, gi, gj in zip(np.angle(point - c[i]), np.angle(point - c[j]), i, j, strict=True):
+            out[gi].append(a_i)
+            out[gj].append(a_j)
+    return out
+
+
+def _corner_crossings(links, corners, circles: _Circles, circle_cuts):
+    """Parameters where corner curves meet circles and each other; circle cuts are appended."""
+    cuts = [[] for _ in corners]
+    polylines = []
+    for index, corner in enumerate(corners):
+        t = np.linspace(corner.lower, corner.upper, _SAMPLES)
+        z = _corner_points(links, corner, t)
+        polylines.append((t, z))
+        if not len(circles.radius):
+            continue
+        g = np.abs(z[:, None] - circles.centre[None, :]) ** 2 - circles.radius[None, :] ** 2
+        change = np.argwhere(np.sign(g[:-1]) * np.sign(g[1:]) <= 0)
+        for k, group in change:
+            if g[k, group] == 0 and k > 0 and np.sign(g[k - 1, group]) * np.sign(g[k + 1, group]) > 0:
+                continue
+
+            def distance(s, group=group, corner=corner):
+                point = _corner_points(links, corner, np.array([s]))[0]
+                return abs(point - circles.centre[group]) ** 2 - circles.radius[group] ** 2
+
+            root = _root(distance, t[k], t[k + 1])
+            point = _corner_points(links, corner, np.array([root]))[0]
+            cuts[index].append(root)
+            circle_cuts[group].append(float(np.angle(point - circles.centre[group])))
+    for m in range(len(corners)):
+        for n in range(m + 1, len(corners)):
+            for s_m, s_n in _polyline_crossings(polylines[m], polylines[n]):
+                s_m, s_n = _refine_crossing(links, corners[m], corners[n], s_m, s_n)
+                cuts[m].append(s_m)
+                cuts[n].append(s_n)
+    # A corner curve touches, without crossing, the singular curve of a face where the locked
+    # joint takes that curve's fixed value (one elbow branch turns there): cut it at every fixed
+    # value of its locked joint, and cut each circle through the point.
+    for index, corner in enumerate(corners):
+        values = {
+            member[0].fixed[corner.locked]
+            for members in circles.members
+            for member in members
+            if member[0].varying != corner.locked
+        }
+        cuts[index] += [v for v in values if corner.lower < v < corner.upper]
+        if cuts[index] and len(circles.radius):
+            z = _corner_points(links, corner, np.array(cuts[index]))
+            residual = np.abs(np.abs(z[:, None] - circles.centre[None, :]) - circles.radius[None, :])
+            for k, group in np.argwhere(residual < 1e-9):
+                circle_cuts[group].append(float(np.angle(z[k] - circles.centre[group])))
+    return cuts
+
+
+def _polyline_crossings(first, second):
+    (t1, z1), (t2, z2) = first, second
+    p, r = z1[:-1, None], (z1[1:] - z1[:-1])[:, None]
+    q, s = z2[None, :-1], (z2[1:] - z2[:-1])[None, :]
+    cross = (np.conj(r) * s).imag
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (np.conj(q - p) * s).imag / cross
+        v = (np.conj(q - p) * r).imag / cross
+    hit = np.argwhere((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
+    return [
+        (t1[a] + u[a, b] * (t1[a + 1] - t1[a]), t2[b] + v[a, b] * (t2[b + 1] - t2[b]))
+        for a, b in hit
+    ]
+
+
+def _refine_crossing(links, first, second, s1, s2):
+    """Newton's method on x1(s1) = x2(s2)."""
+    step = 1e-7
+    for _ in range(8):
+        z1 = _corner_points(links, first, np.array([s1, s1 + step]))
+        z2 = _corner_points(links, second, np.array([s2, s2 + step]))
+        residual = z1[0] - z2[0]
+        d1, d2 = (z1[1] - z1[0]) / step, -(z2[1] - z2[0]) / step
+        matrix = np.array([[d1.real, d2.real], [d1.imag, d2.imag]])
+        try:
+            ds = np.linalg.solve(matrix, [-residual.real, -residual.imag])
+        except np.linalg.LinAlgError:
+            break
+        s1 = float(np.clip(s1 + ds[0], first.lower, first.upper))
+        s2 = float(np.clip(s2 + ds[1], second.lower, second.upper))
+        if abs(residual) < 1e-13:
+            break
+    return s1, s2
+
+
+@dataclasses.dataclass
+class _Piece:
+    kind: str  # "circle" or "corner"
+    source: int  # circle group or corner index
+    start: float  # circle angle (counter-clockwise) or locked angle, start < end
+    end: float
+    member: object  # covering circle member tuple, or the _Corner
+
+
+def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
+    circle_cuts = _circle_crossings(circles)
+    corner_cuts = _corner_crossings(links, corners, circles, circle_cuts)
+    pieces = []
+    for g, members_g in enumerate(circles.members):
+        cuts = [np.mod(circle_cuts[g], TWO_PI)] if circle_cuts[g] else []
+        for _, _, begin, span in members_g:
+            cuts.append(np.mod([begin, begin + span], TWO_PI))
+        cuts = np.unique(np.concatenate(cuts))
+        hi = np.append(cuts[1:], cuts[0] + TWO_PI)
+        for a, b in zip(cuts, hi, strict=True):
+            if b - a <= 1e-12:
+                continue
+            mid = 0.5 * (a + b)
+            for member in members_g:
+                if np.mod(mid - member[2], TWO_PI) <= member[3]:
+                    pieces.append(_Piece("circle", g, float(a), float(b), member))
+                    break
+    for index, corner in enumerate(corners):
+        cuts = np.unique(np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper))
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            if b - a > 1e-12:
+                pieces.append(_Piece("corner", index, float(a), float(b), corner))
+    return pieces
+
+
+def _piece_ends(links, circles, pieces):
+    """Start and end points (complex) of every piece in its own parameter direction."""
+    starts, ends = [], []
+    for piece in pieces:
+        if piece.kind == "circle":
+            c, r = circles.centre[piece.source], circles.radius[piece.source]
+            starts.append(c + r * np.exp(1j * piece.start))
+            ends.append(c + r * np.exp(1j * piece.end))
+        else:
+            z = _corner_points(links, piece.member, np.array([piece.start, piece.end]))
+            starts.append(z[0])
+            ends.append(z[1])
+    return np.array(starts, dtype=complex), np.array(ends, dtype=complex)
+
+
+def _probes(arm, circles, pieces):
+    """Points just left and just right of each piece's middle, in parameter direction."""
+    step = 1e-7 * arm.reach
+    left, right = [], []
+    for piece in pieces:
+        mid = 0.5 * (piece.start + piece.end)
+        if piece.kind == "circle":
+            c, r = circles.centre[piece.source], circles.radius[piece.source]
+            e = min(step, 0.25 * r)
+            direction = np.exp(1j * mid)
+            left.append(c + (r - e) * direction)  # counter-clockwise: the centre is on the left
+            right.append(c + (r + e) * direction)
+        else:
+            delta = 1e-6 * (piece.end - piece.start)
+            z = _corner_points(arm.links, piece.member, np.array([mid - delta, mid, mid + delta]))
+            tangent = z[2] - z[0]
+            normal = 1j * tangent / abs(tangent) if abs(tangent) > 0 else 1j
+            left.append(z[1] + step * normal)
+            right.append(z[1] - step * normal)
+    return np.array(left, dtype=complex), np.array(right, dtype=complex)
+
+
+def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray):
+    """Chain oriented boundary pieces into closed loops of merged curves."""
+    starts, ends = _piece_ends(arm.links, circles, pieces)
+    p_begin = np.where(forward, starts, ends)
+    p_end = np.where(forward, ends, starts)
+    n = len(pieces)
+    used = np.zeros(n, dtype=bool)
+    loops = []
+    for first in range(n):
+        if used[first]:
+            continue
+        chain = [first]
+        used[first] = True
+        while abs(p_end[chain[-1]] - p_begin[first]) >= _JOIN_TOL:
+            gap = np.abs(p_begin - p_end[chain[-1]])
+            gap[used] = np.inf
+            nxt = int(np.argmin(gap))
+            if gap[nxt] >= _JOIN_TOL:
+                where = p_end[chain[-1]]
+                raise BoundaryError(
+                    f"{region}: the boundary does not close near ({where.real:.6f}, {where.imag:.6f}) m; "
+                    "a boundary curve lies outside the candidate families"
+                )
+            chain.append(nxt)
+            used[nxt] = True
+        loops.append(_merge(arm, chain, pieces, circles, forward))
+    return loops
+
+
+def _merge(arm, chain, pieces, circles, forward):
+    """Consecutive pieces of one curve with one condition become one arc."""
+    runs = []
+    for index in chain:
+        piece = pieces[index]
+        key = (piece.kind, piece.source, id(piece.member))
+        if runs and runs[-1][0] == key:
+            runs[-1][1].append(index)
+        else:
+            runs.append((key, [index]))
+    if len(runs) > 1 and runs[0][0] == runs[-1][0]:
+        runs[0] = (runs[0][0], runs[-1][1] + runs[0][1])
+        runs.pop()
+    arcs = []
+    links = tuple(arm.links)
+    for (kind, source, _), indices in runs:
+        first = pieces[indices[0]]
+        if kind == "circle":
+            candidate, offset, _, _ = first.member
+            centre, radius = circles.centre[source], circles.radius[source]
+            signed = [(pieces[k].end - pieces[k].start) * (1 if forward[k] else -1) for k in indices]
+            a0 = first.start if forward[indices[0]] else first.end
+            total = float(sum(signed))
+            t0 = _angle_in(a0 - offset, (candidate.lower, candidate.upper))
+            t0 = a0 - offset if t0 is None else t0
+            fixed = {j + 1: candidate.fixed[j] for j in range(3) if j != candidate.varying}
+            arcs.append(
+                Arc(candidate.varying + 1, float(t0), float(t0 + total), fixed, candidate.conditions, "arc",
+                    complex(centre), float(radius), float(arc_area_term(centre, radius, a0, a0 + total)),
+                    candidate, links)
+            )
+        else:
+            corner = first.member
+            ordered = [pieces[k] for k in indices]
+            if forward[indices[0]]:
+                t0, t1 = ordered[0].start, ordered[-1].end
+            else:
+                t0, t1 = ordered[0].end, ordered[-1].start
+            area = sum(
+                corner_area_term(links, corner, p.start, p.end) * (1 if forward[k] else -1)
+                for k, p in zip(indices, ordered, strict=True)
+            )
+            fixed = {a.joint + 1: a.value for a in (corner.first, corner.second) if a.kind == "limit"}
+            arcs.append(
+                Arc(corner.locked + 1, float(t0), float(t1), fixed, corner.conditions, "corner", None, None,
+                    float(area), corner, links)
+            )
+    return arcs
+
+
+def _boundary_from_candidates(arm: Arm, region: str, candidates, member, corners=()) -> Boundary:
+    circles = _group(arm, candidates)
+    corners = _distinct_corners(arm.links, list(corners), circles)
+    pieces = _pieces(arm.links, circles, corners)
+    if not pieces:
+        return Boundary(region, [], 0.0)
+    left, right = _probes(arm, circles, pieces)
+    probes = np.concatenate([left, right])
+    inside = member(np.stack([probes.real, probes.imag], axis=1))
+    n = len(pieces)
+    in_left, in_right = inside[:n], inside[n:]
+    keep = np.flatnonzero(in_left != in_right)
+    kept = [pieces[k] for k in keep]
+    loops = _loops(arm, region, circles, kept, in_left[keep])
+    area = float(sum(arc.area for loop in loops for arc in loop))
+    return Boundary(region, loops, area)
+
+
+_ARTIFICIAL = ("artificial lower", "artificial upper")
+_PHYSICAL = ("physical lower", "physical upper")
+
+
+def _region_setup(arm: Arm, limits: np.ndarray, region: str):
+    physical = arm.physical.array
+    if region == "W0":
+        return limits, [_ARTIFICIAL] * 3, (lambda p: in_w0(arm, p, limits))
+    if region == "W0max":
+        return physical, [_PHYSICAL] * 3, (lambda p: in_w0(arm, p, physical))
+    joint = int(region[1]) - 1
+    box = physical.copy()
+    box[joint] = limits[joint]
+    kinds = [_PHYSICAL] * 3
+    kinds[joint] = _ARTIFICIAL
+    return box, kinds, (lambda p: in_wi(arm, p, limits, joint + 1))
+
+
+def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None) -> Boundary:
+    """Exact boundary of one region for the given artificial limits.
+
+    Parameters
+    ----------
+    arm : Arm
+    limits : Limits or (3, 2) array
+    region : {"W0", "W1", "W2", "W3", "WF", "W0max"}
+        W0max is W0 with physical limits only (its area is A0max).
+    failures : sequence of int, optional, keyword-only
+        Failure index set for WF (1-based), default ``arm.failures``.
+    parts : dict, optional, keyword-only
+        Boundaries already found for W0 and the Wi, reused for WF.
+
+    Returns
+    -------
+    Boundary
+
+    Raises
+    ------
+    BoundaryError
+        When the boundary pieces do not close into loops.
+    """
+    limits = limits_array(limits)
+    if region not in REGIONS:
+        from ftw._validation import FtwInputError
+
+        raise FtwInputError("region", f"{region!r} is not one of {', '.join(REGIONS)}")
+    if region != "WF":
+        box, kinds, member = _region_setup(arm, limits, region)
+        candidates = box_candidates(arm, box, kinds)
+        corners = []
+        if region == "W1":
+            candidates += slice_corner_candidates(arm, box, kinds)
+        elif region in ("W2", "W3"):
+            corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
+        return _boundary_from_candidates(arm, region, candidates, member, corners)
+    failures = arm.failures if failures is None else tuple(failures)
+    parts = dict(parts or {})
+    names = ["W0"] + [f"W{j}" for j in failures]
+    for name in names:
+        if name not in parts:
+            parts[name] = region_boundary(arm, limits, name)
+    candidates, corners = [], []
+    for name in names:
+        for arc in parts[name].arcs:
+            low, high = sorted((arc.start, arc.end))
+            if arc.kind == "corner":
+                corners.append(dataclasses.replace(arc.source, lower=low, upper=high))
+            else:
+                fixed = [arc.fixed.get(j, math.nan) for j in (1, 2, 3)]
+                candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high))
+
+    def member(points):
+        inside = in_w0(arm, points, limits)
+        for j in failures:
+            inside &= in_wi(arm, points, limits, j)
+        return inside
+
+    return _boundary_from_candidates(arm, "WF", candidates, member, corners)
