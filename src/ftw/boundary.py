@@ -537,25 +537,42 @@ _SAMPLES = 193
 
 
 def _distinct_corners(links, corners, circles: _Circles):
-    """Drop corner curves that are circles already among the candidates, and duplicates."""
-    kept, samples = [], []
+    """Split corner curves into genuine ones and those that run along a candidate circle.
+
+    A corner traced on a circle (the crossing of two arcs of one elbow branch traces an edge of
+    the box; symmetric limits can put a crossing of two branches on a circle too) is returned as
+    a circular candidate over the joint range it covers, so that no boundary is counted twice.
+    """
+    kept, samples, circular = [], [], []
     for corner in corners:
-        t = np.linspace(corner.lower, corner.upper, 7)
+        t = np.linspace(corner.lower, corner.upper, 9)
         z = _corner_points(links, corner, t)
         if len(circles.radius):
             residual = np.abs(np.abs(z[:, None] - circles.centre[None, :]) - circles.radius[None, :])
-            if (residual.max(axis=0) < 1e-9).any():
+            on = np.flatnonzero(residual.max(axis=0) < 1e-9)
+            if len(on):
+                candidate, offset, _, _ = circles.members[on[0]][0]
+                joint = np.unwrap(np.angle(z - circles.centre[on[0]])) - offset
+                lower = float(joint.min())
+                shift = _angle_in(lower, (candidate.lower - math.pi, candidate.lower + math.pi)) - lower
+                circular.append(
+                    dataclasses.replace(
+                        candidate, conditions=corner.conditions, lower=lower + shift,
+                        upper=float(joint.max()) + shift,
+                    )
+                )
                 continue
-        duplicate = False
-        for other, zo in zip(kept, samples, strict=True):
-            if other.locked == corner.locked and abs(other.lower - corner.lower) < 1e-12 and abs(other.upper - corner.upper) < 1e-12:
-                if np.abs(zo - z).max() < 1e-9:
-                    duplicate = True
-                    break
+        duplicate = any(
+            other.locked == corner.locked
+            and abs(other.lower - corner.lower) < 1e-12
+            and abs(other.upper - corner.upper) < 1e-12
+            and np.abs(zo - z).max() < 1e-9
+            for other, zo in zip(kept, samples, strict=True)
+        )
         if not duplicate:
             kept.append(corner)
             samples.append(z)
-    return kept
+    return kept, circular
 
 
 def _circle_crossings(circles: _Circles) -> list[list[float]]:
@@ -818,7 +835,9 @@ def _merge(arm, chain, pieces, circles, forward):
 
 def _boundary_from_candidates(arm: Arm, region: str, candidates, member, corners=()) -> Boundary:
     circles = _group(arm, candidates)
-    corners = _distinct_corners(arm.links, list(corners), circles)
+    corners, circular = _distinct_corners(arm.links, list(corners), circles)
+    if circular:
+        circles = _group(arm, list(candidates) + circular)
     pieces = _pieces(arm.links, circles, corners)
     if not pieces:
         return Boundary(region, [], 0.0)
