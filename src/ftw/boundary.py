@@ -318,15 +318,42 @@ def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     return out
 
 
-def _root(function, a, b):
-    from scipy.optimize import brentq
+def _roots(function, a, b, *, iterations: int = 60):
+    """Roots of a vectorised ``function`` in brackets [a, b] (arrays), by the Illinois method.
 
+    Each bracket must hold a sign change (or a zero at an end); all are refined at once.
+    """
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    fa, fb = function(a), function(b)
+    for _ in range(iterations):
+        width = np.abs(b - a)
+        if not (width > 1e-15 * np.maximum(1.0, np.abs(a))).any():
+            break
+        denominator = fb - fa
+        c = np.where(denominator != 0, b - fb * (b - a) / np.where(denominator != 0, denominator, 1), 0.5 * (a + b))
+        c = np.where((c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
+        fc = function(c)
+        if (np.abs(fc) < 1e-13).all():
+            return c
+        same = np.sign(fc) == np.sign(fb)
+        # Illinois: halve the kept end's value when the same end is kept twice in a row.
+        fa = np.where(same, fa * 0.5, fb)
+        a = np.where(same, a, b)
+        b, fb = c, fc
+        done = fc == 0
+        if done.all():
+            break
+    return np.where(np.abs(fa) < np.abs(fb), a, b)
+
+
+def _root(function, a, b):
+    """Scalar root of ``function`` in [a, b], or the end nearer a zero when there is no sign change."""
     fa, fb = function(a), function(b)
     if fa == 0:
         return a
     if fb == 0 or fa * fb > 0:
         return b
-    return brentq(function, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    return float(_roots(lambda t: np.array([function(float(v)) for v in np.atleast_1d(t)]), [a], [b])[0])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -609,19 +636,25 @@ def _corner_crossings(links, corners, circles: _Circles, circle_cuts):
         if not len(circles.radius):
             continue
         g = np.abs(z[:, None] - circles.centre[None, :]) ** 2 - circles.radius[None, :] ** 2
-        change = np.argwhere(np.sign(g[:-1]) * np.sign(g[1:]) <= 0)
-        for k, group in change:
-            if g[k, group] == 0 and k > 0 and np.sign(g[k - 1, group]) * np.sign(g[k + 1, group]) > 0:
-                continue
+        change = np.argwhere(np.sign(g[:-1]) * np.sign(g[1:]) < 0)
+        exact = np.argwhere(g == 0)
+        if len(exact):
+            cuts[index] += t[exact[:, 0]].tolist()
+            for k, group in exact:
+                circle_cuts[group].append(float(np.angle(z[k] - circles.centre[group])))
+        if not len(change):
+            continue
+        k, group = change[:, 0], change[:, 1]
+        centre, radius = circles.centre[group], circles.radius[group]
 
-            def distance(s, group=group, corner=corner):
-                point = _corner_points(links, corner, np.array([s]))[0]
-                return abs(point - circles.centre[group]) ** 2 - circles.radius[group] ** 2
+        def distance(s, corner=corner, centre=centre, radius=radius):
+            return np.abs(_corner_points(links, corner, s) - centre) ** 2 - radius**2
 
-            root = _root(distance, t[k], t[k + 1])
-            point = _corner_points(links, corner, np.array([root]))[0]
-            cuts[index].append(root)
-            circle_cuts[group].append(float(np.angle(point - circles.centre[group])))
+        roots = _roots(distance, t[k], t[k + 1])
+        points = _corner_points(links, corner, roots)
+        cuts[index] += roots.tolist()
+        for g_index, point in zip(group, points, strict=True):
+            circle_cuts[g_index].append(float(np.angle(point - circles.centre[g_index])))
     for m in range(len(corners)):
         for n in range(m + 1, len(corners)):
             for s_m, s_n in _polyline_crossings(polylines[m], polylines[n]):
@@ -717,41 +750,50 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
     return pieces
 
 
+def _corner_samples(links, pieces, parameters):
+    """Corner-curve points at per-piece parameters (k columns), one evaluation per corner."""
+    out = np.zeros(parameters.shape, dtype=complex)
+    by_corner = {}
+    for index, piece in enumerate(pieces):
+        if piece.kind == "corner":
+            by_corner.setdefault(id(piece.member), (piece.member, []))[1].append(index)
+    for corner, indices in by_corner.values():
+        out[indices] = _corner_points(links, corner, parameters[indices])
+    return out
+
+
 def _piece_ends(links, circles, pieces):
     """Start and end points (complex) of every piece in its own parameter direction."""
-    starts, ends = [], []
-    for piece in pieces:
-        if piece.kind == "circle":
-            c, r = circles.centre[piece.source], circles.radius[piece.source]
-            starts.append(c + r * np.exp(1j * piece.start))
-            ends.append(c + r * np.exp(1j * piece.end))
-        else:
-            z = _corner_points(links, piece.member, np.array([piece.start, piece.end]))
-            starts.append(z[0])
-            ends.append(z[1])
-    return np.array(starts, dtype=complex), np.array(ends, dtype=complex)
+    bounds = np.array([[p.start, p.end] for p in pieces])
+    points = _corner_samples(links, pieces, bounds)
+    circle = np.array([p.kind == "circle" for p in pieces])
+    if circle.any():
+        groups = np.array([p.source for p in pieces])[circle]
+        points[circle] = circles.centre[groups][:, None] + circles.radius[groups][:, None] * np.exp(1j * bounds[circle])
+    return points[:, 0], points[:, 1]
 
 
 def _probes(arm, circles, pieces):
     """Points just left and just right of each piece's middle, in parameter direction."""
     step = 1e-7 * arm.reach
-    left, right = [], []
-    for piece in pieces:
-        mid = 0.5 * (piece.start + piece.end)
-        if piece.kind == "circle":
-            c, r = circles.centre[piece.source], circles.radius[piece.source]
-            e = min(step, 0.25 * r)
-            direction = np.exp(1j * mid)
-            left.append(c + (r - e) * direction)  # counter-clockwise: the centre is on the left
-            right.append(c + (r + e) * direction)
-        else:
-            delta = 1e-6 * (piece.end - piece.start)
-            z = _corner_points(arm.links, piece.member, np.array([mid - delta, mid, mid + delta]))
-            tangent = z[2] - z[0]
-            normal = 1j * tangent / abs(tangent) if abs(tangent) > 0 else 1j
-            left.append(z[1] + step * normal)
-            right.append(z[1] - step * normal)
-    return np.array(left, dtype=complex), np.array(right, dtype=complex)
+    start = np.array([p.start for p in pieces])
+    end = np.array([p.end for p in pieces])
+    mid = 0.5 * (start + end)
+    delta = 1e-6 * (end - start)
+    z = _corner_samples(arm.links, pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
+    tangent = z[:, 2] - z[:, 0]
+    size = np.abs(tangent)
+    normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
+    left, right = z[:, 1] + step * normal, z[:, 1] - step * normal
+    circle = np.array([p.kind == "circle" for p in pieces])
+    if circle.any():
+        groups = np.array([p.source for p in pieces])[circle]
+        c, r = circles.centre[groups], circles.radius[groups]
+        e = np.minimum(step, 0.25 * r)
+        direction = np.exp(1j * mid[circle])
+        left[circle] = c + (r - e) * direction  # counter-clockwise: the centre is on the left
+        right[circle] = c + (r + e) * direction
+    return left, right
 
 
 def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray):
@@ -833,7 +875,50 @@ def _merge(arm, chain, pieces, circles, forward):
     return arcs
 
 
+def _active_corners(arm: Arm, corners, member, samples: int = 97):
+    """Corner curves cut down to where they may be boundary, judged on a sampling of each.
+
+    A fast path only: if a short boundary stretch slips between samples the loops do not close
+    and the caller retries with every corner whole.
+    """
+    if not corners:
+        return corners
+    t = np.stack([np.linspace(c.lower, c.upper, samples) for c in corners])
+    z = np.stack([_corner_points(arm.links, c, row) for c, row in zip(corners, t, strict=True)])
+    tangent = np.gradient(z, axis=1)
+    size = np.abs(tangent)
+    normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
+    step = 1e-7 * arm.reach
+    probes = np.concatenate([(z + step * normal).ravel(), (z - step * normal).ravel()])
+    inside = member(np.stack([probes.real, probes.imag], axis=1)).reshape(2, *z.shape)
+    active = inside[0] != inside[1]
+    # Pad by one sample each way: a stretch starts somewhere between its first active sample
+    # and the one before.
+    padded = active.copy()
+    padded[:, 1:] |= active[:, :-1]
+    padded[:, :-1] |= active[:, 1:]
+    out = []
+    for corner, row, flags in zip(corners, t, padded, strict=True):
+        edges = np.flatnonzero(np.diff(np.r_[0, flags.astype(int), 0]))
+        for begin, end in zip(edges[::2], edges[1::2], strict=True):
+            lo = row[max(begin - 1, 0)]
+            hi = row[min(end, samples - 1)]
+            out.append(dataclasses.replace(corner, lower=float(lo), upper=float(hi)))
+    return out
+
+
 def _boundary_from_candidates(arm: Arm, region: str, candidates, member, corners=()) -> Boundary:
+    if corners:
+        try:
+            return _boundary_from_candidates_once(
+                arm, region, candidates, member, _active_corners(arm, list(corners), member)
+            )
+        except BoundaryError:
+            pass
+    return _boundary_from_candidates_once(arm, region, candidates, member, corners)
+
+
+def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners) -> Boundary:
     circles = _group(arm, candidates)
     corners, circular = _distinct_corners(arm.links, list(corners), circles)
     if circular:
