@@ -1010,9 +1010,11 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
                 candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high))
 
     def member(points):
+        # Each test only where the previous ones passed: WF = W0 ∩ (∩ Wi).
         inside = in_w0(arm, points, limits)
         for j in failures:
-            inside &= in_wi(arm, points, limits, j)
+            rows = np.flatnonzero(inside)
+            inside[rows] = in_wi(arm, points[rows], limits, j)
         return inside
 
     return _boundary_from_candidates(arm, "WF", candidates, member, corners)

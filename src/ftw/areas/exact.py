@@ -1,0 +1,106 @@
+"""Exact areas by Green's theorem over the exact boundaries (paper Sec. V, Eqs. 8-13).
+
+Each boundary arc contributes ½∫(x dy - y dx) in closed form (:func:`ftw.boundary.arc_area_term`);
+the few non-circular corner curves of W2 and W3 (see :mod:`ftw.boundary`) are integrated by
+Gauss-Legendre quadrature to rounding error.  The area of a region is the sum over its oriented
+loops, holes included (Eq. 8).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ftw.areas.result import Areas
+from ftw.boundary import Boundary, BoundaryError, region_boundary
+from ftw.membership import limits_array
+from ftw.robot import Arm
+
+__all__ = ["BoundaryError", "exact_areas", "exact_boundaries", "exact_a0max", "curve_a_area", "curve_s_area"]
+
+_A0MAX_CACHE: dict = {}
+
+
+def exact_a0max(arm: Arm) -> float:
+    """A0max: the exact area of W0 with physical limits only (cached per arm)."""
+    key = (tuple(arm.links), tuple(arm.lower), tuple(arm.upper), tuple(arm.nominal))
+    if key not in _A0MAX_CACHE:
+        _A0MAX_CACHE[key] = region_boundary(arm, arm.physical, "W0max").area
+    return _A0MAX_CACHE[key]
+
+
+def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
+    """Boundaries of W0, W1, W2, W3 and WF (Tables II-III), each as closed loops of arcs.
+
+    Raises
+    ------
+    BoundaryError
+        When a region's boundary cannot be resolved into closed loops.
+    """
+    limits = limits_array(limits)
+    failures = arm.failures if failures is None else tuple(failures)
+    parts = {name: region_boundary(arm, limits, name) for name in ("W0", "W1", "W2", "W3")}
+    parts["WF"] = region_boundary(arm, limits, "WF", failures=failures, parts=parts)
+    return parts
+
+
+def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True) -> Areas:
+    """A0, AF, A1-A3 and A0max from the exact boundaries (Eqs. 8-13).
+
+    Parameters
+    ----------
+    arm : Arm
+    limits : Limits or (3, 2) array
+    failures : sequence of int, optional, keyword-only
+    boundaries : bool, keyword-only
+        Include the boundary arcs (as JSON-ready lists) in ``details["boundary"]``.
+
+    Examples
+    --------
+    >>> from ftw.robot import preset, symmetric_limits
+    >>> arm = preset("pa10")
+    >>> areas = exact_areas(arm, symmetric_limits(arm, [24.4, 45.1, 40.9]))
+    >>> round(areas.A0, 4), round(areas.AF, 4)
+    (0.9932, 0.2223)
+    """
+    parts = exact_boundaries(arm, limits, failures=failures)
+    details = {}
+    if boundaries:
+        details["boundary"] = {name: part.to_list() for name, part in parts.items()}
+    zero = dict.fromkeys(("A0", "AF", "A0max", "A1", "A2", "A3"), 0.0)
+    return Areas(
+        A0=parts["W0"].area,
+        AF=parts["WF"].area,
+        A0max=exact_a0max(arm),
+        Ai=(parts["W1"].area, parts["W2"].area, parts["W3"].area),
+        method="exact",
+        errors=zero,
+        details=details,
+    )
+
+
+def curve_a_area(arm: Arm, dtheta) -> float:
+    """Green's term of Table II's curve a, derived by hand (compare Eq. 16 as printed).
+
+    Curve a: θ1 = Δθ1, θ3 = π/2 - Δθ3, θ2 from π/2 - Δθ2 to π/2 + Δθ2 (for θ* = [0, π/2, π/2]).
+    With w = l2 + l3 e^{iθ3}, the integrand ½ Im(conj(x) dx/dθ2) is ½(|w|² + l1 Re(w e^{iθ2})), so
+
+        A_a = Δθ2 (l2² + l3² + 2 l2 l3 sin Δθ3) - l1 l3 sin Δθ2 cos Δθ3.
+
+    Eq. (16) prints ½[π(l2² + l3²) + 2π l2 l3 sin Δθ3 - 2 l1 l3 sin Δθ2 cos Δθ3]: the range of θ2
+    (2Δθ2) is replaced by π in the first two terms, which is right only for Δθ2 = 90°.
+    """
+    d1, d2, d3 = np.radians(dtheta)
+    l1, l2, l3 = arm.links
+    return float(d2 * (l2**2 + l3**2 + 2 * l2 * l3 * np.sin(d3)) - l1 * l3 * np.sin(d2) * np.cos(d3))
+
+
+def curve_s_area(arm: Arm, dtheta) -> float:
+    """Green's term of Table III's curve s, Eq. (19): θ2 = b̄2, θ3 = π/2 - Δθ3, θ1 from -Δθ1 to b1."""
+    d1, d2, d3 = np.radians(dtheta)
+    l1, l2, l3 = arm.links
+    b1, b2 = arm.lower[0], arm.upper[1]
+    return float(
+        (b1 + d1)
+        / 2
+        * (l1**2 + l2**2 + l3**2 + 2 * l1 * l2 * np.cos(b2) + 2 * l2 * l3 * np.sin(d3) + 2 * l1 * l3 * np.sin(d3 - b2))
+    )
