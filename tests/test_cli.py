@@ -143,3 +143,21 @@ def test_sweep_pareto_and_figures(capsys, tmp_path):
         "fig3_tradeoff_normalised.png",
         "fig3_tradeoff_normalised.svg",
     ]
+
+
+def test_exact_area_and_boundary_json(capsys):
+    code, out, _ = run(capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--method", "exact", "--json")
+    data = json.loads(out)
+    assert code == 0 and round(data["A0"], 4) == 0.9932 and round(data["AF"], 4) == 0.2223
+    assert set(data["boundary"]) == {"W0", "W1", "W2", "W3", "WF"}
+    code, out, _ = run(capsys, "boundary", "--robot", "pa10", "--dtheta", "24.4", "45.1", "40.9", "--json")
+    data = json.loads(out)
+    assert code == 0
+    for region in ("W0", "W1", "W2", "W3", "WF"):
+        for arc in data[region]:
+            assert {"joint", "from", "to", "fixed", "condition", "area"} <= set(arc)
+            assert arc["joint"] in (1, 2, 3) and len(arc["fixed"]) == 2
+    assert len(data["W0"]) == 8  # Table II has eight curves a-h
+    assert sum(a["area"] for a in data["WF"]) == pytest.approx(data["areas"]["WF"])
+    code, out, _ = run(capsys, "boundary", "--dtheta", "24.4", "45.1", "40.9")
+    assert code == 0 and "Table II" in out and "Table III" in out

@@ -31,7 +31,15 @@ import numpy as np
 from ftw.membership import in_w0, in_wi, limits_array
 from ftw.robot import TWO_PI, Arm
 
-__all__ = ["Arc", "Boundary", "BoundaryError", "REGIONS", "arc_area_term", "corner_area_term", "region_boundary"]
+__all__ = [
+    "Arc",
+    "Boundary",
+    "BoundaryError",
+    "REGIONS",
+    "arc_area_term",
+    "corner_area_term",
+    "region_boundary",
+]
 
 REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
 _GROUP_TOL = 1e-9  # circles closer than this (centre and radius, m) are the same circle
@@ -70,7 +78,11 @@ def _box_values(arm: Arm, box: np.ndarray, kinds: list[tuple[str, str]]):
             for angle in (0.0, math.pi):
                 inside = _angle_in(angle, box[j])
                 if inside is not None:
-                    text = "n_J1(q) = 0" if j == 2 else f"q2 = {int(round(math.degrees(angle)))}° (n_J3 = 0 with θ3 = 0 or π)"
+                    text = (
+                        "n_J1(q) = 0"
+                        if j == 2
+                        else f"q2 = {int(round(math.degrees(angle)))}° (n_J3 = 0 with θ3 = 0 or π)"
+                    )
                     row.append(_Value(inside, text))
         values.append(row)
     return values
@@ -157,7 +169,10 @@ def slice_corner_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
     if box[1, 1] - box[1, 0] >= TWO_PI - 1e-12:
         return []
     out = []
-    limits2 = [(float(box[1, 0]), _limit_name(kinds[1][0], 1)), (float(box[1, 1]), _limit_name(kinds[1][1], 1))]
+    limits2 = [
+        (float(box[1, 0]), _limit_name(kinds[1][0], 1)),
+        (float(box[1, 1]), _limit_name(kinds[1][1], 1)),
+    ]
     for c, name in limits2:
         for c_other, name_other in limits2:
             if c_other == c:
@@ -330,7 +345,9 @@ def _roots(function, a, b, *, iterations: int = 60):
         if not (width > 1e-15 * np.maximum(1.0, np.abs(a))).any():
             break
         denominator = fb - fa
-        c = np.where(denominator != 0, b - fb * (b - a) / np.where(denominator != 0, denominator, 1), 0.5 * (a + b))
+        c = np.where(
+            denominator != 0, b - fb * (b - a) / np.where(denominator != 0, denominator, 1), 0.5 * (a + b)
+        )
         c = np.where((c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
         fc = function(c)
         if (np.abs(fc) < 1e-13).all():
@@ -409,7 +426,11 @@ class Arc:
             q = [np.full_like(t, self.fixed.get(j, 0.0)) for j in (1, 2, 3)]
             q[self.joint - 1] = t
             l1, l2, l3 = self.links
-            z = l1 * np.exp(1j * q[0]) + l2 * np.exp(1j * (q[0] + q[1])) + l3 * np.exp(1j * (q[0] + q[1] + q[2]))
+            z = (
+                l1 * np.exp(1j * q[0])
+                + l2 * np.exp(1j * (q[0] + q[1]))
+                + l3 * np.exp(1j * (q[0] + q[1] + q[2]))
+            )
         return np.stack([z.real, z.imag], axis=1)
 
     def to_dict(self) -> dict:
@@ -442,8 +463,8 @@ def arc_area_term(centre, radius, start_angle, end_angle):
 
     Examples
     --------
-    >>> round(arc_area_term(0j, 1.0, 0.0, 2 * np.pi), 12) == round(np.pi, 12)
-    True
+    >>> float(arc_area_term(0j, 1.0, 0.0, 2 * np.pi))  # the unit circle
+    3.141592653589793
     """
     centre = np.asarray(centre)
     return 0.5 * (
@@ -584,7 +605,9 @@ def _distinct_corners(links, corners, circles: _Circles):
                 shift = _angle_in(lower, (candidate.lower - math.pi, candidate.lower + math.pi)) - lower
                 circular.append(
                     dataclasses.replace(
-                        candidate, conditions=corner.conditions, lower=lower + shift,
+                        candidate,
+                        conditions=corner.conditions,
+                        lower=lower + shift,
                         upper=float(joint.max()) + shift,
                     )
                 )
@@ -689,10 +712,7 @@ def _polyline_crossings(first, second):
         u = (np.conj(q - p) * s).imag / cross
         v = (np.conj(q - p) * r).imag / cross
     hit = np.argwhere((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
-    return [
-        (t1[a] + u[a, b] * (t1[a + 1] - t1[a]), t2[b] + v[a, b] * (t2[b + 1] - t2[b]))
-        for a, b in hit
-    ]
+    return [(t1[a] + u[a, b] * (t1[a + 1] - t1[a]), t2[b] + v[a, b] * (t2[b + 1] - t2[b])) for a, b in hit]
 
 
 def _refine_crossing(links, first, second, s1, s2):
@@ -743,7 +763,9 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
                     pieces.append(_Piece("circle", g, float(a), float(b), member))
                     break
     for index, corner in enumerate(corners):
-        cuts = np.unique(np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper))
+        cuts = np.unique(
+            np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper)
+        )
         for a, b in zip(cuts[:-1], cuts[1:], strict=True):
             if b - a > 1e-12:
                 pieces.append(_Piece("corner", index, float(a), float(b), corner))
@@ -769,7 +791,9 @@ def _piece_ends(links, circles, pieces):
     circle = np.array([p.kind == "circle" for p in pieces])
     if circle.any():
         groups = np.array([p.source for p in pieces])[circle]
-        points[circle] = circles.centre[groups][:, None] + circles.radius[groups][:, None] * np.exp(1j * bounds[circle])
+        points[circle] = circles.centre[groups][:, None] + circles.radius[groups][:, None] * np.exp(
+            1j * bounds[circle]
+        )
     return points[:, 0], points[:, 1]
 
 
@@ -852,9 +876,19 @@ def _merge(arm, chain, pieces, circles, forward):
             t0 = a0 - offset if t0 is None else t0
             fixed = {j + 1: candidate.fixed[j] for j in range(3) if j != candidate.varying}
             arcs.append(
-                Arc(candidate.varying + 1, float(t0), float(t0 + total), fixed, candidate.conditions, "arc",
-                    complex(centre), float(radius), float(arc_area_term(centre, radius, a0, a0 + total)),
-                    candidate, links)
+                Arc(
+                    candidate.varying + 1,
+                    float(t0),
+                    float(t0 + total),
+                    fixed,
+                    candidate.conditions,
+                    "arc",
+                    complex(centre),
+                    float(radius),
+                    float(arc_area_term(centre, radius, a0, a0 + total)),
+                    candidate,
+                    links,
+                )
             )
         else:
             corner = first.member
@@ -869,8 +903,19 @@ def _merge(arm, chain, pieces, circles, forward):
             )
             fixed = {a.joint + 1: a.value for a in (corner.first, corner.second) if a.kind == "limit"}
             arcs.append(
-                Arc(corner.locked + 1, float(t0), float(t1), fixed, corner.conditions, "corner", None, None,
-                    float(area), corner, links)
+                Arc(
+                    corner.locked + 1,
+                    float(t0),
+                    float(t1),
+                    fixed,
+                    corner.conditions,
+                    "corner",
+                    None,
+                    None,
+                    float(area),
+                    corner,
+                    links,
+                )
             )
     return arcs
 
@@ -932,6 +977,8 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     n = len(pieces)
     in_left, in_right = inside[:n], inside[n:]
     keep = np.flatnonzero(in_left != in_right)
+    if not len(keep):
+        return Boundary(region, [], 0.0)  # an empty region (WF often is)
     kept = [pieces[k] for k in keep]
     loops = _loops(arm, region, circles, kept, in_left[keep])
     area = float(sum(arc.area for loop in loops for arc in loop))

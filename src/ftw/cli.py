@@ -168,10 +168,11 @@ def _area_table(result: dict) -> str:
         lines.append(
             f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm"
         )
-    lines.append(f"{'area':<10}{'m^2':>12}" + (f"{'± bound':>12}" if "errors" in result else ""))
+    grid = result["method"] == "grid"
+    lines.append(f"{'area':<10}{'m^2':>12}" + (f"{'± bound':>12}" if grid else ""))
     for key in ("A0", "AF", "A1", "A2", "A3", "A0max"):
         row = f"{key:<10}{result[key]:>12.6f}"
-        if "errors" in result:
+        if grid:
             row += f"{result['errors'][key]:>12.6f}"
         lines.append(row)
     lines.append(f"{'A0/A0max':<10}{result['A0_over_A0max']:>12.6f}")
@@ -201,6 +202,59 @@ def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_j
         click.echo(json.dumps(out, indent=2))
     else:
         click.echo(_area_table(out))
+
+
+def _angle_cell(arc: dict, joint: int) -> str:
+    key = str(joint)
+    if arc["joint"] == joint:
+        return f"{arc['from']:.3f} to {arc['to']:.3f}"
+    if key in arc["fixed"]:
+        return f"{arc['fixed'][key]:.3f}"
+    return "varies"
+
+
+def _boundary_tables(boundaries: dict) -> str:
+    lines = []
+    for region in ("W0", "W1", "W2", "W3", "WF"):
+        rows = boundaries[region]
+        title = {
+            "W0": "Table II analogue: boundaries of W0",
+            "WF": "Table III analogue: boundaries of WF",
+        }.get(region, f"boundaries of {region}")
+        lines.append(f"{title} ({len(rows)} curves, area {sum(r['area'] for r in rows):.6f} m^2)")
+        lines.append(
+            f"{'curve':<6}{'θ1 (deg)':<22}{'θ2 (deg)':<22}{'θ3 (deg)':<22}{'area m^2':>11}  condition"
+        )
+        for row in rows:
+            cells = "".join(f"{_angle_cell(row, j):<22}" for j in (1, 2, 3))
+            lines.append(f"{row['curve']:<6}{cells}{row['area']:>11.6f}  {row['condition']}")
+        lines.append("")
+    return "\n".join(lines).rstrip()
+
+
+@cli.command()
+@_robot_options
+@_limit_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object with lists W0, W1, W2, W3, WF.")
+def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json):
+    """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
+    from ftw.areas.exact import exact_boundaries
+
+    arm = _load_robot(robot, robot_file)
+    limits = _load_limits(arm, dtheta, lower, upper)
+    parts = exact_boundaries(arm, limits, failures=_failures(arm, fail))
+    out = {name: part.to_list() for name, part in parts.items()}
+    if as_json:
+        out.update(
+            {
+                "robot": arm.to_dict(),
+                "limits": limits.to_dict(),
+                "areas": {name: part.area for name, part in parts.items()},
+            }
+        )
+        click.echo(json.dumps(out, indent=2))
+    else:
+        click.echo(_boundary_tables(out))
 
 
 def _progress_bar(label):
@@ -307,6 +361,13 @@ def main(argv=None):
         cli.main(args=argv, prog_name="ftw", standalone_mode=False)
     except FtwInputError as error:
         _fail(_argument_text(error))
+    except RuntimeError as error:
+        from ftw.boundary import BoundaryError
+
+        if not isinstance(error, BoundaryError):
+            raise
+        click.echo(f"ftw: cannot compute exact areas for this design: {error}", err=True)
+        sys.exit(3)
     except click.UsageError as error:
         if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
             click.echo(error.ctx.get_help() if error.ctx else "", err=True)

@@ -259,7 +259,9 @@ class _Journal:
             return None
         try:
             with np.load(path) as data:
-                return data["counts"], int(data["full"])
+                return data["counts"], int(data["full"]) if data["full"].dtype.kind in "iu" else float(
+                    data["full"]
+                )
         except (OSError, ValueError, KeyError):
             return None
 
@@ -322,30 +324,50 @@ def sweep(
         "lattice": [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)],
     }
     if method == "exact":
-        from ftw.areas.exact import exact_sweep_areas
+        from ftw.areas.exact import exact_a0max
 
-        areas, a0max = exact_sweep_areas(
-            arm,
-            lattice.designs,
-            workers=workers,
-            journal=journal,
-            progress=progress,
-            failures=failures,
-            meta=meta,
-        )
-        return SweepResult(lattice.designs, areas, a0max, meta)
+        designs = lattice.designs
+        chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
+        tasks = [(_exact_chunk, (arm, designs[c], failures)) for c in chunks]
+        results = _run(tasks, workers, _Journal(journal, meta), progress)
+        areas = np.concatenate([r[0] for r in results])
+        meta["unresolved"] = [designs[k].tolist() for k in np.flatnonzero(np.isnan(areas).any(axis=1))]
+        return SweepResult(designs, areas, exact_a0max(arm), meta)
     grid = make_grid(arm, resolution)
     meta["resolution"] = grid.resolution
     meta["cell"] = grid.cell
     axes = [np.radians(axis) for axis in lattice.axes]
     n_chunks = max(4 * workers, -(-len(grid.points) // 8192))
     chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
-    book = _Journal(journal, meta)
-    results = {k: book.load(k) for k in range(n_chunks)}
+    tasks = [(_grid_chunk, (arm, grid.points[c], axes, failures)) for c in chunks]
+    results = _run(tasks, workers, _Journal(journal, meta), progress)
+    counts = sum(r[0] for r in results)
+    full = sum(r[1] for r in results)
+    return SweepResult(lattice.designs, counts * grid.cell_area, full * grid.cell_area, meta)
+
+
+def _exact_chunk(arm: Arm, designs, failures):
+    """Exact A0, AF, A1-A3 of each design; NaN where a boundary cannot be resolved."""
+    from ftw.areas.exact import BoundaryError, exact_areas
+
+    out = np.full((len(designs), 5), np.nan)
+    for k, design in enumerate(designs):
+        try:
+            result = exact_areas(arm, symmetric_limits(arm, design), failures=failures, boundaries=False)
+        except BoundaryError:
+            continue
+        out[k] = [result.A0, result.AF, *result.Ai]
+    return out, 0
+
+
+def _run(tasks, workers, book, progress):
+    """Run (function, arguments) tasks on ``workers`` processes, journalled; results in task order."""
+    n = len(tasks)
+    results = {k: book.load(k) for k in range(n)}
     todo = [k for k, r in results.items() if r is None]
-    done = n_chunks - len(todo)
+    done = n - len(todo)
     if progress:
-        progress(done, n_chunks)
+        progress(done, n)
 
     def finish(k, result):
         nonlocal done
@@ -353,17 +375,16 @@ def sweep(
         book.save(k, result)
         done += 1
         if progress:
-            progress(done, n_chunks)
+            progress(done, n)
 
     if workers == 1 or len(todo) <= 1:
         for k in todo:
-            finish(k, _grid_chunk(arm, grid.points[chunks[k]], axes, failures))
+            function, arguments = tasks[k]
+            finish(k, function(*arguments))
     else:
         with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_grid_chunk, arm, grid.points[chunks[k]], axes, failures): k for k in todo}
+            futures = {pool.submit(tasks[k][0], *tasks[k][1]): k for k in todo}
             for future in concurrent.futures.as_completed(futures):
                 finish(futures[future], future.result())
-    counts = sum(results[k][0] for k in range(n_chunks))
-    full = sum(results[k][1] for k in range(n_chunks))
     book.remove()
-    return SweepResult(lattice.designs, counts * grid.cell_area, full * grid.cell_area, meta)
+    return [results[k] for k in range(n)]

@@ -102,5 +102,12 @@ def curve_s_area(arm: Arm, dtheta) -> float:
     return float(
         (b1 + d1)
         / 2
-        * (l1**2 + l2**2 + l3**2 + 2 * l1 * l2 * np.cos(b2) + 2 * l2 * l3 * np.sin(d3) + 2 * l1 * l3 * np.sin(d3 - b2))
+        * (
+            l1**2
+            + l2**2
+            + l3**2
+            + 2 * l1 * l2 * np.cos(b2)
+            + 2 * l2 * l3 * np.sin(d3)
+            + 2 * l1 * l3 * np.sin(d3 - b2)
+        )
     )

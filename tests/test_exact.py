@@ -1,0 +1,135 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from common import PA10, TABLE_I, annulus_area, limits_deg, unlimited_arm
+from ftw.areas import areas, grid_areas
+from ftw.areas.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries
+from ftw.boundary import arc_area_term
+from ftw.kinematics import forward
+from ftw.robot import Arm, symmetric_limits
+
+
+@pytest.mark.parametrize("name", ["P1", "P2", "P3"])
+def test_table_i_a0_to_every_printed_digit(name):
+    dtheta, a0, *_ = TABLE_I[name]
+    assert round(exact_areas(PA10, symmetric_limits(PA10, dtheta)).A0, 4) == a0
+
+
+def test_table_i_af_of_p2_to_every_printed_digit():
+    assert round(exact_areas(PA10, symmetric_limits(PA10, TABLE_I["P2"][0])).AF, 4) == 0.2223
+
+
+def test_curve_a_closed_form_and_eq16_as_printed():
+    dtheta = TABLE_I["P2"][0]
+    parts = exact_boundaries(PA10, symmetric_limits(PA10, dtheta))
+    d1, d3 = np.radians([dtheta[0], 90 - dtheta[2]])
+    (arc,) = [a for a in parts["W0"].arcs if a.joint == 2 and np.allclose([a.fixed[1], a.fixed[3]], [d1, d3])]
+    assert arc.conditions == ("q1 = a\u03041", "q3 = a\u03323")  # ā1 and a̲3
+    assert arc.area == pytest.approx(curve_a_area(PA10, dtheta), abs=1e-12)
+    l1, l2, l3 = PA10.links
+    d1, d2, d3 = np.radians(dtheta)
+    eq16 = 0.5 * (
+        np.pi * (l2**2 + l3**2) + 2 * np.pi * l2 * l3 * np.sin(d3) - 2 * l1 * l3 * np.sin(d2) * np.cos(d3)
+    )
+    assert abs(eq16 - arc.area) > 0.1  # Eq. (16) as printed is not the integral over curve a
+    # ...but it is for Δθ2 = 90°, where the range 2Δθ2 of θ2 equals π.
+    assert curve_a_area(PA10, [d1, 90, np.degrees(d3)]) == pytest.approx(
+        0.5 * (np.pi * (l2**2 + l3**2) + 2 * np.pi * l2 * l3 * np.sin(d3) - 2 * l1 * l3 * np.cos(d3))
+    )
+
+
+def test_curve_s_of_eq19_integrated_by_hand():
+    dtheta = TABLE_I["P2"][0]
+    l1, l2, l3 = PA10.links
+    b1, b2 = PA10.lower[0], PA10.upper[1]
+    q3 = np.radians(90 - dtheta[2])
+    reach = l1 + l2 * np.exp(1j * b2) + l3 * np.exp(1j * (b2 + q3))
+    start = -np.radians(dtheta[0]) + np.angle(reach)
+    term = arc_area_term(0j, abs(reach), start, b1 + np.angle(reach))
+    assert term == pytest.approx(curve_s_area(PA10, dtheta), abs=1e-12)
+
+
+def test_unlimited_arm_exact_annulus():
+    arm = unlimited_arm((1.0, 0.4, 0.3))
+    result = exact_areas(arm, limits_deg(arm, [-180] * 3, [180] * 3))
+    assert result.A0 == pytest.approx(annulus_area(1.7, 0.3), abs=1e-12)
+    assert result.A0max == pytest.approx(annulus_area(1.7, 0.3), abs=1e-12)
+    assert result.AF == 0
+
+
+def test_free_first_joint_exact_annulus():
+    arm = Arm(
+        "free1",
+        PA10.links,
+        np.array([-np.inf, *PA10.lower[1:]]),
+        np.array([np.inf, *PA10.upper[1:]]),
+        PA10.nominal,
+    )
+    l1, l2, l3 = arm.links
+
+    def radius(q2, q3):
+        q2, q3 = np.radians(q2), np.radians(q3)
+        return abs(l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3)))
+
+    result = exact_areas(arm, limits_deg(arm, [-180, 30, 20], [180, 60, 50]))
+    assert result.A0 == pytest.approx(annulus_area(radius(30, 20), radius(60, 50)), abs=1e-12)
+
+
+def test_loops_are_closed_chains_of_arcs():
+    parts = exact_boundaries(PA10, symmetric_limits(PA10, TABLE_I["P2"][0]))
+    for name, part in parts.items():
+        assert part.loops, name
+        for loop in part.loops:
+            ends = [arc.points(2) for arc in loop]
+            for previous, following in zip(ends, ends[1:] + ends[:1], strict=True):
+                assert np.allclose(previous[-1], following[0], atol=1e-7), name
+        assert part.area == pytest.approx(sum(a.area for a in part.arcs))
+    # The circular arcs are images of configurations with the stated joints fixed.
+    for arc in parts["W0"].arcs:
+        q = np.array([arc.fixed.get(j, arc.start) for j in (1, 2, 3)])
+        assert np.allclose(forward(PA10, q), arc.points(2)[0], atol=1e-12)
+
+
+def test_empty_wf_and_limits_at_physical_bounds():
+    wide = exact_areas(PA10, symmetric_limits(PA10, [90, 50, 60]))
+    assert wide.AF == 0 and wide.details["boundary"]["WF"] == []
+    edge = symmetric_limits(PA10, [94, 53, 60])
+    exact = exact_areas(PA10, edge)
+    grid = grid_areas(PA10, edge, resolution=200)
+    assert abs(exact.A0 - grid.A0) <= grid.errors["A0"]
+    assert exact.A0 <= exact.A0max + 1e-9
+
+
+def _check_against_grid(arm, limits):
+    exact = areas(arm, limits, method="exact").to_dict()
+    grid = grid_areas(arm, limits, resolution=160)
+    for key in ("A0", "AF", "A1", "A2", "A3", "A0max"):
+        assert abs(exact[key] - grid.to_dict()[key]) <= grid.errors[key] + 1e-12, (
+            key,
+            exact[key],
+            grid.to_dict()[key],
+        )
+    assert exact["AF"] <= exact["A0"] + 1e-12 <= exact["A0max"] + 2e-12
+
+
+@settings(max_examples=6)
+@given(st.tuples(st.floats(3, 90), st.floats(3, 50), st.floats(3, 60)))
+def test_exact_agrees_with_grid_on_random_designs(dtheta):
+    _check_against_grid(PA10, symmetric_limits(PA10, dtheta))
+
+
+@settings(max_examples=5)
+@given(
+    st.tuples(st.floats(0.2, 1.0), st.floats(0.2, 1.0), st.floats(0.2, 1.0)),
+    st.tuples(st.floats(60, 170), st.floats(60, 170), st.floats(60, 170)),
+    st.tuples(st.floats(0.1, 0.9), st.floats(0.1, 0.9), st.floats(0.1, 0.9)),
+)
+def test_exact_agrees_with_grid_on_random_arms(links, spans, fractions):
+    spans = np.radians(spans)
+    lower, upper = -spans, spans
+    nominal = lower + np.array(fractions) * (upper - lower)
+    arm = Arm("random", np.array(links), lower, upper, nominal)
+    half = 0.5 * np.minimum(nominal - lower, upper - nominal)
+    _check_against_grid(arm, np.stack([nominal - half, nominal + half], axis=1))
