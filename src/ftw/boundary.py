@@ -45,6 +45,7 @@ REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
 _GROUP_TOL = 1e-9  # circles closer than this (centre and radius, m) are the same circle
 _JOIN_TOL = 1e-7  # arc ends closer than this (m) are the same vertex
 _MIN_RADIUS = 1e-9
+_MIN_PIECE = 1e-9  # radians; shorter pieces are crossings computed twice, and are dropped
 _LOWER_BAR, _OVER_BAR = "\u0332", "\u0304"
 
 
@@ -523,13 +524,13 @@ class Boundary:
 
     @property
     def signature(self) -> tuple:
-        """The boundary's combinatorics: per loop, the sequence of conditions (rotation-normalised)."""
-        loops = []
-        for loop in self.loops:
-            names = [f"{a.joint}|{a.condition}" for a in loop]
-            k = min(range(len(names)), key=lambda i: names[i:] + names[:i])
-            loops.append(tuple(names[k:] + names[:k]))
-        return tuple(sorted(loops))
+        """The boundary's combinatorics: the sorted multiset of its curves, "joint|condition".
+
+        Slivers (|term| < 1e-8 m², a square centimetre) are left out: they come and go with
+        rounding where curves nearly touch.  Comparing signatures tells
+        whether two designs have the same boundary curves (Sec. IV).
+        """
+        return tuple(sorted(f"{a.joint}|{a.condition}" for a in self.arcs if abs(a.area) >= 1e-8))
 
     def to_list(self) -> list[dict]:
         """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
@@ -755,7 +756,7 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
         cuts = np.unique(np.concatenate(cuts))
         hi = np.append(cuts[1:], cuts[0] + TWO_PI)
         for a, b in zip(cuts, hi, strict=True):
-            if b - a <= 1e-12:
+            if b - a <= _MIN_PIECE:
                 continue
             mid = 0.5 * (a + b)
             for member in members_g:
@@ -767,7 +768,7 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
             np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper)
         )
         for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-            if b - a > 1e-12:
+            if b - a > _MIN_PIECE:
                 pieces.append(_Piece("corner", index, float(a), float(b), corner))
     return pieces
 
@@ -854,7 +855,8 @@ def _merge(arm, chain, pieces, circles, forward):
     runs = []
     for index in chain:
         piece = pieces[index]
-        key = (piece.kind, piece.source, id(piece.member))
+        conditions = piece.member[0].conditions if piece.kind == "circle" else piece.member.conditions
+        key = (piece.kind, piece.source, conditions)
         if runs and runs[-1][0] == key:
             runs[-1][1].append(index)
         else:
