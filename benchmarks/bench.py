@@ -45,10 +45,32 @@ def grid_benchmarks():
     return one_400
 
 
+def exact_benchmarks(one_400=None):
+    from ftw.areas.exact import exact_a0max, exact_areas
+
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
+    exact_a0max(arm)  # cached per arm; a sweep computes it once
+    one, _ = timed(lambda: exact_areas(arm, limits, boundaries=False), repeat=5)
+    if one_400 is None:
+        one_400, _ = timed(lambda: ftw.grid_areas(arm, limits, resolution=400))
+    sweep_time, result = timed(lambda: ftw.sweep(arm, method="exact"))
+    print(
+        f"exact: one design (A0, A1-A3, AF)                         {one * 1000:8.1f} ms"
+        f"  = 1/{one_400 / one:5.0f} of the grid at resolution 400"
+    )
+    unresolved = len(result.meta["unresolved"])
+    print(
+        f"exact: default sweep, {len(result.designs)} designs ({unresolved} unresolved)   {sweep_time:8.2f} s"
+        f"  (target < 120 s)"
+    )
+
+
 def main(argv):
     which = set(argv) or {"grid", "exact"}
-    if "grid" in which:
-        grid_benchmarks()
+    one_400 = grid_benchmarks() if "grid" in which else None
+    if "exact" in which:
+        exact_benchmarks(one_400)
 
 
 if __name__ == "__main__":

@@ -140,7 +140,9 @@ def test_exact_agrees_with_grid_on_random_arms(links, spans, fractions):
         pass
 
 
-@pytest.mark.xfail(strict=True, raises=BoundaryError, reason="known gap: nominal at the outstretched singularity")
+@pytest.mark.xfail(
+    strict=True, raises=BoundaryError, reason="known gap: nominal at the outstretched singularity"
+)
 def test_outstretched_nominal_with_equal_links_is_unresolved():
     # Found by the property test above: equal links, θ* = 0 (the arm straight, a singular
     # configuration) and limits symmetric about it.  W3's boundary then has a junction the

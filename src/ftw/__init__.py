@@ -10,14 +10,24 @@ areas.grid (Sec. III) / areas.exact (Secs. IV-V) → sweep (Sec. III) → pareto
 
 from ftw._validation import FtwInputError
 from ftw.areas import Areas, areas, grid_areas
+from ftw.areas.exact import exact_areas, exact_boundaries
+from ftw.boundary import Arc, Boundary, BoundaryError, region_boundary
 from ftw.kinematics import forward, jacobian, null_vector
 from ftw.manifolds import Manifold, self_motion_manifolds
 from ftw.membership import in_w0, in_wf, in_wi, membership
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits, load_arm, preset, preset_names, symmetric_limits
+from ftw.structure import boundary_changes
 from ftw.sweep import Lattice, SweepResult, read_sweep, sweep
 
 __all__ = [
+    "Arc",
+    "Boundary",
+    "BoundaryError",
+    "boundary_changes",
+    "exact_areas",
+    "exact_boundaries",
+    "region_boundary",
     "Areas",
     "Arm",
     "FtwInputError",

@@ -236,7 +236,13 @@ def _boundary_tables(boundaries: dict) -> str:
 @_robot_options
 @_limit_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with lists W0, W1, W2, W3, WF.")
-def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json):
+@click.option(
+    "--plot",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Also draw W0 and WF with every curve labelled (Figs. 5-6) into this folder.",
+)
+def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot):
     """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
     from ftw.areas.exact import exact_boundaries
 
@@ -255,6 +261,78 @@ def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json):
         click.echo(json.dumps(out, indent=2))
     else:
         click.echo(_boundary_tables(out))
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from ftw.figures import plot_boundary, save_figure
+
+        for name, region in (("fig5_w0", "W0"), ("fig6_wf", "WF")):
+            artists = plot_boundary(parts[region])
+            artists["ax"].figure.set_size_inches(9, 5.5)
+            for path in save_figure(artists["ax"].figure, plot / name):
+                click.echo(f"wrote {path}", err=as_json)
+            plt.close(artists["ax"].figure)
+
+
+@cli.command()
+@_robot_options
+@click.option(
+    "--through",
+    "through",
+    nargs=3,
+    type=float,
+    multiple=True,
+    metavar="D1 D2 D3",
+    help="Corners of the path of Δθ (repeat); default P1, P2, P3 of Table I.",
+)
+@click.option("--samples", type=click.IntRange(3, 10_000), default=61, show_default=True)
+@click.option("--json", "as_json", is_flag=True)
+@click.option(
+    "--plot",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Also draw Fig. 4 (the exact front along the path) into this folder.",
+)
+def segment(robot, robot_file, through, samples, as_json, plot):
+    """Where the curves of W0 and WF change along a path of designs (library: ftw.boundary_changes)."""
+    from ftw.structure import PAPER_SEGMENT, boundary_changes
+
+    arm = _load_robot(robot, robot_file)
+    through = [list(p) for p in through] if through else [list(p) for p in PAPER_SEGMENT]
+    if len(through) < 2:
+        raise FtwInputError("through", "give at least two designs (three numbers each)")
+    for point in through:
+        from ftw.robot import symmetric_limits
+
+        symmetric_limits(arm, point, argument="through")
+    report = boundary_changes(arm, through, samples=samples)
+    if as_json:
+        click.echo(json.dumps(report.to_dict(), indent=2))
+    else:
+        click.echo(f"path through {len(through)} designs, {samples} samples; A0max = {report.A0max:.6f} m^2")
+        counts = report.signatures
+        click.echo(
+            f"W0 curves along the path: {sorted(set(counts['W0']))}; WF curves: {sorted(set(counts['WF']))}"
+        )
+        if not report.changes:
+            click.echo("the boundary curves of W0 and WF do not change along the path")
+        for change in report.changes:
+            where = ", ".join(f"{v:.4f}" for v in change.after)
+            text = []
+            if change.appeared:
+                text.append("appears: " + "; ".join(change.appeared))
+            if change.vanished:
+                text.append("vanishes: " + "; ".join(change.vanished))
+            click.echo(f"{change.region} changes at Δθ ≈ [{where}] deg: " + " | ".join(text))
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from ftw.figures import plot_segment, save_figure
+
+        artists = plot_segment(report)
+        for path in save_figure(artists["ax"].figure, plot / "fig4_pareto_segment"):
+            click.echo(f"wrote {path}", err=as_json)
+        plt.close(artists["ax"].figure)
 
 
 def _progress_bar(label):

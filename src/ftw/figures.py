@@ -8,7 +8,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["plot_tradeoff", "save_figure", "sweep_figures"]
+import numpy as np
+
+__all__ = [
+    "paper_boundary_figures",
+    "plot_boundary",
+    "plot_segment",
+    "plot_tradeoff",
+    "save_figure",
+    "sweep_figures",
+]
 
 
 def _axes(ax):
@@ -111,4 +120,168 @@ def sweep_figures(result, folder) -> list[Path]:
         figure = artists["ax"].figure
         paths += save_figure(figure, folder / name)
         plt.close(figure)
+    return paths
+
+
+def plot_boundary(boundary, *, ax=None, labels: bool = True, title: str | None = None) -> dict:
+    """A region with every boundary curve drawn and labelled (Figs. 5 and 6 for W0 and WF).
+
+    Parameters
+    ----------
+    boundary : ftw.boundary.Boundary
+    ax : matplotlib Axes, optional
+    labels : bool, keyword-only
+        Write each curve's letter (as in ``ftw boundary``) at its middle.
+
+    Returns
+    -------
+    dict
+        ``ax``, ``fill`` (the PathPatch of the region), ``curves`` (one Line2D per curve) and
+        ``labels`` (Text artists).
+    """
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    ax = _axes(ax)
+    vertices, codes = [], []
+    for loop in boundary.loops:
+        points = np.concatenate([arc.points(96) for arc in loop])
+        vertices += points.tolist() + [points[0].tolist()]
+        codes += [MplPath.MOVETO] + [MplPath.LINETO] * (len(points) - 1) + [MplPath.CLOSEPOLY]
+    fill = None
+    if vertices:
+        fill = PathPatch(MplPath(vertices, codes), facecolor="0.85", edgecolor="none", label=boundary.region)
+        ax.add_patch(fill)
+    curves, texts = [], []
+    rows = boundary.to_list()
+    colours = [f"C{k % 10}" for k in range(len(rows))]
+    for arc, row, colour in zip(boundary.arcs, rows, colours, strict=True):
+        points = arc.points(96)
+        (line,) = ax.plot(
+            points[:, 0],
+            points[:, 1],
+            color=colour,
+            linewidth=1.8,
+            label=f"{row['curve']}: {row['condition']}",
+        )
+        curves.append(line)
+        if labels:
+            middle = points[len(points) // 2]
+            texts.append(
+                ax.annotate(
+                    row["curve"],
+                    middle,
+                    color=colour,
+                    fontsize=9,
+                    fontweight="bold",
+                    xytext=(3, 3),
+                    textcoords="offset points",
+                )
+            )
+    ax.set_aspect("equal")
+    ax.set(
+        xlabel="$x_1$ (m)",
+        ylabel="$x_2$ (m)",
+        title=title or f"{boundary.region}, area {boundary.area:.4f} m$^2$",
+    )
+    ax.title.set_fontsize(10)
+    ax.grid(True, alpha=0.3)
+    if curves:
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7)
+    ax.autoscale_view()
+    return {"ax": ax, "fill": fill, "curves": curves, "labels": texts}
+
+
+def plot_segment(report, *, ax=None, sweep=None) -> dict:
+    """Fig. 4: the stretch of the Pareto front from P1 to P3, exact, with structure changes marked.
+
+    Parameters
+    ----------
+    report : ftw.structure.SegmentReport
+    sweep : SweepResult, optional
+        Its Pareto-optimal designs near the segment are shown too.
+
+    Returns
+    -------
+    dict
+        ``ax``, ``path`` (Line2D of the exact objectives along the path), ``points`` (the path's
+        corners, P1-P3), ``changes`` (markers where WF's or W0's curves change) and, with a
+        sweep, ``pareto``.
+    """
+    ax = _axes(ax)
+    objectives = report.objectives
+    (path,) = ax.plot(objectives[:, 0], objectives[:, 1], "-", color="C0", label="exact, along P1-P2-P3")
+    corners = [0.0, *np.cumsum(np.linalg.norm(np.diff(report.through, axis=0), axis=1))]
+    corners = np.array(corners) / corners[-1]
+    at = np.array([np.interp(c, report.parameter, objectives[:, 0]) for c in corners])
+    bt = np.array([np.interp(c, report.parameter, objectives[:, 1]) for c in corners])
+    points = ax.scatter(at, bt, marker="o", color="black", zorder=3, label="P1, P2, P3 (Table I)")
+    for k, (x, y) in enumerate(zip(at, bt, strict=True)):
+        ax.annotate(f"P{k + 1}", (x, y), xytext=(5, 5), textcoords="offset points")
+    artists = {"ax": ax, "path": path, "points": points}
+    if report.changes:
+        from ftw.areas.exact import exact_areas
+        from ftw.robot import symmetric_limits
+
+        xy = []
+        for change in report.changes:
+            result = exact_areas(report.arm, symmetric_limits(report.arm, change.after), boundaries=False)
+            xy.append([result.A0_over_A0max, result.AF_over_A0])
+        xy = np.array(xy)
+        artists["changes"] = ax.scatter(
+            xy[:, 0],
+            xy[:, 1],
+            marker="x",
+            color="red",
+            s=60,
+            zorder=4,
+            label="boundary curves of $W_F$ change",
+        )
+    if sweep is not None:
+        mask = sweep.pareto
+        near = (
+            mask & (sweep.objectives[:, 0] >= at.min() - 0.03) & (sweep.objectives[:, 0] <= at.max() + 0.03)
+        )
+        artists["pareto"] = ax.scatter(
+            sweep.objectives[near, 0],
+            sweep.objectives[near, 1],
+            marker="*",
+            color="red",
+            label="Pareto optimal (sweep)",
+        )
+    ax.set(
+        xlabel="$A_0/A_{0max}$",
+        ylabel="$A_F/A_0$",
+        title="Fig. 4. Part of the Pareto front near $A_F/A_0 \\approx A_0/A_{0max} \\approx 0.2$",
+    )
+    ax.title.set_fontsize(10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return artists
+
+
+def paper_boundary_figures(arm, dtheta, folder, *, report=None, sweep=None) -> list[Path]:
+    """Figs. 4, 5 and 6 of the paper (PNG and SVG) in ``folder``."""
+    import matplotlib.pyplot as plt
+
+    from ftw.areas.exact import exact_boundaries
+    from ftw.robot import symmetric_limits
+
+    folder = Path(folder)
+    parts = exact_boundaries(arm, symmetric_limits(arm, dtheta))
+    label = ", ".join(f"Δθ{k + 1} = {v:g}°" for k, v in enumerate(dtheta))
+    paths = []
+    for name, region, number in (("fig5_w0", "W0", 5), ("fig6_wf", "WF", 6)):
+        what = "Pre-failure workspace $W_0$" if region == "W0" else "Failure tolerant workspace $W_F$"
+        artists = plot_boundary(
+            parts[region], title=f"Fig. {number}. {what} for {label}\n(area {parts[region].area:.4f} m$^2$)"
+        )
+        figure = artists["ax"].figure
+        figure.set_size_inches(9, 5.5)
+        paths += save_figure(figure, folder / name)
+        plt.close(figure)
+    if report is not None:
+        artists = plot_segment(report, sweep=sweep)
+        paths += save_figure(artists["ax"].figure, folder / "fig4_pareto_segment")
+        plt.close(artists["ax"].figure)
     return paths

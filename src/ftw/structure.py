@@ -53,6 +53,8 @@ class SegmentReport:
     A0max: float
     changes: list
     signatures: dict  # region -> list of curve counts per sample
+    arm: Arm = None
+    through: np.ndarray = None
 
     @property
     def objectives(self) -> np.ndarray:
@@ -137,4 +139,6 @@ def boundary_changes(
             vanished = tuple(sorted((Counter(s_lo) - Counter(s_hi)).elements()))
             changes.append(StructureChange(region, at(lo), at(hi), appeared, vanished))
     counts = {r: [len(s[r]) for s in sig] for r in regions}
-    return SegmentReport(t, designs, np.array(areas), exact_a0max(arm), changes, counts)
+    return SegmentReport(
+        t, designs, np.array(areas), exact_a0max(arm), changes, counts, arm, np.asarray(through, dtype=float)
+    )
