@@ -12,10 +12,12 @@ from ftw._validation import FtwInputError
 from ftw.areas import Areas, areas, grid_areas
 from ftw.areas.exact import exact_areas, exact_boundaries
 from ftw.boundary import Arc, Boundary, BoundaryError, region_boundary
+from ftw.design import design_for_task
 from ftw.kinematics import forward, jacobian, null_vector
 from ftw.manifolds import Manifold, self_motion_manifolds
-from ftw.membership import in_w0, in_wf, in_wi, membership
+from ftw.membership import explain_point, in_w0, in_wf, in_wi, membership
 from ftw.pareto import pareto_mask
+from ftw.report import reproduce
 from ftw.robot import Arm, Limits, load_arm, preset, preset_names, symmetric_limits
 from ftw.structure import boundary_changes
 from ftw.sweep import Lattice, SweepResult, read_sweep, sweep
@@ -26,6 +28,9 @@ __all__ = [
     "BoundaryError",
     "boundary_changes",
     "exact_areas",
+    "design_for_task",
+    "explain_point",
+    "reproduce",
     "exact_boundaries",
     "region_boundary",
     "Areas",

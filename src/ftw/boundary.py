@@ -524,13 +524,13 @@ class Boundary:
 
     @property
     def signature(self) -> tuple:
-        """The boundary's combinatorics: the sorted multiset of its curves, "joint|condition".
+        """The boundary's combinatorics: the sorted multiset of its curves, "θj varies, condition".
 
         Slivers (|term| < 1e-8 m², a square centimetre) are left out: they come and go with
         rounding where curves nearly touch.  Comparing signatures tells
         whether two designs have the same boundary curves (Sec. IV).
         """
-        return tuple(sorted(f"{a.joint}|{a.condition}" for a in self.arcs if abs(a.area) >= 1e-8))
+        return tuple(sorted(f"θ{a.joint} varies, {a.condition}" for a in self.arcs if abs(a.area) >= 1e-8))
 
     def to_list(self) -> list[dict]:
         """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""

@@ -432,6 +432,201 @@ def figures(sweep_file, out):
         click.echo(f"wrote {path}")
 
 
+@cli.command()
+@_robot_options
+@click.option(
+    "--task",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="CSV of task points x, y in metres.",
+)
+@click.option(
+    "--disc", nargs=3, type=float, default=None, metavar="X Y R", help="A disc-shaped task region (m)."
+)
+@click.option(
+    "--polygon",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="CSV of a polygonal task region's vertices x, y (m).",
+)
+@click.option(
+    "--weight",
+    type=float,
+    default=None,
+    help="Recommend by weight*A0/A0max + (1-weight)*AF/A0 instead of the largest min of the two.",
+)
+@click.option(
+    "--from", "start", nargs=3, type=float, default=(5, 5, 5), show_default=True, metavar="D1 D2 D3"
+)
+@click.option(
+    "--to", "stop", nargs=3, type=float, default=(90, 50, 60), show_default=True, metavar="D1 D2 D3"
+)
+@click.option("--step", type=float, default=5, show_default=True)
+@click.option(
+    "--method",
+    type=click.Choice(["grid", "exact"]),
+    default="grid",
+    show_default=True,
+    help="How the designs' areas are computed (coverage is always exact per point).",
+)
+@click.option("--resolution", type=int, default=200, show_default=True)
+@click.option("--fail", "fail", type=int, multiple=True, metavar="J")
+@click.option("--json", "as_json", is_flag=True)
+def design(
+    robot, robot_file, task, disc, polygon, weight, start, stop, step, method, resolution, fail, as_json
+):
+    """Artificial limits whose WF contains a task, and their trade-offs (library: ftw.design_for_task)."""
+    from ftw.design import design_for_task, disc_points, polygon_points, read_points
+    from ftw.sweep import Lattice
+
+    arm = _load_robot(robot, robot_file)
+    given = [g for g in (task, disc, polygon) if g is not None]
+    if len(given) != 1:
+        raise FtwInputError("task", "give exactly one of --task FILE, --disc X Y R, --polygon FILE")
+    if task is not None:
+        points = read_points(task)
+    elif disc is not None:
+        points = disc_points(disc[:2], disc[2])
+    else:
+        points = polygon_points(read_points(polygon, argument="polygon"))
+    result = design_for_task(
+        arm,
+        points,
+        lattice=Lattice.from_range(start, stop, step),
+        weight=weight,
+        method=method,
+        resolution=resolution,
+        failures=_failures(arm, fail),
+    )
+    if as_json:
+        out = result.to_dict()
+        out["task_points"] = len(points)
+        click.echo(json.dumps(out, indent=2))
+        return
+    click.echo(
+        f"task: {len(points)} points; {result.covering} of {result.designs} designs keep all of them in WF"
+    )
+    if result.recommended is None:
+        click.echo(
+            "no design of the lattice covers the task: try a smaller task, another arm, or a finer lattice"
+        )
+        return
+    best = result.recommended
+    click.echo(f"recommended ({result.rule}; verified point by point: {'yes' if result.verified else 'NO'}):")
+    for j in range(3):
+        click.echo(
+            f"  joint {j + 1}: [{best.lower[j]:.3f}, {best.upper[j]:.3f}] deg  (θ* ± {best.dtheta[j]:g})"
+        )
+    click.echo(
+        f"  A0 = {best.A0:.4f} m^2, AF = {best.AF:.4f} m^2, A0/A0max = {best.A0_over_A0max:.4f}, "
+        f"AF/A0 = {best.AF_over_A0:.4f}"
+    )
+    click.echo(f"Pareto-optimal covering designs ({len(result.pareto)}):")
+    click.echo(f"{'d1':>6}{'d2':>6}{'d3':>6}{'A0/A0max':>10}{'AF/A0':>10}")
+    for d in result.pareto:
+        mark = "  <- recommended" if d is best else ""
+        click.echo(
+            f"{d.dtheta[0]:>6g}{d.dtheta[1]:>6g}{d.dtheta[2]:>6g}{d.A0_over_A0max:>10.4f}{d.AF_over_A0:>10.4f}{mark}"
+        )
+
+
+@cli.command()
+@_robot_options
+@click.option("--point", nargs=2, type=float, required=True, metavar="X Y", help="Workspace point (m).")
+@_limit_options
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Draw the manifolds in joint space with the limit boxes (PNG or SVG by suffix).",
+)
+@click.option("--json", "as_json", is_flag=True)
+def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json):
+    """A point's self-motion manifolds and why it is (not) in W0, each Wi, WF (library: ftw.explain_point)."""
+    from ftw.manifolds import self_motion_manifolds
+    from ftw.membership import explain_point
+
+    arm = _load_robot(robot, robot_file)
+    limits = _load_limits(arm, dtheta, lower, upper) if (dtheta or lower or upper) else None
+    manifolds = self_motion_manifolds(arm, point)
+    out = {"point": list(point), "components": len(manifolds), "branches": [m.branches for m in manifolds]}
+    if limits is not None:
+        out["membership"] = explain_point(arm, point, limits, failures=_failures(arm, fail))
+    if as_json:
+        click.echo(json.dumps(out, indent=2))
+    else:
+        click.echo(f"x = ({point[0]:g}, {point[1]:g}) m: {len(manifolds)} self-motion manifold(s)")
+        for name, entry in out.get("membership", {}).items():
+            click.echo(f"  {name}: {'yes' if entry['member'] else 'no '}  {entry['why']}")
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from ftw.figures import plot_manifolds
+
+        artists = plot_manifolds(arm, point, limits)
+        figure = artists["axes"][0].figure
+        from ftw._io import atomic_write
+
+        with atomic_write(plot, "wb") as file:
+            figure.savefig(file, format=(plot.suffix[1:] or "png"), dpi=150)
+        plt.close(figure)
+        click.echo(f"wrote {plot}", err=as_json)
+
+
+@cli.command()
+@_robot_options
+@_limit_options
+@click.option(
+    "--points",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="CSV of points x, y in metres.",
+)
+@click.option("--json", "as_json", is_flag=True)
+def check(robot, robot_file, dtheta, lower, upper, fail, points, as_json):
+    """Membership of each point in W0, W1-W3 and WF (library: ftw.membership)."""
+    from ftw.design import read_points
+    from ftw.membership import membership
+
+    arm = _load_robot(robot, robot_file)
+    limits = _load_limits(arm, dtheta, lower, upper)
+    xy = read_points(points, argument="points")
+    result = membership(arm, xy, limits, failures=_failures(arm, fail))
+    rows = [
+        {
+            "x": float(p[0]),
+            "y": float(p[1]),
+            "W0": bool(result.w0[k]),
+            "W1": bool(result.wi[0, k]),
+            "W2": bool(result.wi[1, k]),
+            "W3": bool(result.wi[2, k]),
+            "WF": bool(result.wf[k]),
+        }
+        for k, p in enumerate(xy)
+    ]
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+        return
+    click.echo(f"{'x':>10}{'y':>10}  W0  W1  W2  W3  WF")
+    for row in rows:
+        flags = "".join(f"{'yes' if row[k] else 'no':>4}" for k in ("W0", "W1", "W2", "W3", "WF"))
+        click.echo(f"{row['x']:>10.4f}{row['y']:>10.4f}{flags}")
+    click.echo(f"{int(result.wf.sum())} of {len(rows)} points in WF")
+
+
+@cli.command()
+@click.option(
+    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("reproduction"), show_default=True
+)
+@click.option("--resolution", type=int, default=400, show_default=True, help="Grid of the Figs. 2-3 sweep.")
+def reproduce(out, resolution):
+    """Regenerate Figs. 1-6, Tables I-III, a comparison and report.html (library: ftw.reproduce)."""
+    from ftw.report import reproduce as run
+
+    paths = run(out, resolution=resolution, progress=lambda message: click.echo(f"... {message}", err=True))
+    click.echo(f"wrote {len(paths)} files to {out}/ (open {out / 'report.html'})")
+
+
 def main(argv=None):
     """Entry point of the ``ftw`` console script."""
     argv = _fix_fail_argv(list(sys.argv[1:] if argv is None else argv))

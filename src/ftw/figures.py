@@ -285,3 +285,89 @@ def paper_boundary_figures(arm, dtheta, folder, *, report=None, sweep=None) -> l
         paths += save_figure(artists["ax"].figure, folder / "fig4_pareto_segment")
         plt.close(artists["ax"].figure)
     return paths
+
+
+def plot_arm(arm, q=None, *, ax=None) -> dict:
+    """Fig. 1: the arm drawn in a configuration (default its nominal θ*), links and joints.
+
+    Returns ``ax``, ``links`` (Line2D) and ``joints`` (PathCollection).
+    """
+    ax = _axes(ax)
+    q = arm.nominal if q is None else np.asarray(q, dtype=float)
+    angles = np.cumsum(q)
+    points = np.concatenate([[0j], np.cumsum(arm.links * np.exp(1j * angles))])
+    (links,) = ax.plot(points.real, points.imag, "-", color="C0", linewidth=4, solid_capstyle="round")
+    joints = ax.scatter(points.real[:-1], points.imag[:-1], s=80, color="white", edgecolor="black", zorder=3)
+    ax.scatter(points.real[-1:], points.imag[-1:], s=60, marker="s", color="C3", zorder=3)
+    for k in range(3):
+        middle = 0.5 * (points[k] + points[k + 1])
+        ax.annotate(
+            f"$l_{k + 1}$ = {arm.links[k]:g} m",
+            (middle.real, middle.imag),
+            xytext=(6, 6),
+            textcoords="offset points",
+        )
+    degrees = ", ".join(f"{v:g}°" for v in np.degrees(q))
+    ax.set_aspect("equal")
+    ax.margins(0.25)
+    ax.set(xlabel="$x_1$ (m)", ylabel="$x_2$ (m)", title=f"Fig. 1. {arm.name} in θ = [{degrees}]")
+    ax.grid(True, alpha=0.3)
+    return {"ax": ax, "links": links, "joints": joints}
+
+
+def plot_manifolds(arm, point, limits=None, *, axes=None) -> dict:
+    """A point's self-motion manifolds in joint space, projected on (θ1, θ2), (θ1, θ3), (θ2, θ3).
+
+    The artificial-limit box is drawn dashed in red, the physical limits solid in grey.
+
+    Parameters
+    ----------
+    axes : sequence of three matplotlib Axes, optional
+
+    Returns
+    -------
+    dict
+        ``axes``, ``curves`` (per manifold, its three Line2D) and ``boxes``.
+    """
+    from matplotlib.patches import Rectangle
+
+    from ftw.manifolds import self_motion_manifolds
+    from ftw.membership import limits_array
+
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _axes(None)
+        figure, axes = plt.subplots(1, 3, figsize=(13, 4.3), layout="constrained")
+    physical = arm.physical.array
+    box = None if limits is None else limits_array(limits)
+    manifolds = self_motion_manifolds(arm, point)
+    pairs = [(0, 1), (0, 2), (1, 2)]
+    curves, boxes = [], []
+    for m, manifold in enumerate(manifolds):
+        q = np.degrees(manifold.wrapped(physical[:, 0] + 0.5 * (physical[:, 1] - physical[:, 0]) - np.pi))
+        lines = []
+        for ax, (i, j) in zip(axes, pairs, strict=True):
+            (line,) = ax.plot(q[:, i], q[:, j], color=f"C{m}", label=f"$M_{m + 1}$")
+            lines.append(line)
+        curves.append(lines)
+    for ax, (i, j) in zip(axes, pairs, strict=True):
+        lo, hi = np.degrees(physical[[i, j], 0]), np.degrees(physical[[i, j], 1])
+        boxes.append(
+            ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor="0.5", label="physical limits"))
+        )
+        if box is not None:
+            lo, hi = np.degrees(box[[i, j], 0]), np.degrees(box[[i, j], 1])
+            boxes.append(
+                ax.add_patch(
+                    Rectangle(
+                        lo, *(hi - lo), fill=False, edgecolor="red", linestyle="--", label="artificial limits"
+                    )
+                )
+            )
+        ax.set(xlabel=f"θ{i + 1} (deg)", ylabel=f"θ{j + 1} (deg)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    x, y = np.asarray(point, dtype=float)
+    axes[1].set_title(f"Self-motion manifolds of x = ({x:g}, {y:g}) m: {len(manifolds)} component(s)")
+    return {"axes": list(axes), "curves": curves, "boxes": boxes}

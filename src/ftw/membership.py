@@ -36,6 +36,7 @@ __all__ = [
     "limits_array",
     "w0_distance_table",
     "wi_half_widths",
+    "explain_point",
 ]
 
 _TOL = 1e-10
@@ -336,3 +337,52 @@ def wi_half_widths(arm: Arm, points) -> np.ndarray:
     return np.stack(
         [feasible_intervals(arm, points, j, physical).half_width(arm.nominal[j]) for j in range(3)]
     )
+
+
+def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
+    """Why one point is or is not in W0, each Wi and WF, in words and numbers (degrees).
+
+    Returns
+    -------
+    dict
+        ``W0``, ``W1``, ``W2``, ``W3``, ``WF``: each ``{"member": bool, "why": str}``; the Wi entries
+        also list ``uncovered``, the locked angles of [a_i, ā_i] (degrees) after which the point
+        cannot be reached with the other joints inside their physical limits.
+    """
+    limits = limits_array(limits)
+    failures = arm.failures if failures is None else tuple(failures)
+    point = check_finite_array(point, "point", shape=(2,)).reshape(1, 2)
+    out = {}
+    w0 = bool(in_w0(arm, point, limits)[0])
+    out["W0"] = {
+        "member": w0,
+        "why": "a configuration inside the artificial limits reaches it"
+        if w0
+        else "no configuration inside the artificial limits reaches it",
+    }
+    for j in range(3):
+        intervals = feasible_intervals(arm, point, j, _wi_limits(arm, limits, j))
+        lo, hi = limits[j]
+        member = bool(intervals.covers(lo, hi)[0])
+        start, end = intervals.breaks[0, :-1], intervals.breaks[0, 1:]
+        bad = intervals.known[0] & ~intervals.feasible[0] & (np.minimum(end, hi) > np.maximum(start, lo))
+        uncovered = [
+            [float(np.degrees(max(s, lo))), float(np.degrees(min(e, hi)))]
+            for s, e in zip(start[bad], end[bad], strict=True)
+        ]
+        if member:
+            why = (
+                f"for every lock angle θ{j + 1} in [{np.degrees(lo):g}, {np.degrees(hi):g}] deg the other "
+                "joints reach it within their physical limits"
+            )
+        else:
+            spans = ", ".join(f"[{a:.3f}, {b:.3f}]" for a, b in uncovered)
+            why = (
+                f"if joint {j + 1} locks at θ{j + 1} in {spans} deg, no configuration within the physical "
+                "limits reaches it"
+            )
+        out[f"W{j + 1}"] = {"member": member, "why": why, "uncovered": uncovered}
+    wf = w0 and all(out[f"W{j}"]["member"] for j in failures)
+    missing = [name for name in ["W0"] + [f"W{j}" for j in failures] if not out[name]["member"]]
+    out["WF"] = {"member": wf, "why": "in W0 and in every Wi of F" if wf else f"not in {', '.join(missing)}"}
+    return out

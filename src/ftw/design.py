@@ -1,0 +1,220 @@
+"""Task-driven design: artificial limits whose WF contains a task (the paper's closing use case).
+
+An automation engineer gives the task as workspace points, or as a region (disc or polygon) that is
+sampled into points.  ftw tests every design of a lattice of symmetric limits for whether all task
+points are in its WF, using the per-point work of the sweep (:func:`ftw.membership.w0_distance_table`
+and :func:`ftw.membership.wi_half_widths`, which decide membership exactly for every design at once),
+keeps the covering designs, finds their Pareto front for (A0/A0max, AF/A0) and recommends one.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ftw._validation import FtwInputError, check_finite_array
+from ftw.membership import membership
+from ftw.pareto import pareto_mask
+from ftw.robot import Arm, symmetric_limits
+from ftw.sweep import Lattice, _grid_chunk, sweep
+
+__all__ = ["Design", "DesignResult", "design_for_task", "read_points", "disc_points", "polygon_points"]
+
+
+def read_points(path, *, argument: str = "task") -> np.ndarray:
+    """(N, 2) points from a CSV of x, y in metres (a header row is allowed)."""
+    path = Path(path)
+    try:
+        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+    except (OSError, UnicodeDecodeError) as error:
+        raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
+    points = []
+    for number, row in enumerate(rows, start=1):
+        cells = [c.strip() for c in row if c.strip()]
+        if not cells or cells[0].startswith("#"):
+            continue
+        try:
+            values = [float(c) for c in cells[:2]]
+        except ValueError:
+            if number == 1:
+                continue  # a header
+            raise FtwInputError(argument, f"{path}:{number}: expected two numbers x, y in metres") from None
+        if len(values) != 2 or not np.isfinite(values).all():
+            raise FtwInputError(argument, f"{path}:{number}: expected two finite numbers x, y in metres")
+        points.append(values)
+    if not points:
+        raise FtwInputError(argument, f"{path}: no points (expected rows of x, y in metres)")
+    return np.array(points)
+
+
+def disc_points(centre, radius, *, spacing: float = 0.01) -> np.ndarray:
+    """Points sampling a disc: its rim every ``spacing`` m and a square lattice inside."""
+    centre = check_finite_array(centre, "disc", shape=(2,))
+    radius = float(check_finite_array(radius, "disc", positive=True))
+    count = max(16, int(np.ceil(2 * np.pi * radius / spacing)))
+    angle = np.linspace(0, 2 * np.pi, count, endpoint=False)
+    rim = centre + radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+    axis = np.arange(-radius, radius + spacing / 2, spacing)
+    x, y = np.meshgrid(axis, axis)
+    inside = np.hypot(x, y) < radius
+    return np.concatenate([rim, centre + np.stack([x[inside], y[inside]], axis=1)])
+
+
+def polygon_points(vertices, *, spacing: float = 0.01) -> np.ndarray:
+    """Points sampling a polygon: its edges every ``spacing`` m and a square lattice inside."""
+    from matplotlib.path import Path as MplPath
+
+    vertices = check_finite_array(vertices, "polygon", shape=(-1, 2))
+    if len(vertices) < 3:
+        raise FtwInputError("polygon", "a polygon needs at least three vertices")
+    edges = []
+    for a, b in zip(vertices, np.roll(vertices, -1, axis=0), strict=True):
+        count = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
+        edges.append(a + np.linspace(0, 1, count, endpoint=False)[:, None] * (b - a))
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    x, y = np.meshgrid(np.arange(lo[0], hi[0], spacing), np.arange(lo[1], hi[1], spacing))
+    grid = np.stack([x.ravel(), y.ravel()], axis=1)
+    inside = grid[MplPath(vertices).contains_points(grid)]
+    return np.concatenate([*edges, inside])
+
+
+@dataclasses.dataclass(frozen=True)
+class Design:
+    """One candidate set of artificial limits and its areas."""
+
+    dtheta: np.ndarray  # (3,) degrees
+    lower: np.ndarray  # (3,) degrees
+    upper: np.ndarray
+    A0: float
+    AF: float
+    A0_over_A0max: float
+    AF_over_A0: float
+    score: float
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (degrees, m²)."""
+        return {
+            "dtheta": self.dtheta.tolist(),
+            "lower": self.lower.tolist(),
+            "upper": self.upper.tolist(),
+            "A0": self.A0,
+            "AF": self.AF,
+            "A0_over_A0max": self.A0_over_A0max,
+            "AF_over_A0": self.AF_over_A0,
+            "score": self.score,
+        }
+
+
+@dataclasses.dataclass
+class DesignResult:
+    """The outcome of :func:`design_for_task`."""
+
+    recommended: Design | None
+    pareto: list  # covering Pareto-optimal designs, by increasing A0/A0max
+    covering: int  # how many designs of the lattice cover the task
+    designs: int  # how many were tried
+    rule: str
+    verified: bool  # the recommendation's WF holds every task point, by the direct per-point test
+    method: str
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict; ``recommended`` is None when no design covers the task."""
+        return {
+            "recommended": None if self.recommended is None else self.recommended.to_dict(),
+            "pareto": [d.to_dict() for d in self.pareto],
+            "covering_designs": self.covering,
+            "designs_tried": self.designs,
+            "rule": self.rule,
+            "verified": self.verified,
+            "area_method": self.method,
+        }
+
+
+def design_for_task(
+    arm: Arm,
+    task,
+    *,
+    lattice: Lattice | None = None,
+    weight: float | None = None,
+    method: str = "grid",
+    resolution: int = 200,
+    failures=None,
+    workers: int | None = None,
+) -> DesignResult:
+    """Artificial limits whose failure-tolerant workspace contains every task point.
+
+    Parameters
+    ----------
+    arm : Arm
+    task : (N, 2) array
+        Task points in metres.
+    lattice : Lattice, optional, keyword-only
+        Designs to try; default the paper's lattice.
+    weight : float in [0, 1], optional, keyword-only
+        Recommend the covering Pareto design maximising weight·A0/A0max + (1 - weight)·AF/A0.
+        Default (None): maximise min(A0/A0max, AF/A0), the balanced choice of Sec. III.
+    method : {"grid", "exact"}, keyword-only
+        How the areas of the designs are computed; coverage is always decided exactly per point.
+
+    Returns
+    -------
+    DesignResult
+
+    Examples
+    --------
+    >>> from ftw.robot import preset
+    >>> from ftw.sweep import Lattice
+    >>> result = design_for_task(preset("pa10"), [[0.0, 0.5], [0.1, 0.55]],
+    ...                          lattice=Lattice((10.0, 20.0), (20.0, 30.0), (20.0, 30.0)), resolution=60)
+    >>> result.recommended is not None and result.verified
+    True
+    """
+    task = check_finite_array(task, "task", shape=(-1, 2))
+    if len(task) == 0:
+        raise FtwInputError("task", "no task points")
+    if weight is not None and not 0 <= float(weight) <= 1:
+        raise FtwInputError("weight", f"expected a number from 0 to 1, got {weight!r}")
+    lattice = Lattice.from_range() if lattice is None else lattice
+    failures = arm.failures if failures is None else tuple(failures)
+    axes = [np.radians(a) for a in lattice.axes]
+    counts, _ = _grid_chunk(arm, task, axes, failures)
+    covers = counts[:, 1] == len(task)
+    designs = lattice.designs
+    rule = (
+        "largest min(A0/A0max, AF/A0)"
+        if weight is None
+        else f"largest {weight:g}·A0/A0max + {1 - weight:g}·AF/A0"
+    )
+    if not covers.any():
+        return DesignResult(None, [], 0, len(designs), rule, False, method)
+    result = sweep(arm, lattice, method=method, resolution=resolution, failures=failures, workers=workers)
+    objectives = result.objectives
+    index = np.flatnonzero(covers & np.isfinite(objectives).all(axis=1))
+    front = index[pareto_mask(objectives[index])]
+    if weight is None:
+        score = np.min(objectives[front], axis=1)
+    else:
+        score = weight * objectives[front, 0] + (1 - weight) * objectives[front, 1]
+    order = np.argsort(objectives[front, 0])
+    chosen = []
+    for k in order:
+        d = front[k]
+        limits = symmetric_limits(arm, designs[d])
+        chosen.append(
+            Design(
+                designs[d],
+                np.degrees(limits.lower),
+                np.degrees(limits.upper),
+                float(result.areas[d, 0]),
+                float(result.areas[d, 1]),
+                float(objectives[d, 0]),
+                float(objectives[d, 1]),
+                float(score[k]),
+            )
+        )
+    best = max(chosen, key=lambda design: design.score)
+    check = membership(arm, task, symmetric_limits(arm, best.dtheta), failures=failures)
+    return DesignResult(best, chosen, int(covers.sum()), len(designs), rule, bool(check.wf.all()), method)

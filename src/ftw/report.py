@@ -1,0 +1,278 @@
+"""Reproduce the paper: Figs. 1-6 and Tables I-III, a side-by-side comparison, one HTML report.
+
+:func:`reproduce` writes into a folder: ``fig1_arm`` ... ``fig6_wf`` (PNG and SVG), ``table1.md`` /
+``.csv``, ``table2.md`` / ``.csv`` (W0's curves), ``table3.md`` / ``.csv`` (WF's curves),
+``comparison.md`` (the paper's numbers beside ftw's, each difference explained) and ``report.html``
+(everything in one self-contained file; hovering a design of the Pareto plot shows its Δθ and
+areas).  The grid sweep of Figs. 2-3 is cached as ``sweep.csv`` and reused when present.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ftw._io import atomic_write
+from ftw.areas.exact import exact_areas, exact_boundaries
+from ftw.areas.grid import grid_areas
+from ftw.robot import Arm, symmetric_limits
+from ftw.structure import PAPER_SEGMENT, boundary_changes
+from ftw.sweep import read_sweep, sweep
+
+__all__ = ["PAPER_TABLE_I", "reproduce"]
+
+PAPER_TABLE_I = {
+    "P1": ([23.3, 44.2, 39.9], 0.9408, 0.2333, 0.1729, 0.2480),
+    "P2": ([24.4, 45.1, 40.9], 0.9932, 0.2223, 0.1826, 0.2239),
+    "P3": ([29.9, 50.6, 46.8], 1.3030, 0.1600, 0.2395, 0.1228),
+}
+
+_EXPLAIN = {
+    "A0": "agrees to every printed digit",
+    "AF": "P2 agrees to every printed digit; P1 and P3 differ in the last digit because the curves "
+    "bounding WF change between P1 and P3 (see the Sec. IV check), while the paper used Table III's",
+    "A0/A0max": "ftw's exact A0max is {a0max:.6f} m²; Table I implies about 5.44 m²",
+    "AF/A0": "follows from A0 and AF",
+}
+
+
+def _markdown(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _write_table(folder: Path, stem: str, title: str, header, rows) -> list[Path]:
+    with atomic_write(folder / f"{stem}.md") as file:
+        file.write(f"# {title}\n\n" + _markdown(header, rows))
+    with atomic_write(folder / f"{stem}.csv", newline="") as file:
+        writer = csv.writer(file)
+        writer.writerow(header)
+        writer.writerows(rows)
+    return [folder / f"{stem}.md", folder / f"{stem}.csv"]
+
+
+def _curve_rows(boundary):
+    rows = []
+    for arc in boundary.to_list():
+        cells = []
+        for j in (1, 2, 3):
+            if arc["joint"] == j:
+                cells.append(f"{arc['from']:.3f} to {arc['to']:.3f}")
+            else:
+                cells.append(f"{arc['fixed'][str(j)]:.3f}")
+        rows.append([arc["curve"], *cells, arc["condition"], f"{arc['area']:.6f}"])
+    return rows
+
+
+def _pareto_svg(result) -> str:
+    """An SVG scatter of Fig. 3 whose points carry <title> tooltips: hover shows Δθ and areas."""
+    width, height, pad = 640, 440, 50
+    x, y = result.objectives[:, 0], result.objectives[:, 1]
+    sx = lambda v: pad + (v - 0) / (max(x.max(), 1e-9) * 1.05) * (width - 2 * pad)  # noqa: E731
+    sy = lambda v: height - pad - v / 1.05 * (height - 2 * pad)  # noqa: E731
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-size="12">',
+        f'<rect width="{width}" height="{height}" fill="white"/>',
+        f'<line x1="{pad}" y1="{height - pad}" x2="{width - pad}" y2="{height - pad}" stroke="black"/>',
+        f'<line x1="{pad}" y1="{pad}" x2="{pad}" y2="{height - pad}" stroke="black"/>',
+        f'<text x="{width / 2}" y="{height - 12}" text-anchor="middle">A0/A0max</text>',
+        f'<text x="14" y="{height / 2}" transform="rotate(-90 14 {height / 2})" '
+        'text-anchor="middle">AF/A0</text>',
+    ]
+    for tick in np.linspace(0, 1, 6):
+        parts.append(f'<text x="{pad - 6}" y="{sy(tick) + 4:.1f}" text-anchor="end">{tick:.1f}</text>')
+    for tick in np.linspace(0, x.max(), 6):
+        parts.append(
+            f'<text x="{sx(tick):.1f}" y="{height - pad + 16}" text-anchor="middle">{tick:.2f}</text>'
+        )
+    order = np.argsort(result.pareto)  # Pareto points last, on top
+    for k in order:
+        d, a = result.designs[k], result.areas[k]
+        tip = (
+            f"Δθ = [{d[0]:g}, {d[1]:g}, {d[2]:g}] deg; A0 = {a[0]:.4f}, AF = {a[1]:.4f} m²; "
+            f"A0/A0max = {x[k]:.4f}, AF/A0 = {y[k]:.4f}" + (" (Pareto optimal)" if result.pareto[k] else "")
+        )
+        colour, size = ("red", 4.5) if result.pareto[k] else ("#777", 2.2)
+        parts.append(
+            f'<circle class="{"pareto" if result.pareto[k] else "design"}" cx="{sx(x[k]):.1f}" '
+            f'cy="{sy(y[k]):.1f}" r="{size}" fill="{colour}"><title>{html.escape(tip)}</title></circle>'
+        )
+    parts.append("</svg>")
+    return "".join(parts)
+
+
+def _png_base64(path: Path) -> str:
+    return base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def reproduce(
+    folder, *, arm: Arm | None = None, resolution: int = 400, samples: int = 41, progress=None
+) -> list[Path]:
+    """Regenerate every figure and table of the paper into ``folder`` (see the module docstring).
+
+    Returns the paths written.
+    """
+    import matplotlib.pyplot as plt
+
+    from ftw import figures
+    from ftw.robot import preset
+
+    arm = preset("pa10") if arm is None else arm
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    def step(message):
+        if progress:
+            progress(message)
+
+    step("Fig. 1")
+    artists = figures.plot_arm(arm)
+    written += figures.save_figure(artists["ax"].figure, folder / "fig1_arm")
+    plt.close(artists["ax"].figure)
+
+    cache = folder / "sweep.csv"
+    result = None
+    if cache.exists():
+        try:
+            result = read_sweep(cache)
+            if result.meta.get("resolution") != resolution or result.meta.get("robot") != arm.to_dict():
+                result = None
+        except ValueError:
+            result = None
+    if result is None:
+        step(f"sweep of {2160} designs at resolution {resolution}")
+        result = sweep(arm, resolution=resolution, journal=folder / "sweep.csv.partial")
+        written += result.write(cache)
+    step("Figs. 2-3")
+    written += figures.sweep_figures(result, folder)
+
+    step("Sec. IV check and Fig. 4")
+    report = boundary_changes(arm, PAPER_SEGMENT, samples=samples)
+    artists = figures.plot_segment(report, sweep=result)
+    written += figures.save_figure(artists["ax"].figure, folder / "fig4_pareto_segment")
+    plt.close(artists["ax"].figure)
+
+    step("Figs. 5-6, Tables I-III")
+    p2 = PAPER_TABLE_I["P2"][0]
+    written += figures.paper_boundary_figures(arm, p2, folder)
+    parts = exact_boundaries(arm, symmetric_limits(arm, p2))
+    header = ["curve", "θ1 (deg)", "θ2 (deg)", "θ3 (deg)", "condition satisfied", "Green's term (m²)"]
+    written += _write_table(
+        folder, "table2", f"Table II: boundaries of W0 for Δθ = {p2}", header, _curve_rows(parts["W0"])
+    )
+    written += _write_table(
+        folder, "table3", f"Table III: boundaries of WF for Δθ = {p2}", header, _curve_rows(parts["WF"])
+    )
+
+    rows, comparison = [], []
+    for name, (dtheta, a0, af, r1, r2) in PAPER_TABLE_I.items():
+        exact = exact_areas(arm, symmetric_limits(arm, dtheta), boundaries=False)
+        grid = grid_areas(arm, symmetric_limits(arm, dtheta), resolution=resolution)
+        rows.append(
+            [
+                name,
+                dtheta,
+                f"{exact.A0:.4f}",
+                f"{exact.AF:.4f}",
+                f"{exact.A0_over_A0max:.4f}",
+                f"{exact.AF_over_A0:.4f}",
+                f"{grid.A0:.4f} ± {grid.errors['A0']:.4f}",
+                f"{grid.AF:.4f} ± {grid.errors['AF']:.4f}",
+            ]
+        )
+        for label, paper, ours in (
+            ("A0", a0, exact.A0),
+            ("AF", af, exact.AF),
+            ("A0/A0max", r1, exact.A0_over_A0max),
+            ("AF/A0", r2, exact.AF_over_A0),
+        ):
+            same = f"{ours:.4f}" == f"{paper:.4f}"
+            why = "agrees to every printed digit" if same else _EXPLAIN[label].format(a0max=exact.A0max)
+            comparison.append([name, label, f"{paper:.4f}", f"{ours:.6f}", f"{ours - paper:+.6f}", why])
+    written += _write_table(
+        folder,
+        "table1",
+        "Table I, recomputed (exact; grid ± its error bound)",
+        [
+            "point",
+            "Δθ (deg)",
+            "A0",
+            "AF",
+            "A0/A0max",
+            "AF/A0",
+            f"A0 grid {resolution}²",
+            f"AF grid {resolution}²",
+        ],
+        rows,
+    )
+    changes = [
+        [
+            c.region,
+            ", ".join(f"{v:.4f}" for v in c.after),
+            "; ".join(c.appeared) or "-",
+            "; ".join(c.vanished) or "-",
+        ]
+        for c in report.changes
+    ]
+    text = (
+        "# The paper's numbers beside ftw's\n\n"
+        + _markdown(["point", "quantity", "paper", "ftw (exact)", "difference", "why"], comparison)
+        + "\n## Sec. IV: do the boundary curves hold from P1 to P3?\n\n"
+        + f"W0 has {sorted(set(report.signatures['W0']))} curves along the path (the claim holds for W0); "
+        + f"WF has {sorted(set(report.signatures['WF']))}.\n\n"
+        + _markdown(["region", "changes at Δθ (deg)", "appears", "vanishes"], changes)
+        + "\n## Eq. (16)\n\nAs printed, Eq. (16) replaces the range 2Δθ2 of θ2 by π; ftw integrates "
+        "curve a as Δθ2 (l2² + l3² + 2 l2 l3 sin Δθ3) − l1 l3 sin Δθ2 cos Δθ3 (docs/paper-differences.md).\n"
+    )
+    with atomic_write(folder / "comparison.md") as file:
+        file.write(text)
+    written.append(folder / "comparison.md")
+
+    step("report.html")
+    buffer = io.StringIO()
+    buffer.write(
+        "<!doctype html><html><head><meta charset='utf-8'><title>ftw: reproduction of Naik et al.</title>"
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px}circle.pareto:hover{r:7}</style>"
+        "</head><body><h1>Failure-tolerant workspace of the planar PA-10: reproduction</h1>"
+    )
+    buffer.write("<h2>Fig. 3, interactive (hover a point)</h2>" + _pareto_svg(result))
+    for stem, caption in (
+        ("fig1_arm", "Fig. 1"),
+        ("fig2_tradeoff", "Fig. 2"),
+        ("fig3_tradeoff_normalised", "Fig. 3"),
+        ("fig4_pareto_segment", "Fig. 4"),
+        ("fig5_w0", "Fig. 5"),
+        ("fig6_wf", "Fig. 6"),
+    ):
+        buffer.write(
+            f"<h2>{caption}</h2><img alt='{caption}' style='max-width:100%' "
+            f"src='data:image/png;base64,{_png_base64(folder / (stem + '.png'))}'/>"
+        )
+    for stem in ("table1", "table2", "table3"):
+        with open(folder / f"{stem}.csv", encoding="utf-8") as file:
+            table = list(csv.reader(file))
+        buffer.write(f"<h2>{stem.replace('table', 'Table ')}</h2><table>")
+        buffer.write("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in table[0]) + "</tr>")
+        for row in table[1:]:
+            buffer.write("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>")
+        buffer.write("</table>")
+    buffer.write(
+        "<h2>The paper's numbers beside ftw's</h2><table><tr>"
+        + "".join(f"<th>{h}</th>" for h in ["point", "quantity", "paper", "ftw", "difference", "why"])
+        + "</tr>"
+    )
+    for row in comparison:
+        buffer.write("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>")
+    buffer.write("</table></body></html>")
+    with atomic_write(folder / "report.html") as file:
+        file.write(buffer.getvalue())
+    written.append(folder / "report.html")
+    return written
