@@ -336,6 +336,8 @@ def segment(robot, robot_file, through, samples, as_json, plot):
 
 
 def _progress_bar(label):
+    if not sys.stderr.isatty():
+        return None  # no bar in logs and pipes
     state = {}
 
     def update(done, total):

@@ -197,7 +197,8 @@ def read_sweep(path) -> SweepResult:
         a0max = float(rows[0]["A0max"])
     except (ValueError, KeyError, TypeError, AttributeError) as error:
         raise FtwInputError(argument, f"not an ftw sweep file ({error})") from None
-    if not (np.isfinite(designs).all() and np.isfinite(areas).all() and np.isfinite(a0max)):
+    # NaN areas mark designs an exact sweep could not resolve; anything else must be finite.
+    if not (np.isfinite(designs).all() and np.isfinite(a0max) and not np.isinf(areas).any()):
         raise FtwInputError(argument, "not an ftw sweep file (non-finite values)")
     return SweepResult(designs, areas, a0max, meta)
 
