@@ -367,6 +367,12 @@ def _progress_bar(label):
 @click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
 @click.option("--resolution", type=int, default=200, show_default=True)
 @click.option("--workers", type=int, default=None, help="Processes (default: every core).")
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help='Send the work to a dask.distributed scheduler (tcp://host:8786); needs pip install ".[dask]".',
+)
 @click.option("--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints (1-based).")
 @click.option(
     "--out",
@@ -375,7 +381,7 @@ def _progress_bar(label):
     show_default=True,
     help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.",
 )
-def sweep(robot, robot_file, start, stop, step, method, resolution, workers, fail, out):
+def sweep(robot, robot_file, start, stop, step, method, resolution, workers, scheduler, fail, out):
     """Sweep symmetric limits over a lattice of Δθ (library: ftw.sweep)."""
     from ftw.sweep import Lattice
     from ftw.sweep import sweep as run
@@ -392,6 +398,7 @@ def sweep(robot, robot_file, start, stop, step, method, resolution, workers, fai
         journal=out.with_name(out.name + ".partial"),
         progress=_progress_bar("sweep"),
         failures=failures,
+        scheduler=scheduler,
     )
     paths = result.write(out)
     click.echo(

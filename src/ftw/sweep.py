@@ -287,6 +287,7 @@ def sweep(
     journal=None,
     progress: Callable[[int, int], None] | None = None,
     failures=None,
+    scheduler: str | None = None,
 ) -> SweepResult:
     """Areas of every design of a lattice of symmetric limits (paper Sec. III).
 
@@ -306,6 +307,9 @@ def sweep(
     progress : callable(done, total), optional, keyword-only
     failures : sequence of int, optional, keyword-only
         Failure index set F (1-based), default ``arm.failures``.
+    scheduler : str, optional, keyword-only
+        Address of a ``dask.distributed`` scheduler ("tcp://host:8786"): the work is sent there
+        instead of to local processes.  The results are the same to the last digit.
 
     Returns
     -------
@@ -330,7 +334,7 @@ def sweep(
         designs = lattice.designs
         chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
         tasks = [(_exact_chunk, (arm, designs[c], failures)) for c in chunks]
-        results = _run(tasks, workers, _Journal(journal, meta), progress)
+        results = _run(tasks, workers, _Journal(journal, meta), progress, scheduler)
         areas = np.concatenate([r[0] for r in results])
         meta["unresolved"] = [designs[k].tolist() for k in np.flatnonzero(np.isnan(areas).any(axis=1))]
         return SweepResult(designs, areas, exact_a0max(arm), meta)
@@ -341,7 +345,7 @@ def sweep(
     n_chunks = max(4 * workers, -(-len(grid.points) // 8192))
     chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
     tasks = [(_grid_chunk, (arm, grid.points[c], axes, failures)) for c in chunks]
-    results = _run(tasks, workers, _Journal(journal, meta), progress)
+    results = _run(tasks, workers, _Journal(journal, meta), progress, scheduler)
     counts = sum(r[0] for r in results)
     full = sum(r[1] for r in results)
     return SweepResult(lattice.designs, counts * grid.cell_area, full * grid.cell_area, meta)
@@ -361,8 +365,11 @@ def _exact_chunk(arm: Arm, designs, failures):
     return out, 0
 
 
-def _run(tasks, workers, book, progress):
-    """Run (function, arguments) tasks on ``workers`` processes, journalled; results in task order."""
+def _run(tasks, workers, book, progress, scheduler=None):
+    """Run (function, arguments) tasks, journalled; results in task order.
+
+    Locally on ``workers`` processes, or on the ``dask.distributed`` cluster at ``scheduler``.
+    """
     n = len(tasks)
     results = {k: book.load(k) for k in range(n)}
     todo = [k for k, r in results.items() if r is None]
@@ -378,7 +385,9 @@ def _run(tasks, workers, book, progress):
         if progress:
             progress(done, n)
 
-    if workers == 1 or len(todo) <= 1:
+    if scheduler is not None:
+        _run_on_cluster(tasks, todo, scheduler, finish)
+    elif workers == 1 or len(todo) <= 1:
         for k in todo:
             function, arguments = tasks[k]
             finish(k, function(*arguments))
@@ -389,3 +398,25 @@ def _run(tasks, workers, book, progress):
                 finish(futures[future], future.result())
     book.remove()
     return [results[k] for k in range(n)]
+
+
+def _run_on_cluster(tasks, todo, scheduler, finish):
+    """Send tasks to a dask.distributed scheduler; each finished task is journalled at once.
+
+    Dask reruns the tasks of a worker that dies elsewhere (``retries``), so a lost worker costs only
+    its own chunks; if the whole run stops, the journal keeps what finished.
+    """
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise FtwInputError("scheduler", 'a cluster needs dask.distributed: pip install ".[dask]"') from None
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as error:
+        raise FtwInputError(
+            "scheduler", f"cannot reach a dask scheduler at {scheduler!r} ({error})"
+        ) from None
+    with client:
+        futures = {client.submit(tasks[k][0], *tasks[k][1], pure=False, retries=3): k for k in todo}
+        for future in as_completed(futures):
+            finish(futures[future], future.result())
