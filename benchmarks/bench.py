@@ -1,7 +1,7 @@
 """Speed of ftw's main jobs, printed as seconds and as ratios to baselines run in the same process.
 
 Run:  python benchmarks/bench.py            (all)
-      python benchmarks/bench.py grid       (only the grid figures)
+      python benchmarks/bench.py grid       (only the grid figures; also: exact, cluster)
 """
 
 from __future__ import annotations
@@ -71,7 +71,33 @@ def main(argv):
     one_400 = grid_benchmarks() if "grid" in which else None
     if "exact" in which:
         exact_benchmarks(one_400)
+    if "cluster" in which or not argv:
+        cluster_benchmarks()
 
 
 if __name__ == "__main__":
     main(sys.argv[1:])
+
+
+def cluster_benchmarks():
+    """Designs per second locally and on a local two-worker dask cluster, in the same run."""
+    try:
+        from distributed import LocalCluster
+    except ImportError:
+        print("cluster: dask.distributed not installed (pip install '.[dask]')")
+        return
+    arm = ftw.preset("pa10")
+    small = Lattice.from_range((20, 40, 40), (30, 50, 50), 5)  # 27 designs
+    large = Lattice.from_range((10, 30, 30), (40, 50, 50), 5)  # 175 designs
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        for lattice in (small, large):
+            n = len(lattice.designs)
+            local, _ = timed(lambda lattice=lattice: ftw.sweep(arm, lattice, method="exact", workers=2))
+            remote, _ = timed(
+                lambda lattice=lattice: ftw.sweep(arm, lattice, method="exact", scheduler=address)
+            )
+            print(
+                f"cluster: exact sweep of {n:4d} designs: local 2 processes {n / local:6.1f} designs/s, "
+                f"dask 2 workers {n / remote:6.1f} designs/s  (cluster/local time {remote / local:4.2f})"
+            )

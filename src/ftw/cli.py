@@ -636,6 +636,80 @@ def reproduce(out, resolution):
     click.echo(f"wrote {len(paths)} files to {out}/ (open {out / 'report.html'})")
 
 
+@cli.command()
+@_robot_options
+@click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (6 variables) instead of Δθ (3).")
+@click.option("--population", type=click.IntRange(4, 100_000), default=40, show_default=True)
+@click.option("--generations", type=click.IntRange(1, 100_000), default=30, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--method", type=click.Choice(["exact", "grid"]), default="exact", show_default=True)
+@click.option(
+    "--resolution", type=int, default=100, show_default=True, help="Grid cells a side (grid method)."
+)
+@click.option(
+    "--compare",
+    "compare",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A sweep file of the same problem: print hypervolume and best min ratio beside it.",
+)
+@click.option("--workers", type=int, default=None)
+@click.option("--json", "as_json", is_flag=True)
+def optimize(
+    robot,
+    robot_file,
+    asymmetric,
+    population,
+    generations,
+    seed,
+    method,
+    resolution,
+    compare,
+    workers,
+    as_json,
+):
+    """Continuous Pareto optimisation of the limits with NSGA-II (library: ftw.optimise_limits)."""
+    from ftw.optimize import compare_fronts, optimise_limits
+    from ftw.sweep import read_sweep
+
+    arm = _load_robot(robot, robot_file)
+    lattice = read_sweep(compare) if compare is not None else None
+    result = optimise_limits(
+        arm,
+        symmetric=not asymmetric,
+        population=population,
+        generations=generations,
+        seed=seed,
+        method=method,
+        resolution=resolution,
+        workers=workers,
+    )
+    out = result.to_dict()
+    if lattice is not None:
+        out["comparison"] = compare_fronts(result.objectives, lattice.objectives)
+    if as_json:
+        click.echo(json.dumps(out, indent=2))
+        return
+    kind = "asymmetric [a_i, ā_i]" if asymmetric else "symmetric Δθ"
+    click.echo(
+        f"NSGA-II, {kind}, {method} areas, seed {seed}: {result.evaluations} designs evaluated, "
+        f"{len(result.objectives)} on the front"
+    )
+    click.echo(f"hypervolume {result.hypervolume:.5f}; best min(A0/A0max, AF/A0) {result.best_balanced:.5f}")
+    if lattice is not None:
+        c = out["comparison"]
+        click.echo(
+            f"lattice ({compare}): hypervolume {c['lattice_hypervolume']:.5f}; "
+            f"best min {c['lattice_best_min_ratio']:.5f}"
+        )
+    click.echo(f"{'lower (deg)':>26}  {'upper (deg)':>26}{'A0/A0max':>10}{'AF/A0':>10}")
+    for lo, hi, o in zip(result.lower, result.upper, result.objectives, strict=True):
+        click.echo(
+            f"{' '.join(f'{v:8.3f}' for v in lo):>26}  {' '.join(f'{v:8.3f}' for v in hi):>26}"
+            f"{o[0]:>10.4f}{o[1]:>10.4f}"
+        )
+
+
 def main(argv=None):
     """Entry point of the ``ftw`` console script."""
     argv = _fix_fail_argv(list(sys.argv[1:] if argv is None else argv))

@@ -1,0 +1,219 @@
+"""Continuous Pareto optimisation of the artificial limits with NSGA-II (pymoo), beyond the lattice.
+
+Symmetric limits θ* ± Δθ have 3 variables; asymmetric limits [a_i, ā_i] anywhere inside the
+physical range have 6 (θ* need not be their centre).  Both objectives of the paper, A0/A0max and
+AF/A0, are maximised; every population is evaluated as one batch on all cores.  Seeded runs are
+reproducible.  :func:`compare_fronts` puts a front beside the lattice front of the same problem.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import os
+
+import numpy as np
+
+from ftw._validation import FtwInputError, check_choice
+from ftw.areas import Method
+from ftw.pareto import pareto_mask
+from ftw.robot import Arm
+
+__all__ = ["OptimisationResult", "compare_fronts", "hypervolume", "optimise_limits"]
+
+
+def hypervolume(objectives) -> float:
+    """Area dominated by a set of (A0/A0max, AF/A0) points (both maximised) above the origin."""
+    points = np.asarray(objectives, dtype=float).reshape(-1, 2)
+    points = points[np.isfinite(points).all(axis=1)]
+    points = points[pareto_mask(points)] if len(points) else points
+    if not len(points):
+        return 0.0
+    order = np.argsort(-points[:, 0])
+    x, y = points[order, 0], points[order, 1]
+    # Staircase: x decreasing, y increasing along the front.
+    best_y = np.maximum.accumulate(y)
+    widths = x - np.r_[x[1:], 0.0]
+    return float(np.sum(widths * best_y))
+
+
+def _evaluate(arm, limits_batch, method, resolution, failures):
+    from ftw.areas import areas
+    from ftw.boundary import BoundaryError
+
+    out = np.zeros((len(limits_batch), 2))
+    for k, limits in enumerate(limits_batch):
+        try:
+            result = areas(arm, limits, method=method, resolution=resolution, failures=failures)
+        except BoundaryError:
+            continue  # unresolved: scored as the worst design
+        out[k] = [result.A0_over_A0max, result.AF_over_A0]
+    return out
+
+
+@dataclasses.dataclass
+class OptimisationResult:
+    """The non-dominated designs NSGA-II found.
+
+    Attributes
+    ----------
+    lower, upper : (n, 3) arrays
+        Artificial limits of each front design, degrees.
+    objectives : (n, 2) array
+        A0/A0max and AF/A0.
+    symmetric : bool
+    evaluations : int
+    seed : int
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    objectives: np.ndarray
+    symmetric: bool
+    evaluations: int
+    seed: int
+
+    @property
+    def hypervolume(self) -> float:
+        """Hypervolume of the front (reference point at the origin)."""
+        return hypervolume(self.objectives)
+
+    @property
+    def best_balanced(self) -> float:
+        """The largest min(A0/A0max, AF/A0) on the front."""
+        return float(np.max(np.min(self.objectives, axis=1))) if len(self.objectives) else 0.0
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {
+            "symmetric": self.symmetric,
+            "seed": self.seed,
+            "evaluations": self.evaluations,
+            "hypervolume": self.hypervolume,
+            "best_min_ratio": self.best_balanced,
+            "front": [
+                {
+                    "lower": lo.tolist(),
+                    "upper": hi.tolist(),
+                    "A0_over_A0max": float(o[0]),
+                    "AF_over_A0": float(o[1]),
+                }
+                for lo, hi, o in zip(self.lower, self.upper, self.objectives, strict=True)
+            ],
+        }
+
+
+def optimise_limits(
+    arm: Arm,
+    *,
+    symmetric: bool = True,
+    population: int = 40,
+    generations: int = 30,
+    seed: int = 0,
+    method: str = "exact",
+    resolution: int = 100,
+    failures=None,
+    workers: int | None = None,
+) -> OptimisationResult:
+    """NSGA-II on the artificial limits, maximising (A0/A0max, AF/A0).
+
+    Parameters
+    ----------
+    symmetric : bool, keyword-only
+        Optimise Δθ (3 variables) or [a_i, ā_i] (6 variables, each inside the physical range).
+    population, generations, seed : int, keyword-only
+    method : {"exact", "grid"}, keyword-only
+        How each design's areas are computed (``resolution`` for the grid).
+
+    Returns
+    -------
+    OptimisationResult
+    """
+    try:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.core.problem import Problem
+        from pymoo.optimize import minimize
+    except ImportError:
+        raise FtwInputError("optimize", 'needs pymoo: pip install ".[optimize]"') from None
+    method = check_choice(method, Method, "method")
+    if population < 4 or generations < 1:
+        raise FtwInputError("population", "use a population of at least 4 and at least 1 generation")
+    failures = arm.failures if failures is None else tuple(failures)
+    workers = os.cpu_count() or 1 if workers is None else int(workers)
+    physical = arm.physical.array
+    nominal = arm.nominal
+    if symmetric:
+        most = np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal)
+        lower_bound, upper_bound = np.full(3, np.radians(0.5)), most
+    else:
+        lower_bound = np.concatenate([physical[:, 0], physical[:, 0]])
+        upper_bound = np.concatenate([physical[:, 1], physical[:, 1]])
+
+    def to_limits(x):
+        if symmetric:
+            return np.stack([nominal - x, nominal + x], axis=1)
+        a, b = x[:3], x[3:]
+        return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+    count = {"n": 0}
+
+    class LimitsProblem(Problem):
+        def __init__(self):
+            super().__init__(n_var=len(lower_bound), n_obj=2, xl=lower_bound, xu=upper_bound)
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            batch = [to_limits(row) for row in x]
+            count["n"] += len(batch)
+            if pool is None:
+                values = _evaluate(arm, batch, method, resolution, failures)
+            else:
+                chunks = np.array_split(np.arange(len(batch)), workers)
+                parts = pool.map(
+                    _evaluate,
+                    [arm] * len(chunks),
+                    [[batch[k] for k in c] for c in chunks],
+                    [method] * len(chunks),
+                    [resolution] * len(chunks),
+                    [failures] * len(chunks),
+                )
+                values = np.concatenate(list(parts))
+            out["F"] = -values
+
+    try:
+        result = minimize(
+            LimitsProblem(), NSGA2(pop_size=population), ("n_gen", generations), seed=seed, verbose=False
+        )
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    x = np.atleast_2d(result.X)
+    objectives = -np.atleast_2d(result.F)
+    limits = np.array([to_limits(row) for row in x])
+    keep = pareto_mask(objectives)
+    order = np.argsort(objectives[keep, 0])
+    return OptimisationResult(
+        np.degrees(limits[keep, :, 0])[order],
+        np.degrees(limits[keep, :, 1])[order],
+        objectives[keep][order],
+        symmetric,
+        count["n"],
+        seed,
+    )
+
+
+def compare_fronts(front_objectives, lattice_objectives) -> dict:
+    """Hypervolume and best min(A0/A0max, AF/A0) of a front beside the lattice front."""
+    lattice = np.asarray(lattice_objectives, dtype=float)
+    front = np.asarray(front_objectives, dtype=float)
+
+    def best(values):
+        values = values[np.isfinite(values).all(axis=1)]
+        return float(np.max(np.min(values, axis=1))) if len(values) else 0.0
+
+    return {
+        "hypervolume": hypervolume(front),
+        "lattice_hypervolume": hypervolume(lattice),
+        "best_min_ratio": best(front),
+        "lattice_best_min_ratio": best(lattice),
+    }
