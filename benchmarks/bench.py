@@ -75,10 +75,6 @@ def main(argv):
         cluster_benchmarks()
 
 
-if __name__ == "__main__":
-    main(sys.argv[1:])
-
-
 def cluster_benchmarks():
     """Designs per second locally and on a local two-worker dask cluster, in the same run."""
     try:
@@ -101,3 +97,7 @@ def cluster_benchmarks():
                 f"cluster: exact sweep of {n:4d} designs: local 2 processes {n / local:6.1f} designs/s, "
                 f"dask 2 workers {n / remote:6.1f} designs/s  (cluster/local time {remote / local:4.2f})"
             )
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
