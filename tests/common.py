@@ -34,3 +34,38 @@ def random_configurations(rng, limits_array, count):
 
 def annulus_area(outer, inner):
     return np.pi * (outer**2 - inner**2)
+
+
+def free_first_joint_arm():
+    """PA-10 links and joint 2-3 limits, joint 1 free: W0 of a (q2, q3) box is an annulus."""
+    return Arm(
+        "free1",
+        PA10.links,
+        np.array([-np.inf, *PA10.lower[1:]]),
+        np.array([np.inf, *PA10.upper[1:]]),
+        PA10.nominal,
+    )
+
+
+def free_first_joint_annulus(arm, q2_range, q3_range):
+    """Exact W0 area for q2 in q2_range, q3 in q3_range (degrees) when every cosine decreases on the box."""
+    l1, l2, l3 = arm.links
+
+    def radius(q2, q3):
+        q2, q3 = np.radians(q2), np.radians(q3)
+        return abs(l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3)))
+
+    return annulus_area(radius(q2_range[0], q3_range[0]), radius(q2_range[1], q3_range[1]))
+
+
+def run_cli(capsys, *argv):
+    """Run the ftw command line in-process: (exit status, stdout, stderr)."""
+    import pytest
+
+    from ftw.cli import main
+
+    with pytest.raises(SystemExit) as info:
+        main(list(argv))
+        raise SystemExit(0)
+    out, err = capsys.readouterr()
+    return info.value.code or 0, out, err

@@ -2,15 +2,11 @@ import json
 
 import pytest
 
-from ftw.cli import main
+from common import run_cli
 
 
 def run(capsys, *argv):
-    with pytest.raises(SystemExit) as info:
-        main(list(argv))
-        raise SystemExit(0)
-    out, err = capsys.readouterr()
-    return info.value.code or 0, out, err
+    return run_cli(capsys, *argv)
 
 
 def test_area_json_has_the_documented_keys(capsys):

@@ -2,8 +2,7 @@ import json
 
 import pytest
 
-from common import PA10
-from ftw.cli import main
+from common import PA10, run_cli
 from ftw.design import design_for_task, disc_points, polygon_points, read_points
 from ftw.membership import in_wf
 from ftw.report import reproduce
@@ -45,11 +44,7 @@ def test_task_regions_and_files(tmp_path):
 
 
 def run(capsys, *argv):
-    with pytest.raises(SystemExit) as info:
-        main(list(argv))
-        raise SystemExit(0)
-    out, err = capsys.readouterr()
-    return info.value.code or 0, out, err
+    return run_cli(capsys, *argv)
 
 
 def test_design_check_manifold_commands(capsys, tmp_path):

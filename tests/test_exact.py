@@ -3,7 +3,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from common import PA10, TABLE_I, annulus_area, limits_deg, unlimited_arm
+from common import (
+    PA10,
+    TABLE_I,
+    annulus_area,
+    free_first_joint_annulus,
+    free_first_joint_arm,
+    limits_deg,
+    unlimited_arm,
+)
 from ftw.areas import areas, grid_areas
 from ftw.areas.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries
 from ftw.boundary import BoundaryError, arc_area_term
@@ -60,21 +68,9 @@ def test_unlimited_arm_exact_annulus():
 
 
 def test_free_first_joint_exact_annulus():
-    arm = Arm(
-        "free1",
-        PA10.links,
-        np.array([-np.inf, *PA10.lower[1:]]),
-        np.array([np.inf, *PA10.upper[1:]]),
-        PA10.nominal,
-    )
-    l1, l2, l3 = arm.links
-
-    def radius(q2, q3):
-        q2, q3 = np.radians(q2), np.radians(q3)
-        return abs(l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3)))
-
+    arm = free_first_joint_arm()
     result = exact_areas(arm, limits_deg(arm, [-180, 30, 20], [180, 60, 50]))
-    assert result.A0 == pytest.approx(annulus_area(radius(30, 20), radius(60, 50)), abs=1e-12)
+    assert result.A0 == pytest.approx(free_first_joint_annulus(arm, (30, 60), (20, 50)), abs=1e-12)
 
 
 def test_loops_are_closed_chains_of_arcs():

@@ -1,7 +1,15 @@
 import numpy as np
 import pytest
 
-from common import PA10, TABLE_I, annulus_area, limits_deg, unlimited_arm
+from common import (
+    PA10,
+    TABLE_I,
+    annulus_area,
+    free_first_joint_annulus,
+    free_first_joint_arm,
+    limits_deg,
+    unlimited_arm,
+)
 from ftw.areas import areas, grid_areas
 from ftw.robot import Arm, symmetric_limits
 
@@ -37,21 +45,9 @@ def test_grid_converges_on_the_annulus():
 def test_free_first_joint_sweeps_an_annulus():
     # Joint 1 free: W0 is the annulus between the extreme radii |l1 + l2 e^{iq2} + l3 e^{i(q2+q3)}|
     # over the (q2, q3) box; here every cosine decreases on the box, so the extremes are corners.
-    arm = Arm(
-        "free1",
-        PA10.links,
-        np.array([-np.inf, *PA10.lower[1:]]),
-        np.array([np.inf, *PA10.upper[1:]]),
-        PA10.nominal,
-    )
+    arm = free_first_joint_arm()
     limits = limits_deg(arm, [-180, 30, 20], [180, 60, 50])
-    l1, l2, l3 = arm.links
-
-    def radius(q2, q3):
-        q2, q3 = np.radians(q2), np.radians(q3)
-        return abs(l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3)))
-
-    exact = annulus_area(radius(30, 20), radius(60, 50))
+    exact = free_first_joint_annulus(arm, (30, 60), (20, 50))
     result = grid_areas(arm, limits, resolution=300)
     _check(result.A0, exact, result.errors["A0"])
     assert result.A0 == pytest.approx(exact, rel=0.01)
