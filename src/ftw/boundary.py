@@ -922,7 +922,7 @@ def _merge(arm, chain, pieces, circles, forward):
     return arcs
 
 
-def _active_corners(arm: Arm, corners, member, samples: int = 97):
+def _active_corners(arm: Arm, corners, member, samples: int = 41):
     """Corner curves cut down to where they may be boundary, judged on a sampling of each.
 
     A fast path only: if a short boundary stretch slips between samples the loops do not close
