@@ -161,6 +161,10 @@ def test_exact_area_and_boundary_json(capsys):
 
 def test_unresolved_design_says_so_with_status_3(capsys, tmp_path):
     robot = tmp_path / "straight.toml"
-    robot.write_text('links = [1, 1, 1]\nlower = [-60, -60, -60]\nupper = [60, 60, 60]\nnominal = [0, 0, 0]\n')
-    code, out, err = run(capsys, "area", "--robot-file", str(robot), "--dtheta", "30", "30", "30", "--method", "exact")
+    robot.write_text(
+        "links = [1, 1, 1]\nlower = [-60, -60, -60]\nupper = [60, 60, 60]\nnominal = [0, 0, 0]\n"
+    )
+    code, out, err = run(
+        capsys, "area", "--robot-file", str(robot), "--dtheta", "30", "30", "30", "--method", "exact"
+    )
     assert code == 3 and out == "" and "cannot compute exact areas" in err and "Traceback" not in err

@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 
 from common import PA10, run_cli
@@ -119,3 +120,18 @@ def test_reproduce_writes_every_figure_and_table(tmp_path):
         "0.9932",
         "1.3030",
     ]
+
+
+def test_design_among_listed_asymmetric_limits():
+    task = disc_points([0.1, 0.55], 0.05)
+    limits = np.array(
+        [
+            [[-0.06, 19.18], [-76.1, 101.94], [-96.01, 87.0]],
+            [[-25.0, 25.0], [45.0, 135.0], [45.0, 135.0]],
+            [[-30.0, 20.0], [50.0, 140.0], [40.0, 125.0]],
+        ]
+    )
+    result = design_for_task(PA10, task, limits=limits, resolution=60)
+    assert result.covering >= 1 and result.verified
+    for design in result.pareto:
+        assert in_wf(PA10, task, np.radians(np.stack([design.lower, design.upper], axis=1))).all()

@@ -100,13 +100,18 @@ def test_empty_wf_and_limits_at_physical_bounds():
 
 def _check_against_grid(arm, limits):
     exact = areas(arm, limits, method="exact").to_dict()
-    grid = grid_areas(arm, limits, resolution=160)
-    for key in ("A0", "AF", "A1", "A2", "A3", "A0max"):
-        assert abs(exact[key] - grid.to_dict()[key]) <= grid.errors[key] + 1e-12, (
-            key,
-            exact[key],
-            grid.to_dict()[key],
-        )
+    for resolution in (160, 640):
+        # A sliver thinner than a cell is invisible to the coarse grid (its bound is then 0):
+        # such a disagreement must vanish on a grid four times finer.
+        grid = grid_areas(arm, limits, resolution=resolution)
+        bad = [
+            k
+            for k in ("A0", "AF", "A1", "A2", "A3", "A0max")
+            if abs(exact[k] - grid.to_dict()[k]) > grid.errors[k] + 1e-12
+        ]
+        if not bad:
+            break
+    assert not bad, [(k, exact[k], grid.to_dict()[k], grid.errors[k]) for k in bad]
     assert exact["AF"] <= exact["A0"] + 1e-12 <= exact["A0max"] + 2e-12
 
 

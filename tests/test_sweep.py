@@ -6,7 +6,7 @@ import pytest
 from common import PA10
 from ftw.areas import grid_areas
 from ftw.robot import symmetric_limits
-from ftw.sweep import COLUMNS, Lattice, read_sweep, sweep
+from ftw.sweep import COLUMNS, LIMIT_COLUMNS, Lattice, read_sweep, sweep
 
 SMALL = Lattice((10.0, 25.0, 40.0), (20.0, 45.0), (15.0, 40.0))
 
@@ -53,7 +53,7 @@ def test_write_and_read_back(tmp_path):
     result = sweep(PA10, SMALL, resolution=40, workers=1)
     csv_path, json_path = result.write(tmp_path / "s.csv")
     header = csv_path.read_text().splitlines()[0].split(",")
-    assert header == COLUMNS
+    assert header == COLUMNS + LIMIT_COLUMNS
     back = read_sweep(csv_path)
     assert np.array_equal(back.areas, result.areas) and np.array_equal(back.pareto, result.pareto)
     assert json.loads(json_path.read_text())["meta"]["resolution"] == 40
@@ -65,3 +65,35 @@ def test_lattice_outside_physical_range_is_refused():
 
     with pytest.raises(FtwInputError, match="--to|to"):
         sweep(PA10, Lattice.from_range((5, 5, 5), (100, 50, 60), 5), resolution=20)
+
+
+def test_sweep_of_listed_asymmetric_limits():
+    from ftw.areas.exact import exact_areas
+
+    limits = np.array(
+        [[[-0.06, 19.18], [-76.1, 101.94], [-96.01, 87.0]], [[-20.0, 20.0], [50.0, 130.0], [50.0, 130.0]]]
+    )
+    exact = sweep(PA10, limits=limits, method="exact", workers=1)
+    assert np.isnan(exact.designs[0]).all() and exact.designs[1].tolist() == [20, 40, 40]
+    for k in range(2):
+        one = exact_areas(PA10, np.radians(limits[k]), boundaries=False)
+        assert np.allclose(exact.areas[k], [one.A0, one.AF, *one.Ai], rtol=0, atol=1e-12)
+    grid = sweep(PA10, limits=limits, resolution=60, workers=1)
+    lattice = sweep(PA10, Lattice((20.0,), (40.0,), (40.0,)), resolution=60, workers=1)
+    assert np.allclose(grid.areas[1], lattice.areas[0], atol=2 * lattice.meta["cell"] ** 2)
+    one = grid_areas(PA10, np.radians(limits[0]), resolution=60)
+    assert np.allclose(grid.areas[0], [one.A0, one.AF, *one.Ai])
+
+
+def test_listed_limits_files(tmp_path):
+    from ftw import FtwInputError
+    from ftw.sweep import read_limits
+
+    path = tmp_path / "l.csv"
+    path.write_text("lower1,lower2,lower3,upper1,upper2,upper3\n-10,40,40,10,130,130\n")
+    assert read_limits(path).tolist() == [[[-10, 10], [40, 130], [40, 130]]]
+    path.write_text("a,b\n1,2\n")
+    with pytest.raises(FtwInputError, match="lower1"):
+        read_limits(path)
+    with pytest.raises(FtwInputError, match="physical"):
+        sweep(PA10, limits=[[[-100, 10], [40, 130], [40, 130]]], method="exact")

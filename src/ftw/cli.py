@@ -375,23 +375,34 @@ def _progress_bar(label):
 )
 @click.option("--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints (1-based).")
 @click.option(
+    "--limits",
+    "limits_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Sweep these designs instead of a lattice: CSV with lower1..3, upper1..3 in degrees.",
+)
+@click.option(
     "--out",
     type=click.Path(dir_okay=False, path_type=Path),
     default=Path("sweep.csv"),
     show_default=True,
     help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.",
 )
-def sweep(robot, robot_file, start, stop, step, method, resolution, workers, scheduler, fail, out):
-    """Sweep symmetric limits over a lattice of Δθ (library: ftw.sweep)."""
-    from ftw.sweep import Lattice
+def sweep(
+    robot, robot_file, start, stop, step, method, resolution, workers, scheduler, fail, out, limits_file
+):
+    """Sweep symmetric limits over a lattice of Δθ, or any listed limits (library: ftw.sweep)."""
+    from ftw.sweep import Lattice, read_limits
     from ftw.sweep import sweep as run
 
     arm = _load_robot(robot, robot_file)
-    lattice = Lattice.from_range(start, stop, step)
+    limits = read_limits(limits_file) if limits_file is not None else None
+    lattice = Lattice.from_range(start, stop, step) if limits is None else None
     failures = _failures(arm, fail)
     result = run(
         arm,
         lattice,
+        limits=limits,
         method=method,
         resolution=resolution,
         workers=workers,
@@ -480,13 +491,33 @@ def figures(sweep_file, out):
 )
 @click.option("--resolution", type=int, default=200, show_default=True)
 @click.option("--fail", "fail", type=int, multiple=True, metavar="J")
+@click.option(
+    "--limits",
+    "limits_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Consider these designs instead of a lattice: CSV with lower1..3, upper1..3 (degrees).",
+)
 @click.option("--json", "as_json", is_flag=True)
 def design(
-    robot, robot_file, task, disc, polygon, weight, start, stop, step, method, resolution, fail, as_json
+    robot,
+    robot_file,
+    task,
+    disc,
+    polygon,
+    weight,
+    start,
+    stop,
+    step,
+    method,
+    resolution,
+    fail,
+    limits_file,
+    as_json,
 ):
     """Artificial limits whose WF contains a task, and their trade-offs (library: ftw.design_for_task)."""
     from ftw.design import design_for_task, disc_points, polygon_points, read_points
-    from ftw.sweep import Lattice
+    from ftw.sweep import Lattice, read_limits
 
     arm = _load_robot(robot, robot_file)
     given = [g for g in (task, disc, polygon) if g is not None]
@@ -501,7 +532,8 @@ def design(
     result = design_for_task(
         arm,
         points,
-        lattice=Lattice.from_range(start, stop, step),
+        lattice=None if limits_file else Lattice.from_range(start, stop, step),
+        limits=read_limits(limits_file) if limits_file else None,
         weight=weight,
         method=method,
         resolution=resolution,
@@ -524,19 +556,20 @@ def design(
     click.echo(f"recommended ({result.rule}; verified point by point: {'yes' if result.verified else 'NO'}):")
     for j in range(3):
         click.echo(
-            f"  joint {j + 1}: [{best.lower[j]:.3f}, {best.upper[j]:.3f}] deg  (θ* ± {best.dtheta[j]:g})"
+            f"  joint {j + 1}: [{best.lower[j]:.3f}, {best.upper[j]:.3f}] deg"
+            + ("" if best.dtheta is None else f"  (θ* ± {best.dtheta[j]:g})")
         )
     click.echo(
         f"  A0 = {best.A0:.4f} m^2, AF = {best.AF:.4f} m^2, A0/A0max = {best.A0_over_A0max:.4f}, "
         f"AF/A0 = {best.AF_over_A0:.4f}"
     )
     click.echo(f"Pareto-optimal covering designs ({len(result.pareto)}):")
-    click.echo(f"{'d1':>6}{'d2':>6}{'d3':>6}{'A0/A0max':>10}{'AF/A0':>10}")
+    click.echo(f"{'lower (deg)':>24}  {'upper (deg)':>24}{'A0/A0max':>10}{'AF/A0':>10}")
     for d in result.pareto:
         mark = "  <- recommended" if d is best else ""
-        click.echo(
-            f"{d.dtheta[0]:>6g}{d.dtheta[1]:>6g}{d.dtheta[2]:>6g}{d.A0_over_A0max:>10.4f}{d.AF_over_A0:>10.4f}{mark}"
-        )
+        lower = " ".join(f"{v:7.2f}" for v in d.lower)
+        upper = " ".join(f"{v:7.2f}" for v in d.upper)
+        click.echo(f"{lower:>24}  {upper:>24}{d.A0_over_A0max:>10.4f}{d.AF_over_A0:>10.4f}{mark}")
 
 
 @cli.command()

@@ -18,7 +18,7 @@ import numpy as np
 from ftw._validation import FtwInputError, check_finite_array
 from ftw.membership import membership
 from ftw.pareto import pareto_mask
-from ftw.robot import Arm, symmetric_limits
+from ftw.robot import Arm
 from ftw.sweep import Lattice, _grid_chunk, sweep
 
 __all__ = ["Design", "DesignResult", "design_for_task", "read_points", "disc_points", "polygon_points"]
@@ -85,7 +85,7 @@ def polygon_points(vertices, *, spacing: float = 0.01) -> np.ndarray:
 class Design:
     """One candidate set of artificial limits and its areas."""
 
-    dtheta: np.ndarray  # (3,) degrees
+    dtheta: np.ndarray | None  # (3,) degrees, None for limits not symmetric about θ*
     lower: np.ndarray  # (3,) degrees
     upper: np.ndarray
     A0: float
@@ -97,7 +97,7 @@ class Design:
     def to_dict(self) -> dict:
         """JSON-ready dict (degrees, m²)."""
         return {
-            "dtheta": self.dtheta.tolist(),
+            "dtheta": None if self.dtheta is None else self.dtheta.tolist(),
             "lower": self.lower.tolist(),
             "upper": self.upper.tolist(),
             "A0": self.A0,
@@ -143,6 +143,7 @@ def design_for_task(
     resolution: int = 200,
     failures=None,
     workers: int | None = None,
+    limits=None,
 ) -> DesignResult:
     """Artificial limits whose failure-tolerant workspace contains every task point.
 
@@ -158,6 +159,9 @@ def design_for_task(
         Default (None): maximise min(A0/A0max, AF/A0), the balanced choice of Sec. III.
     method : {"grid", "exact"}, keyword-only
         How the areas of the designs are computed; coverage is always decided exactly per point.
+    limits : (n, 3, 2) array, optional, keyword-only
+        Instead of a lattice: candidate limits [lower, upper] per joint (degrees), asymmetric ones
+        too.
 
     Returns
     -------
@@ -177,23 +181,38 @@ def design_for_task(
         raise FtwInputError("task", "no task points")
     if weight is not None and not 0 <= float(weight) <= 1:
         raise FtwInputError("weight", f"expected a number from 0 to 1, got {weight!r}")
-    lattice = Lattice.from_range() if lattice is None else lattice
     failures = arm.failures if failures is None else tuple(failures)
-    axes = [np.radians(a) for a in lattice.axes]
-    counts, _ = _grid_chunk(arm, task, axes, failures)
-    covers = counts[:, 1] == len(task)
-    designs = lattice.designs
     rule = (
         "largest min(A0/A0max, AF/A0)"
         if weight is None
         else f"largest {weight:g}·A0/A0max + {1 - weight:g}·AF/A0"
     )
+    if limits is None:
+        lattice = Lattice.from_range() if lattice is None else lattice
+        counts, _ = _grid_chunk(arm, task, [np.radians(a) for a in lattice.axes], failures)
+        covers = counts[:, 1] == len(task)
+        half = np.radians(lattice.designs)
+        candidates = np.degrees(np.stack([arm.nominal - half, arm.nominal + half], axis=2))
+    else:
+        candidates = check_finite_array(limits, "limits", shape=(-1, 3, 2))
+        covers = np.array(
+            [membership(arm, task, np.radians(c), failures=failures).wf.all() for c in candidates], dtype=bool
+        )
     if not covers.any():
-        return DesignResult(None, [], 0, len(designs), rule, False, method)
-    result = sweep(arm, lattice, method=method, resolution=resolution, failures=failures, workers=workers)
+        return DesignResult(None, [], 0, len(candidates), rule, False, method)
+    # Areas only for the covering designs.
+    index = np.flatnonzero(covers)
+    result = sweep(
+        arm,
+        limits=candidates[index],
+        method=method,
+        resolution=resolution,
+        failures=failures,
+        workers=workers,
+    )
     objectives = result.objectives
-    index = np.flatnonzero(covers & np.isfinite(objectives).all(axis=1))
-    front = index[pareto_mask(objectives[index])]
+    valid = np.flatnonzero(np.isfinite(objectives).all(axis=1))
+    front = valid[pareto_mask(objectives[valid])]
     if weight is None:
         score = np.min(objectives[front], axis=1)
     else:
@@ -202,12 +221,14 @@ def design_for_task(
     chosen = []
     for k in order:
         d = front[k]
-        limits = symmetric_limits(arm, designs[d])
+        lower, upper = result.limits[d, :, 0], result.limits[d, :, 1]
+        symmetric = np.allclose(lower + upper, 2 * np.degrees(arm.nominal), atol=1e-9)
+        dtheta = (upper - lower) / 2 if symmetric else None
         chosen.append(
             Design(
-                designs[d],
-                np.degrees(limits.lower),
-                np.degrees(limits.upper),
+                dtheta,
+                lower,
+                upper,
                 float(result.areas[d, 0]),
                 float(result.areas[d, 1]),
                 float(objectives[d, 0]),
@@ -216,5 +237,5 @@ def design_for_task(
             )
         )
     best = max(chosen, key=lambda design: design.score)
-    check = membership(arm, task, symmetric_limits(arm, best.dtheta), failures=failures)
-    return DesignResult(best, chosen, int(covers.sum()), len(designs), rule, bool(check.wf.all()), method)
+    check = membership(arm, task, np.radians(np.stack([best.lower, best.upper], axis=1)), failures=failures)
+    return DesignResult(best, chosen, int(covers.sum()), len(candidates), rule, bool(check.wf.all()), method)

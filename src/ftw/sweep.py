@@ -27,12 +27,13 @@ from ftw._io import atomic_write
 from ftw._validation import FtwInputError, check_choice, check_finite_array
 from ftw.areas import Method
 from ftw.areas.grid import make_grid
-from ftw.membership import in_w0, w0_distance_table, wi_half_widths
+from ftw.membership import in_w0, membership, w0_distance_table, wi_half_widths
 from ftw.pareto import pareto_mask
-from ftw.robot import Arm, symmetric_limits
+from ftw.robot import Arm, Limits, symmetric_limits
 
-__all__ = ["Lattice", "SweepResult", "read_sweep", "sweep", "COLUMNS"]
+__all__ = ["COLUMNS", "LIMIT_COLUMNS", "Lattice", "SweepResult", "read_limits", "read_sweep", "sweep"]
 
+LIMIT_COLUMNS = ["lower1", "lower2", "lower3", "upper1", "upper2", "upper3"]
 COLUMNS = ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3", "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
 _TOL = 1e-9
 
@@ -101,12 +102,16 @@ class SweepResult:
         Pareto optimal for maximising (A0/A0max, AF/A0); see :func:`ftw.pareto.pareto_mask`.
     meta : dict
         Robot, method, resolution and lattice.
+    limits : (n, 3, 2) array, optional
+        Artificial limits [lower, upper] per joint, degrees; for asymmetric designs ``designs``
+        holds NaN.
     """
 
     designs: np.ndarray
     areas: np.ndarray
     A0max: float
     meta: dict
+    limits: np.ndarray | None = None
     pareto: np.ndarray = dataclasses.field(init=False)
 
     def __post_init__(self):
@@ -142,6 +147,8 @@ class SweepResult:
                     "pareto": bool(self.pareto[k]),
                 }
             )
+            if self.limits is not None:
+                out[-1].update(dict(zip(LIMIT_COLUMNS, map(float, self.limits[k].T.ravel()), strict=True)))
         return out
 
     def pareto_rows(self) -> list[dict]:
@@ -154,7 +161,9 @@ class SweepResult:
         path = Path(path)
         rows = self.rows()
         with atomic_write(path, newline="") as file:
-            writer = csv.DictWriter(file, fieldnames=COLUMNS)
+            writer = csv.DictWriter(
+                file, fieldnames=COLUMNS + (LIMIT_COLUMNS if self.limits is not None else [])
+            )
             writer.writeheader()
             for row in rows:
                 writer.writerow(
@@ -195,12 +204,17 @@ def read_sweep(path) -> SweepResult:
         designs = np.array([[float(r["d1"]), float(r["d2"]), float(r["d3"])] for r in rows])
         areas = np.array([[float(r[c]) for c in ("A0", "AF", "A1", "A2", "A3")] for r in rows])
         a0max = float(rows[0]["A0max"])
+        limits = None
+        if all(c in rows[0] for c in LIMIT_COLUMNS):
+            flat = np.array([[float(r[c]) for c in LIMIT_COLUMNS] for r in rows])
+            limits = np.stack([flat[:, :3], flat[:, 3:]], axis=2)
     except (ValueError, KeyError, TypeError, AttributeError) as error:
         raise FtwInputError(argument, f"not an ftw sweep file ({error})") from None
     # NaN areas mark designs an exact sweep could not resolve; anything else must be finite.
-    if not (np.isfinite(designs).all() and np.isfinite(a0max) and not np.isinf(areas).any()):
+    described = np.isfinite(designs).all() if limits is None else np.isfinite(limits).all()
+    if not (described and np.isfinite(a0max) and not np.isinf(areas).any()):
         raise FtwInputError(argument, "not an ftw sweep file (non-finite values)")
-    return SweepResult(designs, areas, a0max, meta)
+    return SweepResult(designs, areas, a0max, meta, limits)
 
 
 def _grid_chunk(arm: Arm, points, axes_radians, failures):
@@ -288,8 +302,9 @@ def sweep(
     progress: Callable[[int, int], None] | None = None,
     failures=None,
     scheduler: str | None = None,
+    limits=None,
 ) -> SweepResult:
-    """Areas of every design of a lattice of symmetric limits (paper Sec. III).
+    """Areas of every design of a lattice of symmetric limits (paper Sec. III), or of a list of limits.
 
     Parameters
     ----------
@@ -307,6 +322,9 @@ def sweep(
     progress : callable(done, total), optional, keyword-only
     failures : sequence of int, optional, keyword-only
         Failure index set F (1-based), default ``arm.failures``.
+    limits : (n, 3, 2) array, optional, keyword-only
+        Instead of a lattice: any artificial limits [lower, upper] per joint, degrees (asymmetric
+        ones too).  Each design is then evaluated on its own.
     scheduler : str, optional, keyword-only
         Address of a ``dask.distributed`` scheduler ("tcp://host:8786"): the work is sent there
         instead of to local processes.  The results are the same to the last digit.
@@ -316,49 +334,73 @@ def sweep(
     SweepResult
     """
     method = check_choice(method, Method, "method")
-    lattice = Lattice.from_range() if lattice is None else lattice
-    lattice.check(arm)
     failures = arm.failures if failures is None else tuple(sorted(set(failures)))
     workers = os.cpu_count() or 1 if workers is None else int(workers)
     if workers < 1:
         raise FtwInputError("workers", f"expected a whole number >= 1, got {workers}")
-    meta = {
-        "robot": arm.to_dict(),
-        "method": method,
-        "failures": list(failures),
-        "lattice": [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)],
-    }
+    meta = {"robot": arm.to_dict(), "method": method, "failures": list(failures)}
+    if limits is not None:
+        if lattice is not None:
+            raise FtwInputError("limits", "give a lattice or a list of limits, not both")
+        given = check_finite_array(limits, "limits", shape=(-1, 3, 2))
+        if not len(given):
+            raise FtwInputError("limits", "no designs")
+        checked = [Limits(arm, np.radians(row[:, 0]), np.radians(row[:, 1])) for row in given]
+        limits_rad = np.array([c.array for c in checked])
+        designs = np.array(
+            [np.degrees(c.dtheta) if c.dtheta is not None else np.full(3, np.nan) for c in checked]
+        )
+        meta["limits"] = given.tolist()
+    else:
+        lattice = Lattice.from_range() if lattice is None else lattice
+        lattice.check(arm)
+        designs = lattice.designs
+        half = np.radians(designs)
+        limits_rad = np.stack([arm.nominal - half, arm.nominal + half], axis=2)
+        meta["lattice"] = [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)]
+    limits_deg = np.degrees(limits_rad)
     if method == "exact":
         from ftw.areas.exact import exact_a0max
 
-        designs = lattice.designs
         chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
-        tasks = [(_exact_chunk, (arm, designs[c], failures)) for c in chunks]
+        tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
         results = _run(tasks, workers, _Journal(journal, meta), progress, scheduler)
         areas = np.concatenate([r[0] for r in results])
-        meta["unresolved"] = [designs[k].tolist() for k in np.flatnonzero(np.isnan(areas).any(axis=1))]
-        return SweepResult(designs, areas, exact_a0max(arm), meta)
+        meta["unresolved"] = [limits_deg[k].tolist() for k in np.flatnonzero(np.isnan(areas).any(axis=1))]
+        return SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg)
     grid = make_grid(arm, resolution)
     meta["resolution"] = grid.resolution
     meta["cell"] = grid.cell
-    axes = [np.radians(axis) for axis in lattice.axes]
     n_chunks = max(4 * workers, -(-len(grid.points) // 8192))
     chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
-    tasks = [(_grid_chunk, (arm, grid.points[c], axes, failures)) for c in chunks]
+    if limits is None:
+        axes = [np.radians(axis) for axis in lattice.axes]
+        tasks = [(_grid_chunk, (arm, grid.points[c], axes, failures)) for c in chunks]
+    else:
+        tasks = [(_grid_limits_chunk, (arm, grid.points[c], limits_rad, failures)) for c in chunks]
     results = _run(tasks, workers, _Journal(journal, meta), progress, scheduler)
     counts = sum(r[0] for r in results)
     full = sum(r[1] for r in results)
-    return SweepResult(lattice.designs, counts * grid.cell_area, full * grid.cell_area, meta)
+    return SweepResult(designs, counts * grid.cell_area, full * grid.cell_area, meta, limits_deg)
 
 
-def _exact_chunk(arm: Arm, designs, failures):
+def _grid_limits_chunk(arm: Arm, points, limits_rad, failures):
+    """Counts of member cells of W0, WF, W1-W3 per design of a list of limits, and of W0max."""
+    counts = np.empty((len(limits_rad), 5), dtype=np.int64)
+    for k, limits in enumerate(limits_rad):
+        member = membership(arm, points, limits, failures=failures)
+        counts[k] = [member.w0.sum(), member.wf.sum(), *member.wi.sum(axis=1)]
+    return counts, int(in_w0(arm, points, arm.physical).sum())
+
+
+def _exact_chunk(arm: Arm, limits_rad, failures):
     """Exact A0, AF, A1-A3 of each design; NaN where a boundary cannot be resolved."""
     from ftw.areas.exact import BoundaryError, exact_areas
 
-    out = np.full((len(designs), 5), np.nan)
-    for k, design in enumerate(designs):
+    out = np.full((len(limits_rad), 5), np.nan)
+    for k, limits in enumerate(limits_rad):
         try:
-            result = exact_areas(arm, symmetric_limits(arm, design), failures=failures, boundaries=False)
+            result = exact_areas(arm, limits, failures=failures, boundaries=False)
         except BoundaryError:
             continue
         out[k] = [result.A0, result.AF, *result.Ai]
@@ -420,3 +462,19 @@ def _run_on_cluster(tasks, todo, scheduler, finish):
         futures = {client.submit(tasks[k][0], *tasks[k][1], pure=False, retries=3): k for k in todo}
         for future in as_completed(futures):
             finish(futures[future], future.result())
+
+
+def read_limits(path) -> np.ndarray:
+    """(n, 3, 2) artificial limits (degrees) from a CSV with columns lower1..3, upper1..3."""
+    path = Path(path)
+    try:
+        rows = list(csv.DictReader(path.read_text(encoding="utf-8").splitlines()))
+    except (OSError, UnicodeDecodeError) as error:
+        raise FtwInputError(str(path), f"cannot read limits file ({error.__class__.__name__})") from None
+    if not rows or any(c not in rows[0] for c in LIMIT_COLUMNS):
+        raise FtwInputError(str(path), f"expected a CSV with columns {', '.join(LIMIT_COLUMNS)} (degrees)")
+    try:
+        flat = np.array([[float(r[c]) for c in LIMIT_COLUMNS] for r in rows])
+    except (TypeError, ValueError):
+        raise FtwInputError(str(path), "every limit must be a number of degrees") from None
+    return np.stack([flat[:, :3], flat[:, 3:]], axis=2)
