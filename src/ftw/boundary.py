@@ -654,7 +654,9 @@ def _corner_crossings(links, corners, circles: _Circles, circle_cuts):
     cuts = [[] for _ in corners]
     polylines = []
     for index, corner in enumerate(corners):
-        t = np.linspace(corner.lower, corner.upper, _SAMPLES)
+        # About one sample per 0.5 degree of the locked joint, at least 33 and at most _SAMPLES.
+        count = int(np.clip(np.ceil((corner.upper - corner.lower) / 0.009), 33, _SAMPLES))
+        t = np.linspace(corner.lower, corner.upper, count)
         z = _corner_points(links, corner, t)
         polylines.append((t, z))
         if not len(circles.radius):
@@ -954,8 +956,10 @@ def _active_corners(arm: Arm, corners, member, samples: int = 41):
     return out
 
 
-def _boundary_from_candidates(arm: Arm, region: str, candidates, member, corners=()) -> Boundary:
-    if corners:
+def _boundary_from_candidates(
+    arm: Arm, region: str, candidates, member, corners=(), *, prune=True
+) -> Boundary:
+    if corners and prune:
         try:
             return _boundary_from_candidates_once(
                 arm, region, candidates, member, _active_corners(arm, list(corners), member)
@@ -1066,4 +1070,5 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
             inside[rows] = in_wi(arm, points[rows], limits, j)
         return inside
 
-    return _boundary_from_candidates(arm, "WF", candidates, member, corners)
+    # The corner curves handed over are already cut to where they bound a Wi: no pruning.
+    return _boundary_from_candidates(arm, "WF", candidates, member, corners, prune=False)

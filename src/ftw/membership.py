@@ -183,6 +183,9 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
     ]
     if len(z) == 0:
         parts = [(np.zeros((0, 2)), np.zeros((0, 1), bool), np.zeros((0, 1), bool))]
+    if len(parts) == 1:
+        breaks, feasible, known = parts[0]
+        return JointIntervals(breaks, feasible, known, np.asarray(window, dtype=float))
     width = max(p[0].shape[1] for p in parts)
 
     def pad(a, fill, w):
