@@ -159,12 +159,14 @@ def test_exact_area_and_boundary_json(capsys):
     assert code == 0 and "Table II" in out and "Table III" in out
 
 
-def test_unresolved_design_says_so_with_status_3(capsys, tmp_path):
-    robot = tmp_path / "straight.toml"
-    robot.write_text(
-        "links = [1, 1, 1]\nlower = [-60, -60, -60]\nupper = [60, 60, 60]\nnominal = [0, 0, 0]\n"
-    )
-    code, out, err = run(
-        capsys, "area", "--robot-file", str(robot), "--dtheta", "30", "30", "30", "--method", "exact"
-    )
+def test_unresolved_design_says_so_with_status_3(capsys, monkeypatch):
+    import ftw.areas.exact as exact
+    from ftw.boundary import BoundaryError
+
+    def unresolved(*args, **kwargs):
+        raise BoundaryError("W3: the boundary does not close near (1.0, 2.0) m")
+
+    monkeypatch.setattr(exact, "exact_boundaries", unresolved)
+    code, out, err = run(capsys, "area", "--dtheta", "30", "30", "30", "--method", "exact")
     assert code == 3 and out == "" and "cannot compute exact areas" in err and "Traceback" not in err
+    assert err.count("\n") == 1

@@ -141,12 +141,9 @@ def test_exact_agrees_with_grid_on_random_arms(links, spans, fractions):
         pass
 
 
-@pytest.mark.xfail(
-    strict=True, raises=BoundaryError, reason="known gap: nominal at the outstretched singularity"
-)
-def test_outstretched_nominal_with_equal_links_is_unresolved():
+def test_outstretched_nominal_with_equal_links():
     # Found by the property test above: equal links, θ* = 0 (the arm straight, a singular
-    # configuration) and limits symmetric about it.  W3's boundary then has a junction the
-    # candidate families miss; ftw refuses rather than guesses.  Remove the xfail when fixed.
+    # configuration) and limits symmetric about it.  W3's boundary then has circles that touch
+    # tangentially, which rounding used to split into two points with a sliver between them.
     arm = Arm("straight", np.ones(3), np.radians([-60.0] * 3), np.radians([60.0] * 3), np.zeros(3))
-    exact_areas(arm, np.radians([[-30.0, 30.0]] * 3))
+    _check_against_grid(arm, np.radians([[-30.0, 30.0]] * 3))

@@ -45,6 +45,7 @@ REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
 _GROUP_TOL = 1e-9  # circles closer than this (centre and radius, m) are the same circle
 _JOIN_TOL = 1e-7  # arc ends closer than this (m) are the same vertex
 _MIN_RADIUS = 1e-9
+_TANGENT = 1e-7  # m; circles crossing at points closer than twice this are taken as touching
 _MIN_PIECE = 1e-9  # radians; shorter pieces are crossings computed twice, and are dropped
 _LOWER_BAR, _OVER_BAR = "\u0332", "\u0304"
 
@@ -640,6 +641,9 @@ def _circle_crossings(circles: _Circles) -> list[list[float]]:
     i, j, delta, d = i[ok], j[ok], delta[ok], d[ok]
     a = (r[i] ** 2 - r[j] ** 2 + d**2) / (2 * d)
     h = np.sqrt(np.maximum(r[i] ** 2 - a**2, 0.0))
+    # Tangent circles: rounding splits the touching point into two a few 1e-8 m apart, which
+    # would leave a sliver piece between them; snap them together.
+    h = np.where(h < _TANGENT, 0.0, h)
     unit = delta / d
     for sign in (1.0, -1.0):
         point = c[i] + unit * (a + 1j * sign * h)
