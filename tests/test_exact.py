@@ -147,3 +147,17 @@ def test_outstretched_nominal_with_equal_links():
     # tangentially, which rounding used to split into two points with a sliver between them.
     arm = Arm("straight", np.ones(3), np.radians([-60.0] * 3), np.radians([60.0] * 3), np.zeros(3))
     _check_against_grid(arm, np.radians([[-30.0, 30.0]] * 3))
+
+
+def test_wi_cache_gives_the_same_boundaries():
+    import importlib
+
+    exact = importlib.import_module("ftw.areas.exact")
+    limits = symmetric_limits(PA10, TABLE_I["P2"][0])
+    first = exact_areas(PA10, limits, boundaries=False)
+    exact._WI_CACHE.clear()
+    again = exact_areas(PA10, limits, boundaries=False)
+    assert first.Ai == again.Ai and first.AF == again.AF
+    # W2 depends only on [a2, ā2]: another Δθ1, Δθ3 reuses it.
+    other = exact_areas(PA10, symmetric_limits(PA10, [10, TABLE_I["P2"][0][1], 20]), boundaries=False)
+    assert other.Ai[1] == first.Ai[1]

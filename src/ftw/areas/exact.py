@@ -8,6 +8,8 @@ loops, holes included (Eq. 8).
 
 from __future__ import annotations
 
+import collections
+
 import numpy as np
 
 from ftw.areas.result import Areas
@@ -28,8 +30,36 @@ def exact_a0max(arm: Arm) -> float:
     return _A0MAX_CACHE[key]
 
 
+# Wi depends on the artificial limits only through [a_i, ā_i]: a sweep meets each range many times.
+_WI_CACHE: collections.OrderedDict = collections.OrderedDict()
+_WI_CACHE_SIZE = 2048
+
+
+def _wi_boundary(arm: Arm, limits: np.ndarray, joint: int) -> Boundary:
+    key = (
+        tuple(arm.links),
+        tuple(arm.lower),
+        tuple(arm.upper),
+        joint,
+        float(limits[joint - 1, 0]),
+        float(limits[joint - 1, 1]),
+    )
+    found = _WI_CACHE.get(key)
+    if found is None:
+        found = region_boundary(arm, limits, f"W{joint}")
+        _WI_CACHE[key] = found
+        if len(_WI_CACHE) > _WI_CACHE_SIZE:
+            _WI_CACHE.popitem(last=False)
+    else:
+        _WI_CACHE.move_to_end(key)
+    return found
+
+
 def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     """Boundaries of W0, W1, W2, W3 and WF (Tables II-III), each as closed loops of arcs.
+
+    W1-W3 are cached by [a_i, ā_i] (they do not depend on the other joints' artificial limits), so
+    a sweep computes each only once per range.
 
     Raises
     ------
@@ -38,7 +68,8 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     """
     limits = limits_array(limits)
     failures = arm.failures if failures is None else tuple(failures)
-    parts = {name: region_boundary(arm, limits, name) for name in ("W0", "W1", "W2", "W3")}
+    parts = {"W0": region_boundary(arm, limits, "W0")}
+    parts.update({f"W{j}": _wi_boundary(arm, limits, j) for j in (1, 2, 3)})
     parts["WF"] = region_boundary(arm, limits, "WF", failures=failures, parts=parts)
     return parts
 
