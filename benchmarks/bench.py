@@ -48,10 +48,18 @@ def grid_benchmarks():
 def exact_benchmarks(one_400=None):
     from ftw.areas.exact import exact_a0max, exact_areas
 
+    from ftw.areas import exact as exact_module
+
     arm = ftw.preset("pa10")
     limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
     exact_a0max(arm)  # cached per arm; a sweep computes it once
-    one, _ = timed(lambda: exact_areas(arm, limits, boundaries=False), repeat=5)
+
+    def cold():
+        exact_module._WI_CACHE.clear()  # a design on its own: W1-W3 computed too
+        return exact_areas(arm, limits, boundaries=False)
+
+    one, _ = timed(cold, repeat=5)
+    warm, _ = timed(lambda: exact_areas(arm, limits, boundaries=False), repeat=5)
     if one_400 is None:
         one_400, _ = timed(lambda: ftw.grid_areas(arm, limits, resolution=400))
     sweep_time, result = timed(lambda: ftw.sweep(arm, method="exact"))
@@ -59,6 +67,7 @@ def exact_benchmarks(one_400=None):
         f"exact: one design (A0, A1-A3, AF)                         {one * 1000:8.1f} ms"
         f"  = 1/{one_400 / one:5.0f} of the grid at resolution 400"
     )
+    print(f"exact: one design in a sweep (W1-W3 of its ranges cached) {warm * 1000:8.1f} ms")
     unresolved = len(result.meta["unresolved"])
     print(
         f"exact: default sweep, {len(result.designs)} designs ({unresolved} unresolved)   {sweep_time:8.2f} s"
