@@ -27,7 +27,7 @@ def _fail(message: str):
 
 def _argument_text(error: FtwInputError) -> str:
     name = error.argument
-    if name.startswith("-") or "/" in name or "." in name:
+    if name.startswith("-") or any(c in name for c in "/. "):
         return str(error)
     option = _OPTION_NAMES.get(name, "--" + name.replace("_", "-"))
     return option + str(error)[len(name) :]

@@ -134,7 +134,7 @@ def optimise_limits(
         from pymoo.core.problem import Problem
         from pymoo.optimize import minimize
     except ImportError:
-        raise FtwInputError("optimize", 'needs pymoo: pip install ".[optimize]"') from None
+        raise FtwInputError("ftw optimize", 'needs pymoo: pip install ".[optimize]"') from None
     method = check_choice(method, Method, "method")
     if population < 4 or generations < 1:
         raise FtwInputError("population", "use a population of at least 4 and at least 1 generation")
