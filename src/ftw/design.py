@@ -200,16 +200,23 @@ def design_for_task(
         )
     if not covers.any():
         return DesignResult(None, [], 0, len(candidates), rule, False, method)
-    # Areas only for the covering designs.
     index = np.flatnonzero(covers)
-    result = sweep(
-        arm,
-        limits=candidates[index],
-        method=method,
-        resolution=resolution,
-        failures=failures,
-        workers=workers,
-    )
+    if limits is None and method == "grid":
+        # The lattice sweep shares its per-point work across designs: cheaper for all of them than
+        # evaluating the covering ones one at a time.
+        result = sweep(arm, lattice, method=method, resolution=resolution, failures=failures, workers=workers)
+        result = dataclasses.replace(
+            result, designs=result.designs[index], areas=result.areas[index], limits=result.limits[index]
+        )
+    else:
+        result = sweep(
+            arm,
+            limits=candidates[index],
+            method=method,
+            resolution=resolution,
+            failures=failures,
+            workers=workers,
+        )
     objectives = result.objectives
     valid = np.flatnonzero(np.isfinite(objectives).all(axis=1))
     front = valid[pareto_mask(objectives[valid])]
