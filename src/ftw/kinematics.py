@@ -186,20 +186,16 @@ def _singular_angles_complex(links, z, joint):
         with np.errstate(divide="ignore", invalid="ignore"):
             cosine = (r[..., None] ** 2 + l1 * l1 - radii**2) / (2 * l1 * r[..., None])
         base = np.angle(z)[..., None]
-        first, second = l1, r[..., None]
     elif joint == 2:
         # |l2 + l3 e^{iθ}| = r ± l1
         radii = np.stack([r + l1, np.abs(r - l1)], axis=-1)
         cosine = (radii**2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
         base = np.zeros_like(r)[..., None]
-        first, second = l2, l3
     else:
         # |l1 + l2 e^{iθ}| = r ± l3
         radii = np.stack([r + l3, np.abs(r - l3)], axis=-1)
         cosine = (radii**2 - l1 * l1 - l2 * l2) / (2 * l1 * l2)
         base = np.zeros_like(r)[..., None]
-        first, second = l1, l2
-    del first, second
     ok = np.abs(cosine) <= _REACH
     angle = np.arccos(np.clip(cosine, -1, 1))
     angles = np.concatenate([base + angle, base - angle], axis=-1)
