@@ -161,3 +161,12 @@ def test_wi_cache_gives_the_same_boundaries():
     # W2 depends only on [a2, ā2]: another Δθ1, Δθ3 reuses it.
     other = exact_areas(PA10, symmetric_limits(PA10, [10, TABLE_I["P2"][0][1], 20]), boundaries=False)
     assert other.Ai[1] == first.Ai[1]
+
+
+@pytest.mark.xfail(
+    strict=True, raises=BoundaryError, reason="known gap: W1 for Δθ1 = 53.65625 does not close"
+)
+def test_w1_gap_found_by_random_designs():
+    # Found by test_exact_agrees_with_grid_on_random_designs with fresh random examples; W1 depends
+    # only on [a1, ā1], so Δθ2 and Δθ3 do not matter.  ftw refuses rather than guesses.
+    exact_areas(PA10, symmetric_limits(PA10, [53.65625, 3.0, 3.0]))
