@@ -163,10 +163,18 @@ def test_wi_cache_gives_the_same_boundaries():
     assert other.Ai[1] == first.Ai[1]
 
 
-@pytest.mark.xfail(
-    strict=True, raises=BoundaryError, reason="known gap: W1 for Δθ1 = 53.65625 does not close"
+@pytest.mark.parametrize(
+    "dtheta",
+    [
+        # W1: found by a fresh random run of the property test above.
+        pytest.param([53.65625, 3.0, 3.0], id="W1-at-53.65625"),
+        # W3: every design of the 1° lattice with Δθ3 = 11° failed.  At q3 = a̲3 = 79° the
+        # physical limit q2 = b̄2 = 143° lies 4e-8 m from the folded singular circle.
+        pytest.param([5.0, 5.0, 11.0], id="W3-at-11"),
+    ],
 )
-def test_w1_gap_found_by_random_designs():
-    # Found by test_exact_agrees_with_grid_on_random_designs with fresh random examples; W1 depends
-    # only on [a1, ā1], so Δθ2 and Δθ3 do not matter.  ftw refuses rather than guesses.
-    exact_areas(PA10, symmetric_limits(PA10, [53.65625, 3.0, 3.0]))
+def test_curves_closer_than_the_probe_distance(dtheta):
+    # Two candidate curves 4e-8 m apart used to be probed 1.4e-7 m either side, so both were
+    # taken as boundary and the loops did not close; the probe now stays closer than the
+    # nearest other curve.
+    _check_against_grid(PA10, symmetric_limits(PA10, dtheta))

@@ -47,6 +47,8 @@ _JOIN_TOL = 1e-7  # arc ends closer than this (m) are the same vertex
 _MIN_RADIUS = 1e-9
 _TANGENT = 1e-7  # m; circles crossing at points closer than twice this are taken as touching
 _MIN_PIECE = 1e-9  # radians; shorter pieces are crossings computed twice, and are dropped
+_PROBE = 1e-7  # of the reach: how far beside a piece its two sides are tested ...
+_MIN_PROBE = 1e-10  # ... and the least distance, when another curve passes closer
 _LOWER_BAR, _OVER_BAR = "\u0332", "\u0304"
 
 
@@ -804,9 +806,25 @@ def _piece_ends(links, circles, pieces):
     return points[:, 0], points[:, 1]
 
 
+def _probe_steps(arm, circles, pieces, middle):
+    """How far from each piece's middle to probe: 1e-7 of the reach, or less near another curve.
+
+    Two candidate curves closer than the probe distance (a physical limit that nearly meets a
+    singular circle, two circles through nearly the same two points) would otherwise put both
+    probes of each on the same sides of both, and both would be taken as boundary.
+    """
+    step = np.full(len(pieces), _PROBE * arm.reach)
+    if len(circles.radius):
+        gap = np.abs(np.abs(middle[:, None] - circles.centre[None, :]) - circles.radius[None, :])
+        own = np.array([p.source if p.kind == "circle" else -1 for p in pieces])
+        rows = np.flatnonzero(own >= 0)
+        gap[rows, own[rows]] = np.inf
+        step = np.minimum(step, 0.25 * gap.min(axis=1))
+    return np.maximum(step, _MIN_PROBE * arm.reach)
+
+
 def _probes(arm, circles, pieces):
     """Points just left and just right of each piece's middle, in parameter direction."""
-    step = 1e-7 * arm.reach
     start = np.array([p.start for p in pieces])
     end = np.array([p.end for p in pieces])
     mid = 0.5 * (start + end)
@@ -815,13 +833,16 @@ def _probes(arm, circles, pieces):
     tangent = z[:, 2] - z[:, 0]
     size = np.abs(tangent)
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
-    left, right = z[:, 1] + step * normal, z[:, 1] - step * normal
     circle = np.array([p.kind == "circle" for p in pieces])
     if circle.any():
         groups = np.array([p.source for p in pieces])[circle]
         c, r = circles.centre[groups], circles.radius[groups]
-        e = np.minimum(step, 0.25 * r)
         direction = np.exp(1j * mid[circle])
+        z[circle, 1] = c + r * direction
+    step = _probe_steps(arm, circles, pieces, z[:, 1])
+    left, right = z[:, 1] + step * normal, z[:, 1] - step * normal
+    if circle.any():
+        e = np.minimum(step[circle], 0.25 * r)
         left[circle] = c + (r - e) * direction  # counter-clockwise: the centre is on the left
         right[circle] = c + (r + e) * direction
     return left, right
