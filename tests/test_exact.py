@@ -3,6 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import ftw.boundary as boundary_module
 from common import (
     PA10,
     TABLE_I,
@@ -14,7 +15,7 @@ from common import (
 )
 from ftw.areas import areas, grid_areas
 from ftw.areas.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries
-from ftw.boundary import BoundaryError, arc_area_term
+from ftw.boundary import BoundaryError, arc_area_term, region_boundary
 from ftw.kinematics import forward
 from ftw.robot import Arm, symmetric_limits
 
@@ -178,3 +179,30 @@ def test_curves_closer_than_the_probe_distance(dtheta):
     # taken as boundary and the loops did not close; the probe now stays closer than the
     # nearest other curve.
     _check_against_grid(PA10, symmetric_limits(PA10, dtheta))
+
+
+def test_corner_curve_touching_an_envelope_circle():
+    # Found by a random-arm search: W2's corner curve (q1 = b̲1 on one elbow branch, q3 = b̲3 on
+    # the other) touches the circle q1 = b̲1, θ3 = 0 (the envelope of the q1 = b̲1 slice arcs)
+    # and the boundary turns from one to the other there.  Neither curve used to be cut at the
+    # touching point, so each was judged boundary or not as a whole.
+    arm = Arm(
+        "touching",
+        np.array([0.472, 0.417, 0.962]),
+        np.radians([-108.9, -167.8, -116.7]),
+        np.radians([108.9, 167.8, 116.7]),
+        np.radians([3.7, 106.5, 45.3]),
+    )
+    _check_against_grid(arm, np.radians([[-29.0, 36.4], [91.6, 121.3], [13.6, 77.1]]))
+
+
+def test_vertex_gaps_do_not_bias_the_area(monkeypatch):
+    # Crossings computed twice land a few 1e-8 m apart; the chords closing those gaps are part
+    # of the area.  Without them, the extra cut where W2's corner curve touches a circle (found
+    # to 4e-8 rad) moved P2's A2 by 8e-9 m²; with them, the cut changes nothing.
+    limits = symmetric_limits(PA10, TABLE_I["P2"][0])
+    with_cut = region_boundary(PA10, limits, "W2")
+    monkeypatch.setattr(boundary_module, "_TOUCH", 0.0)
+    without_cut = region_boundary(PA10, limits, "W2")
+    assert with_cut.area == pytest.approx(without_cut.area, abs=1e-13)
+    assert abs(with_cut.area - sum(arc.area for arc in with_cut.arcs)) < 1e-7

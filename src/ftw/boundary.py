@@ -49,6 +49,7 @@ _TANGENT = 1e-7  # m; circles crossing at points closer than twice this are take
 _MIN_PIECE = 1e-9  # radians; shorter pieces are crossings computed twice, and are dropped
 _PROBE = 1e-7  # of the reach: how far beside a piece its two sides are tested ...
 _MIN_PROBE = 1e-10  # ... and the least distance, when another curve passes closer
+_TOUCH = 1e-6  # m; a corner curve passing a circle closer than this is cut where it is closest
 _LOWER_BAR, _OVER_BAR = "\u0332", "\u0304"
 
 
@@ -513,7 +514,8 @@ class Boundary:
     loops : list of list of Arc
         Each loop closed, region on the left (outer loops counter-clockwise, holes clockwise).
     area : float
-        Sum of the curves' Green's-theorem terms (Eq. 8), m².
+        Sum of the curves' Green's-theorem terms (Eq. 8), m², and of the chords closing the
+        rounding gaps (under 1e-7 m) where curves meet.
     """
 
     region: str
@@ -669,6 +671,7 @@ def _corner_crossings(links, corners, circles: _Circles, circle_cuts):
             continue
         g = np.abs(z[:, None] - circles.centre[None, :]) ** 2 - circles.radius[None, :] ** 2
         change = np.argwhere(np.sign(g[:-1]) * np.sign(g[1:]) < 0)
+        _touching(links, corner, circles, t, g, cuts[index], circle_cuts)
         exact = np.argwhere(g == 0)
         if len(exact):
             cuts[index] += t[exact[:, 0]].tolist()
@@ -710,6 +713,45 @@ def _corner_crossings(links, corners, circles: _Circles, circle_cuts):
             for k, group in np.argwhere(residual < 1e-9):
                 circle_cuts[group].append(float(np.angle(z[k] - circles.centre[group])))
     return cuts
+
+
+def _touching(links, corner, circles, t, g, cuts, circle_cuts):
+    """Cut a corner curve, and the circle, where the curve touches a circle without crossing it.
+
+    A corner lies on a slice arc, and the slice arcs have envelopes among the candidate circles
+    (q1 = b̲1 with θ3 = 0, say): the corner touches such a circle where its free joint passes
+    the envelope's value, and the boundary turns from one curve to the other there.  Such
+    points show as a sampled minimum of |g| = ||x - c|² - r²| with no sign change; the
+    minimum is refined as a root of dg/dθ.  A cut where nothing touches is harmless.
+    """
+    if len(t) < 3:
+        return
+    size = np.abs(g)
+    inner = size[1:-1]
+    low = (inner <= size[:-2]) & (inner <= size[2:]) & (np.sign(g[:-2]) == np.sign(g[2:]))
+    low &= inner < _TOUCH * 2 * circles.radius[None, :]
+    k, group = np.nonzero(low)
+    if not len(k):
+        return
+    centre, radius = circles.centre[group], circles.radius[group]
+    step = 1e-7
+
+    def slope(s):
+        ahead = np.abs(_corner_points(links, corner, s + step) - centre) ** 2
+        behind = np.abs(_corner_points(links, corner, s - step) - centre) ** 2
+        return ahead - behind
+
+    a, b = t[k], t[k + 2]
+    ok = np.sign(slope(a)) * np.sign(slope(b)) <= 0
+    if not ok.any():
+        return
+    a, b, group, centre, radius = a[ok], b[ok], group[ok], centre[ok], radius[ok]
+    roots = _roots(slope, a, b)
+    points = _corner_points(links, corner, roots)
+    near = np.abs(np.abs(points - centre) - radius) < _TOUCH
+    cuts += roots[near].tolist()
+    for g_index, point in zip(group[near], points[near], strict=True):
+        circle_cuts[g_index].append(float(np.angle(point - circles.centre[g_index])))
 
 
 def _polyline_crossings(first, second):
@@ -848,14 +890,19 @@ def _probes(arm, circles, pieces):
     return left, right
 
 
-def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray):
-    """Chain oriented boundary pieces into closed loops of merged curves."""
-    starts, ends = _piece_ends(arm.links, circles, pieces)
+def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray, starts, ends):
+    """Chain oriented boundary pieces into closed loops of merged curves.
+
+    Returns the loops and the Green's-theorem terms of the chords that close the gaps (shorter
+    than the join tolerance) left at vertices by rounding and by dropped specks: a gap of
+    1e-8 m at 0.7 m from the base is otherwise an error of 4e-9 m² in the area.
+    """
     p_begin = np.where(forward, starts, ends)
     p_end = np.where(forward, ends, starts)
     n = len(pieces)
     used = np.zeros(n, dtype=bool)
     loops = []
+    chains = []
     for first in range(n):
         if used[first]:
             continue
@@ -874,7 +921,11 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
             chain.append(nxt)
             used[nxt] = True
         loops.append(_merge(arm, chain, pieces, circles, forward))
-    return loops
+        chains.append(chain)
+    order = np.concatenate(chains)
+    following = np.concatenate([np.roll(chain, -1) for chain in chains])
+    chords = 0.5 * (np.conj(p_end[order]) * p_begin[following]).imag
+    return loops, float(chords.sum())
 
 
 def _merge(arm, chain, pieces, circles, forward):
@@ -1007,12 +1058,19 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     inside = member(np.stack([probes.real, probes.imag], axis=1))
     n = len(pieces)
     in_left, in_right = inside[:n], inside[n:]
-    keep = np.flatnonzero(in_left != in_right)
+    starts, ends = _piece_ends(arm.links, circles, pieces)
+    # A boundary piece shorter than the join tolerance is a crossing or touching point computed
+    # twice; kept, it would close on itself as a loop of its own.
+    circle = np.array([p.kind == "circle" for p in pieces])
+    radius = np.append(circles.radius, 0.0)[[p.source if p.kind == "circle" else -1 for p in pieces]]
+    span = np.array([p.end - p.start for p in pieces])
+    length = np.where(circle, radius * span, np.abs(ends - starts))
+    keep = np.flatnonzero((in_left != in_right) & (length >= _JOIN_TOL))
     if not len(keep):
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
     kept = [pieces[k] for k in keep]
-    loops = _loops(arm, region, circles, kept, in_left[keep])
-    area = float(sum(arc.area for loop in loops for arc in loop))
+    loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep])
+    area = float(sum(arc.area for loop in loops for arc in loop)) + chords
     return Boundary(region, loops, area)
 
 

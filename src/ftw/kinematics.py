@@ -116,39 +116,55 @@ def _locked_solutions_complex(links, z, joint, theta):
 
     Returns q of shape (..., 2, 3) (branch σ = +1, -1 on axis -2) and the (...,) cosine of
     the sub-problem's elbow angle; the solutions are real where |cosine| <= 1.
+
+    Every membership test runs this on many points, so it avoids complex exponentials of the
+    broadcast shape: a two-link arm (a, b) with elbow angle ±γ has its first link at
+    arg(p) ∓ atan2(b sin γ, a + b cos γ), one arctangent for both branches.
     """
     l1, l2, l3 = links
     theta = np.asarray(theta, dtype=float)
-    z, theta = np.broadcast_arrays(z, theta)
-    sign = np.array([1.0, -1.0])
+    shape = np.broadcast_shapes(np.shape(z), theta.shape)
     if joint == 0:
         # Point seen from joint 2, in link 1's frame: a two-link (l2, l3) problem.
-        p = (z - l1 * np.exp(1j * theta)) * np.exp(-1j * theta)
-        cosine = (np.abs(p) ** 2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
-        q3 = sign * np.arccos(np.clip(cosine, -1, 1))[..., None]
-        q2 = np.angle(p)[..., None] - np.angle(l2 + l3 * np.exp(1j * q3))
-        q1 = np.broadcast_to(theta[..., None], q2.shape)
+        p = z * np.exp(-1j * theta) - l1
+        cosine = (p.real * p.real + p.imag * p.imag - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        clipped = np.clip(cosine, -1, 1)
+        elbow = np.arccos(clipped)
+        shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
+        base = np.arctan2(p.imag, p.real)
+        q1 = np.broadcast_to(theta, shape)
+        first = (q1, base - shoulder, elbow)
+        second = (q1, base + shoulder, -elbow)
     elif joint == 2:
         # Links 2 and 3 make one rigid link of length |l2 + l3 e^{iθ3}|.
         c = l2 + l3 * np.exp(1j * theta)
-        length, offset = np.abs(c), np.angle(c)
-        r = np.abs(z)
-        cosine = (r * r - l1 * l1 - length * length) / (2 * l1 * length)
-        elbow = sign * np.arccos(np.clip(cosine, -1, 1))[..., None]
-        q1 = np.angle(z)[..., None] - np.angle(l1 + length[..., None] * np.exp(1j * elbow))
-        q2 = elbow - offset[..., None]
-        q3 = np.broadcast_to(theta[..., None], q2.shape)
+        length, offset = np.abs(c), np.arctan2(c.imag, c.real)
+        cosine = (z.real * z.real + z.imag * z.imag - l1 * l1 - length * length) / (2 * l1 * length)
+        clipped = np.clip(cosine, -1, 1)
+        elbow = np.arccos(clipped)
+        shoulder = np.arctan2(length * np.sqrt(1 - clipped * clipped), l1 + length * clipped)
+        base = np.arctan2(z.imag, z.real)
+        q3 = np.broadcast_to(theta, shape)
+        first = (base - shoulder, elbow - offset, q3)
+        second = (base + shoulder, -elbow - offset, q3)
     else:
         # Joint 3 sits at the fixed vector c = l1 + l2 e^{iθ2} in link 1's frame.
         c = l1 + l2 * np.exp(1j * theta)
-        length, offset = np.abs(c), np.angle(c)
-        r = np.abs(z)
-        cosine = (r * r - length * length - l3 * l3) / (2 * length * l3)
-        u = sign * np.arccos(np.clip(cosine, -1, 1))[..., None]
-        q3 = u + offset[..., None] - theta[..., None]
-        q1 = np.angle(z)[..., None] - offset[..., None] - np.angle(length[..., None] + l3 * np.exp(1j * u))
-        q2 = np.broadcast_to(theta[..., None], q1.shape)
-    return np.stack([q1, q2, q3], axis=-1), cosine
+        length, offset = np.abs(c), np.arctan2(c.imag, c.real)
+        cosine = (z.real * z.real + z.imag * z.imag - length * length - l3 * l3) / (2 * length * l3)
+        clipped = np.clip(cosine, -1, 1)
+        u = np.arccos(clipped)
+        shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), length + l3 * clipped)
+        base = np.arctan2(z.imag, z.real) - offset
+        q2 = np.broadcast_to(theta, shape)
+        turn = offset - theta
+        first = (base - shoulder, q2, u + turn)
+        second = (base + shoulder, q2, -u + turn)
+    q = np.empty(shape + (2, 3))
+    for k in range(3):
+        q[..., 0, k] = first[k]
+        q[..., 1, k] = second[k]
+    return q, np.broadcast_to(cosine, shape)
 
 
 def locked_joint_solutions(arm: Arm, points, joint: int, theta):
