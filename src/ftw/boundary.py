@@ -226,21 +226,37 @@ def _circle(links, varying, fixed):
 
 @dataclasses.dataclass(frozen=True)
 class _SliceArc:
-    """A boundary arc of the workspace left with joint ``locked`` held at θ.
+    """A boundary arc of the workspace left with a joint locked at θ: joint ``joint`` held at ``value``."""
 
-    kind "limit": joint ``joint`` held at ``value``; kind "singular": the two-link arm left is
-    straight (value +1) or folded (value -1).
-    """
-
-    kind: str
     joint: int
     value: float
     condition: str
 
 
+def _slice_coefficients(links, locked: int, arc: _SliceArc):
+    """(A, B, C, D) with the slice arc's circle centred at A + B w, of radius |C + D w|, w = e^{iθ}.
+
+    Locked joint 2 (θ = q2): q1 = v gives the circle of joint 3 about l1 e^{iv} + l2 e^{i(v+θ)}
+    with radius l3; q3 = v the circle of joint 1 of radius |l1 + (l2 + l3 e^{iv}) w|.
+    Locked joint 3 (θ = q3): q1 = v gives the circle of joint 2 about l1 e^{iv} of radius
+    |l2 + l3 w|; q2 = v the circle of joint 1 of radius |l1 + l2 e^{iv} + l3 e^{iv} w|.
+    """
+    l1, l2, l3 = (float(v) for v in links)
+    e = complex(math.cos(arc.value), math.sin(arc.value))
+    if locked == 1:
+        return (l1 * e, l2 * e, l3, 0.0) if arc.joint == 0 else (0.0, 0.0, l1, l2 + l3 * e)
+    if locked == 2:
+        return (l1 * e, 0.0, l2, l3) if arc.joint == 0 else (0.0, 0.0, l1 + l2 * e, l3 * e)
+    raise ValueError("corner curves exist for a locked joint 2 or 3 only")
+
+
 @dataclasses.dataclass(frozen=True)
 class _Corner:
-    """A curve traced by a crossing of two slice arcs as the locked joint turns over [lower, upper]."""
+    """A curve traced by a crossing of two slice arcs as the locked joint turns over [lower, upper].
+
+    ``coefficients`` holds both slice circles as in :func:`_slice_coefficients`, so that many
+    corner curves are evaluated at once (:func:`_corner_geometry`).
+    """
 
     locked: int
     first: _SliceArc
@@ -248,44 +264,77 @@ class _Corner:
     sign: float
     lower: float
     upper: float
+    coefficients: tuple = dataclasses.field(default=(), repr=False, compare=False)
 
     @property
     def conditions(self):
         return (self.first.condition, self.second.condition)
 
 
-def _slice_circle(links, locked, arc: _SliceArc, theta):
-    theta = np.asarray(theta, dtype=float)
-    l1, l2, l3 = links
-    if arc.kind == "singular":
-        if locked == 1:
-            inner = np.abs(l1 + l2 * np.exp(1j * theta))
-            return np.zeros(theta.shape, complex), np.abs(inner + arc.value * l3)
-        inner = np.abs(l2 + l3 * np.exp(1j * theta))
-        return np.zeros(theta.shape, complex), np.abs(l1 + arc.value * inner)
-    q = [np.zeros_like(theta)] * 3
-    q[locked] = theta
-    q[arc.joint] = np.full_like(theta, arc.value)
-    varying = ({0, 1, 2} - {locked, arc.joint}).pop()
-    centre, radius, _ = _circle_arrays(links, varying, *q)
-    return centre, radius
+def _make_corner(links, locked, first, second, sign, lower, upper) -> _Corner:
+    coefficients = _slice_coefficients(links, locked, first) + _slice_coefficients(links, locked, second)
+    return _Corner(locked, first, second, float(sign), float(lower), float(upper), coefficients)
 
 
-def _corner_geometry(links, corner: _Corner, theta):
-    """Points of the corner curve at locked angles ``theta`` and the discriminant h² there."""
-    ca, ra = _slice_circle(links, corner.locked, corner.first, theta)
-    cb, rb = _slice_circle(links, corner.locked, corner.second, theta)
-    delta = cb - ca
-    distance = np.abs(delta)
+def _corner_table(corners):
+    """(K, 8) complex coefficients and (K,) signs of a list of corner curves."""
+    coefficients = np.array([c.coefficients for c in corners], dtype=complex).reshape(-1, 8)
+    return coefficients, np.array([c.sign for c in corners], dtype=float)
+
+
+def _corner_geometry(coefficients, sign, theta):
+    """Points of corner curves at locked angles ``theta`` and the discriminant h² (m²) there.
+
+    ``coefficients`` (..., 8) and ``sign`` (...) broadcast with ``theta``; the point is the
+    crossing of the two slice circles on the side ``sign``, real where h² >= 0.
+    """
+    w = np.exp(1j * np.asarray(theta, dtype=float))
+    a1, b1, c1, d1, a2, b2, c2, d2 = np.moveaxis(np.asarray(coefficients), -1, 0)
+    centre_a, centre_b = a1 + b1 * w, a2 + b2 * w
+    u, v = c1 + d1 * w, c2 + d2 * w
+    ra2 = u.real * u.real + u.imag * u.imag
+    rb2 = v.real * v.real + v.imag * v.imag
+    delta = centre_b - centre_a
+    d2 = delta.real * delta.real + delta.imag * delta.imag
     with np.errstate(divide="ignore", invalid="ignore"):
-        along = (ra**2 - rb**2 + distance**2) / (2 * distance)
-        h2 = np.where(distance > 1e-12, ra**2 - along**2, -1.0)
-        point = ca + delta / distance * (along + 1j * corner.sign * np.sqrt(np.maximum(h2, 0.0)))
+        along = (ra2 - rb2 + d2) / (2 * d2)  # distance along delta from centre_a, over |delta|
+        h2 = np.where(d2 > 1e-24, ra2 - along * along * d2, -1.0)
+        point = centre_a + delta * (along + 1j * sign * np.sqrt(np.maximum(h2, 0.0) / d2))
     return point, h2
 
 
-def _corner_points(links, corner, theta):
-    return _corner_geometry(links, corner, theta)[0]
+def _corner_velocity(coefficients, sign, theta):
+    """Points of corner curves and their derivatives dx/dθ, in closed form (arguments as above).
+
+    Differentiating :func:`_corner_geometry` term by term (dw/dθ = i w) keeps the quadrature
+    of :func:`_corner_area_terms` at rounding error; a finite difference of step 1e-6 would
+    leave 1e-10 of noise in the derivative.
+    """
+    w = np.exp(1j * np.asarray(theta, dtype=float))
+    dw = 1j * w
+    a1, b1, c1, d1, a2, b2, c2, d2 = np.moveaxis(np.asarray(coefficients), -1, 0)
+    centre_a, u, v = a1 + b1 * w, c1 + d1 * w, c2 + d2 * w
+    delta = (a2 - a1) + (b2 - b1) * w
+    ddelta = (b2 - b1) * dw
+    ra2, rb2, dd = np.abs(u) ** 2, np.abs(v) ** 2, np.abs(delta) ** 2
+    dra2 = 2 * (np.conj(u) * d1 * dw).real
+    drb2 = 2 * (np.conj(v) * d2 * dw).real
+    ddd = 2 * (np.conj(delta) * ddelta).real
+    with np.errstate(divide="ignore", invalid="ignore"):
+        along = (ra2 - rb2 + dd) / (2 * dd)
+        dalong = (dra2 - drb2 + ddd) / (2 * dd) - along * ddd / dd
+        gamma = np.maximum(ra2 / dd - along * along, 0.0)
+        dgamma = dra2 / dd - ra2 * ddd / dd**2 - 2 * along * dalong
+        beta = np.sqrt(gamma)
+        dbeta = np.where(beta > 0, dgamma / (2 * beta), 0.0)
+        point = centre_a + delta * (along + 1j * sign * beta)
+        velocity = b1 * dw + ddelta * (along + 1j * sign * beta) + delta * (dalong + 1j * sign * dbeta)
+    return point, velocity
+
+
+def _corner_points(corner: _Corner, theta):
+    """(...) complex points of one corner curve at locked angles ``theta``."""
+    return _corner_geometry(np.array(corner.coefficients), corner.sign, theta)[0]
 
 
 def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
@@ -303,38 +352,48 @@ def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
         if joint == locked or box[joint, 1] - box[joint, 0] >= TWO_PI - 1e-12:
             continue
         for k in range(2):
-            arcs.append(_SliceArc("limit", joint, float(box[joint, k]), _limit_name(kinds[joint][k], joint)))
+            arcs.append(_SliceArc(joint, float(box[joint, k]), _limit_name(kinds[joint][k], joint)))
     # The singular circles of the slice (links left straight or folded) are tangent to the
     # joint-1 limit arcs for every θ and concentric with the others: they make no corners.
+    # Two circles centred on the base never cross.
+    pairs = [
+        (first, second)
+        for m, first in enumerate(arcs)
+        for second in arcs[m + 1 :]
+        if first.joint == 0 or second.joint == 0
+    ]
+    if not pairs:
+        return []
+    coefficients = np.array(
+        [_slice_coefficients(links, locked, f) + _slice_coefficients(links, locked, s) for f, s in pairs]
+    )
     theta = np.linspace(box[locked, 0], box[locked, 1], 241)
+    _, h2 = _corner_geometry(coefficients[:, None, :], 1.0, theta[None, :])
+    valid = h2 >= 0
+    # Where the two circles start or stop crossing, refined all at once.
+    pair, k = np.nonzero(np.diff(valid.astype(int), axis=1))
+    roots = (
+        _roots(lambda t: _corner_geometry(coefficients[pair], 1.0, t)[1], theta[k], theta[k + 1])
+        if len(pair)
+        else np.zeros(0)
+    )
+    edge = {(int(p), int(i)): float(r) for p, i, r in zip(pair, k, roots, strict=True)}
     out = []
-    for m, first in enumerate(arcs):
-        for second in arcs[m + 1 :]:
-            if first.joint != 0 and second.joint != 0:
-                continue  # both circles are centred on the base: they never cross
-            probe = _Corner(locked, first, second, 1.0, box[locked, 0], box[locked, 1])
-            _, h2 = _corner_geometry(links, probe, theta)
-            valid = h2 >= 0
-            if not valid.any():
+    for index, (first, second) in enumerate(pairs):
+        flags = valid[index]
+        if not flags.any():
+            continue
+        changes = np.flatnonzero(np.diff(flags.astype(int)))
+        bounds = np.concatenate([[0], changes + 1, [len(theta)]])
+        for lo_index, hi_index in zip(bounds[:-1], bounds[1:], strict=True):
+            if not flags[lo_index]:
                 continue
-            edges = np.flatnonzero(np.diff(valid.astype(int)))
-            bounds = np.concatenate([[0], edges + 1, [len(theta)]])
-            for lo_index, hi_index in zip(bounds[:-1], bounds[1:], strict=True):
-                if not valid[lo_index]:
-                    continue
-                lo, hi = theta[lo_index], theta[hi_index - 1]
-
-                def h2_at(t, probe=probe):
-                    return float(_corner_geometry(links, probe, np.array([t]))[1][0])
-
-                if lo_index > 0:
-                    lo = _root(h2_at, theta[lo_index - 1], lo)
-                if hi_index < len(theta):
-                    hi = _root(h2_at, hi, theta[hi_index])
-                if hi - lo <= 1e-12:
-                    continue
-                for sign in (1.0, -1.0):
-                    out.append(_Corner(locked, first, second, sign, float(lo), float(hi)))
+            lo = edge[(index, lo_index - 1)] if lo_index > 0 else theta[0]
+            hi = edge[(index, hi_index - 1)] if hi_index < len(theta) else theta[-1]
+            if hi - lo <= 1e-12:
+                continue
+            for sign in (1.0, -1.0):
+                out.append(_make_corner(links, locked, first, second, sign, lo, hi))
     return out
 
 
@@ -346,8 +405,9 @@ def _roots(function, a, b, *, iterations: int = 60):
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
     fa, fb = function(a), function(b)
     for _ in range(iterations):
-        width = np.abs(b - a)
-        if not (width > 1e-15 * np.maximum(1.0, np.abs(a))).any():
+        # Done where the bracket is down to rounding or the value is (m² or m²/rad of g).
+        done = (np.abs(b - a) <= 1e-15 * np.maximum(1.0, np.abs(a))) | (np.abs(fb) < 1e-13) | (fa == 0)
+        if done.all():
             break
         denominator = fb - fa
         c = np.where(
@@ -355,27 +415,12 @@ def _roots(function, a, b, *, iterations: int = 60):
         )
         c = np.where((c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
         fc = function(c)
-        if (np.abs(fc) < 1e-13).all():
-            return c
         same = np.sign(fc) == np.sign(fb)
         # Illinois: halve the kept end's value when the same end is kept twice in a row.
         fa = np.where(same, fa * 0.5, fb)
         a = np.where(same, a, b)
         b, fb = c, fc
-        done = fc == 0
-        if done.all():
-            break
     return np.where(np.abs(fa) < np.abs(fb), a, b)
-
-
-def _root(function, a, b):
-    """Scalar root of ``function`` in [a, b], or the end nearer a zero when there is no sign change."""
-    fa, fb = function(a), function(b)
-    if fa == 0:
-        return a
-    if fb == 0 or fa * fb > 0:
-        return b
-    return float(_roots(lambda t: np.array([function(float(v)) for v in np.atleast_1d(t)]), [a], [b])[0])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -426,7 +471,7 @@ class Arc:
         """(count, 2) points along the curve in its direction, metres."""
         t = np.linspace(self.start, self.end, count)
         if self.kind == "corner":
-            z = _corner_points(self.links, self.source, t)
+            z = _corner_points(self.source, t)
         else:
             q = [np.full_like(t, self.fixed.get(j, 0.0)) for j in (1, 2, 3)]
             q[self.joint - 1] = t
@@ -482,26 +527,28 @@ def arc_area_term(centre, radius, start_angle, end_angle):
 _GAUSS = np.polynomial.legendre.leggauss(48)
 
 
-def corner_area_term(links, corner: _Corner, start: float, end: float) -> float:
-    """½∫(x dy - y dx) along a corner curve from locked angle ``start`` to ``end``.
+def _corner_area_terms(coefficients, sign, start, end) -> np.ndarray:
+    """½∫(x dy - y dx) along corner curves (rows of ``coefficients``) from ``start`` to ``end``.
 
-    Not a circle, so no closed form: Gauss-Legendre quadrature (48 nodes) in u with
+    Not circles, so no closed form: Gauss-Legendre quadrature (48 nodes) in u with
     θ = start + (end - start)(1 - cos u)/2, which removes the square-root behaviour at the
     ends where the two crossing arcs become tangent.  Converges to rounding error.
     """
     nodes, weights = _GAUSS
     u = 0.5 * np.pi * (nodes + 1)
-    scale = 0.5 * np.pi
-    span = end - start
-
-    def position(v):
-        return _corner_points(links, corner, start + span * 0.5 * (1 - np.cos(v)))
-
-    step = 1e-6
-    x = position(u)
-    derivative = (position(u + step) - position(u - step)) / (2 * step)
+    start, end = np.asarray(start, dtype=float)[:, None], np.asarray(end, dtype=float)[:, None]
+    coefficients, sign = np.asarray(coefficients)[:, None, :], np.asarray(sign, dtype=float)[:, None]
+    theta = start + (end - start) * 0.5 * (1 - np.cos(u))
+    x, velocity = _corner_velocity(coefficients, sign, theta)
+    derivative = velocity * (end - start) * 0.5 * np.sin(u)  # dx/du
     integrand = 0.5 * (np.conj(x) * derivative).imag
-    return float(scale * np.dot(weights, integrand))
+    return 0.5 * np.pi * integrand @ weights
+
+
+def corner_area_term(corner: _Corner, start: float, end: float) -> float:
+    """½∫(x dy - y dx) along one corner curve from locked angle ``start`` to ``end`` (m²)."""
+    coefficients, sign = _corner_table([corner])
+    return float(_corner_area_terms(coefficients, sign, [start], [end])[0])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -568,23 +615,33 @@ class _Circles:
 
 
 def _group(arm: Arm, candidates) -> _Circles:
-    links = arm.links
-    centres, radii, members = [], [], []
-    for candidate in candidates:
-        centre, radius, offset = _circle(links, candidate.varying, candidate.fixed)
-        if radius < _MIN_RADIUS or candidate.upper - candidate.lower <= 1e-12:
-            continue
+    """Group candidate arcs by the circle they lie on, in order of first appearance."""
+    candidates = [c for c in candidates if c.upper - c.lower > 1e-12]
+    n = len(candidates)
+    centre, radius, offset = np.zeros(n, complex), np.zeros(n), np.zeros(n)
+    if n:
+        varying = np.array([c.varying for c in candidates])
+        fixed = np.nan_to_num(np.array([c.fixed for c in candidates], dtype=float))
+        for joint in range(3):
+            rows = np.flatnonzero(varying == joint)
+            if len(rows):
+                centre[rows], radius[rows], offset[rows] = _circle_arrays(arm.links, joint, *fixed[rows].T)
+    kept = np.flatnonzero(radius >= _MIN_RADIUS)
+    centre, radius, offset = centre[kept], radius[kept], offset[kept]
+    close = (np.abs(centre[:, None] - centre[None, :]) < _GROUP_TOL) & (
+        np.abs(radius[:, None] - radius[None, :]) < _GROUP_TOL
+    )
+    leader = close.argmax(axis=1) if len(kept) else np.zeros(0, int)
+    while len(leader) and (leader[leader] != leader).any():
+        leader = leader[leader]
+    heads, group = np.unique(leader, return_inverse=True)
+    members = [[] for _ in heads]
+    for position, (index, g) in enumerate(zip(kept, group, strict=True)):
+        candidate = candidates[index]
         span = min(candidate.upper - candidate.lower, TWO_PI)
-        member = (candidate, offset, candidate.lower + offset, span)
-        for g in range(len(centres)):
-            if abs(centres[g] - centre) < _GROUP_TOL and abs(radii[g] - radius) < _GROUP_TOL:
-                members[g].append(member)
-                break
-        else:
-            centres.append(complex(centre))
-            radii.append(float(radius))
-            members.append([member])
-    return _Circles(np.array(centres, dtype=complex), np.array(radii), members)
+        turn = float(offset[position])
+        members[g].append((candidate, turn, candidate.lower + turn, span))
+    return _Circles(centre[heads].astype(complex), radius[heads].astype(float), members)
 
 
 _SAMPLES = 193
@@ -598,9 +655,14 @@ def _distinct_corners(links, corners, circles: _Circles):
     a circular candidate over the joint range it covers, so that no boundary is counted twice.
     """
     kept, samples, circular = [], [], []
-    for corner in corners:
-        t = np.linspace(corner.lower, corner.upper, 9)
-        z = _corner_points(links, corner, t)
+    if not corners:
+        return kept, circular
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    t_all = lower[:, None] + (upper - lower)[:, None] * np.linspace(0, 1, 9)[None, :]
+    z_all = _corner_geometry(coefficients[:, None, :], sign[:, None], t_all)[0]
+    for corner, z in zip(corners, z_all, strict=True):
         if len(circles.radius):
             residual = np.abs(np.abs(z[:, None] - circles.centre[None, :]) - circles.radius[None, :])
             on = np.flatnonzero(residual.max(axis=0) < 1e-9)
@@ -631,13 +693,12 @@ def _distinct_corners(links, corners, circles: _Circles):
     return kept, circular
 
 
-def _circle_crossings(circles: _Circles) -> list[list[float]]:
-    """Per circle, the angles (about its centre) where it meets the other circles."""
+def _circle_crossings(circles: _Circles):
+    """Where circles meet: (groups, angles), each crossing once per circle through it."""
     c, r = circles.centre, circles.radius
     n = len(c)
-    out = [[] for _ in range(n)]
     if n < 2:
-        return out
+        return np.zeros(0, int), np.zeros(0)
     i, j = np.triu_indices(n, 1)
     delta = c[j] - c[i]
     d = np.abs(delta)
@@ -649,74 +710,88 @@ def _circle_crossings(circles: _Circles) -> list[list[float]]:
     # would leave a sliver piece between them; snap them together.
     h = np.where(h < _TANGENT, 0.0, h)
     unit = delta / d
-    for sign in (1.0, -1.0):
-        point = c[i] + unit * (a + 1j * sign * h)
-        for a_i, a_j, gi, gj in zip(np.angle(point - c[i]), np.angle(point - c[j]), i, j, strict=True):
-            out[gi].append(a_i)
-            out[gj].append(a_j)
-    return out
+    points = np.concatenate([c[i] + unit * (a + 1j * h), c[i] + unit * (a - 1j * h)])
+    first, second = np.tile(i, 2), np.tile(j, 2)
+    groups = np.concatenate([first, second])
+    return groups, np.angle(np.concatenate([points - c[first], points - c[second]]))
 
 
-def _corner_crossings(links, corners, circles: _Circles, circle_cuts):
-    """Parameters where corner curves meet circles and each other; circle cuts are appended."""
+def _corner_crossings(corners, circles: _Circles, circle_cuts):
+    """Parameters where corner curves meet circles and each other; circle cuts are appended.
+
+    All corner curves are sampled in one evaluation (about one sample per 0.5° of the locked
+    joint, 33 to ``_SAMPLES`` each) and every bracketed crossing is refined at once.
+    """
     cuts = [[] for _ in corners]
-    polylines = []
-    for index, corner in enumerate(corners):
-        # About one sample per 0.5 degree of the locked joint, at least 33 and at most _SAMPLES.
-        count = int(np.clip(np.ceil((corner.upper - corner.lower) / 0.009), 33, _SAMPLES))
-        t = np.linspace(corner.lower, corner.upper, count)
-        z = _corner_points(links, corner, t)
-        polylines.append((t, z))
-        if not len(circles.radius):
-            continue
-        g = np.abs(z[:, None] - circles.centre[None, :]) ** 2 - circles.radius[None, :] ** 2
-        change = np.argwhere(np.sign(g[:-1]) * np.sign(g[1:]) < 0)
-        _touching(links, corner, circles, t, g, cuts[index], circle_cuts)
-        exact = np.argwhere(g == 0)
-        if len(exact):
-            cuts[index] += t[exact[:, 0]].tolist()
-            for k, group in exact:
-                circle_cuts[group].append(float(np.angle(z[k] - circles.centre[group])))
-        if not len(change):
-            continue
-        k, group = change[:, 0], change[:, 1]
-        centre, radius = circles.centre[group], circles.radius[group]
+    if not corners:
+        return cuts
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    counts = np.clip(np.ceil((upper - lower) / 0.009), 33, _SAMPLES).astype(int)
+    owner = np.repeat(np.arange(len(corners)), counts)
+    position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
+    t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
+    z = _corner_geometry(coefficients[owner], sign[owner], t)[0]
+    centres, radii = circles.centre, circles.radius
 
-        def distance(s, corner=corner, centre=centre, radius=radius):
-            return np.abs(_corner_points(links, corner, s) - centre) ** 2 - radius**2
+    def add(rows, parameters, points, groups):
+        for row, parameter, point, group in zip(rows, parameters, points, groups, strict=True):
+            cuts[row].append(float(parameter))
+            circle_cuts[group].append(float(np.angle(point - centres[group])))
 
-        roots = _roots(distance, t[k], t[k + 1])
-        points = _corner_points(links, corner, roots)
-        cuts[index] += roots.tolist()
-        for g_index, point in zip(group, points, strict=True):
-            circle_cuts[g_index].append(float(np.angle(point - circles.centre[g_index])))
+    if len(radii):
+        g = np.abs(z[:, None] - centres[None, :]) ** 2 - radii[None, :] ** 2
+        same = owner[:-1] == owner[1:]
+        k, group = np.nonzero(g == 0)
+        add(owner[k], t[k], z[k], group)
+        k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
+        if len(k):
+            rows = owner[k]
+
+            def distance(s):
+                point = _corner_geometry(coefficients[rows], sign[rows], s)[0]
+                return np.abs(point - centres[group]) ** 2 - radii[group] ** 2
+
+            roots = _roots(distance, t[k], t[k + 1])
+            add(rows, roots, _corner_geometry(coefficients[rows], sign[rows], roots)[0], group)
+        add(*_touching(coefficients, sign, owner, t, g, circles))
+    bounds = np.cumsum(counts)[:-1]
+    polylines = list(zip(np.split(t, bounds), np.split(z, bounds), strict=True))
+    low = np.array([[p[1].real.min(), p[1].imag.min()] for p in polylines])
+    high = np.array([[p[1].real.max(), p[1].imag.max()] for p in polylines])
     for m in range(len(corners)):
         for n in range(m + 1, len(corners)):
+            if (low[m] > high[n]).any() or (low[n] > high[m]).any():
+                continue  # bounding boxes apart
             for s_m, s_n in _polyline_crossings(polylines[m], polylines[n]):
-                s_m, s_n = _refine_crossing(links, corners[m], corners[n], s_m, s_n)
+                s_m, s_n = _refine_crossing(corners[m], corners[n], s_m, s_n)
                 cuts[m].append(s_m)
                 cuts[n].append(s_n)
     # A corner curve touches, without crossing, the singular curve of a face where the locked
     # joint takes that curve's fixed value (one elbow branch turns there): cut it at every fixed
     # value of its locked joint, and cut each circle through the point.
+    values = {joint: set() for joint in {c.locked for c in corners}}
+    for members in circles.members:
+        for candidate, *_ in members:
+            for joint, held in values.items():
+                if candidate.varying != joint:
+                    held.add(candidate.fixed[joint])
     for index, corner in enumerate(corners):
-        values = {
-            member[0].fixed[corner.locked]
-            for members in circles.members
-            for member in members
-            if member[0].varying != corner.locked
-        }
-        cuts[index] += [v for v in values if corner.lower < v < corner.upper]
-        if cuts[index] and len(circles.radius):
-            z = _corner_points(links, corner, np.array(cuts[index]))
-            residual = np.abs(np.abs(z[:, None] - circles.centre[None, :]) - circles.radius[None, :])
+        cuts[index] += [v for v in values[corner.locked] if corner.lower < v < corner.upper]
+    if len(radii):
+        rows = np.array([index for index, row in enumerate(cuts) for _ in row], dtype=int)
+        parameters = np.array([v for row in cuts for v in row])
+        if len(rows):
+            points = _corner_geometry(coefficients[rows], sign[rows], parameters)[0]
+            residual = np.abs(np.abs(points[:, None] - centres[None, :]) - radii[None, :])
             for k, group in np.argwhere(residual < 1e-9):
-                circle_cuts[group].append(float(np.angle(z[k] - circles.centre[group])))
+                circle_cuts[group].append(float(np.angle(points[k] - centres[group])))
     return cuts
 
 
-def _touching(links, corner, circles, t, g, cuts, circle_cuts):
-    """Cut a corner curve, and the circle, where the curve touches a circle without crossing it.
+def _touching(coefficients, sign, owner, t, g, circles):
+    """Where corner curves touch a circle without crossing it: (rows, parameters, points, groups).
 
     A corner lies on a slice arc, and the slice arcs have envelopes among the candidate circles
     (q1 = b̲1 with θ3 = 0, say): the corner touches such a circle where its free joint passes
@@ -724,34 +799,35 @@ def _touching(links, corner, circles, t, g, cuts, circle_cuts):
     points show as a sampled minimum of |g| = ||x - c|² - r²| with no sign change; the
     minimum is refined as a root of dg/dθ.  A cut where nothing touches is harmless.
     """
+    empty = (np.zeros(0, int), np.zeros(0), np.zeros(0, complex), np.zeros(0, int))
     if len(t) < 3:
-        return
+        return empty
     size = np.abs(g)
     inner = size[1:-1]
+    triple = (owner[:-2] == owner[1:-1]) & (owner[1:-1] == owner[2:])
     low = (inner <= size[:-2]) & (inner <= size[2:]) & (np.sign(g[:-2]) == np.sign(g[2:]))
-    low &= inner < _TOUCH * 2 * circles.radius[None, :]
+    low &= triple[:, None] & (inner < _TOUCH * 2 * circles.radius[None, :])
     k, group = np.nonzero(low)
     if not len(k):
-        return
-    centre, radius = circles.centre[group], circles.radius[group]
+        return empty
+    rows = owner[k + 1]
     step = 1e-7
 
-    def slope(s):
-        ahead = np.abs(_corner_points(links, corner, s + step) - centre) ** 2
-        behind = np.abs(_corner_points(links, corner, s - step) - centre) ** 2
-        return ahead - behind
+    def slope(s, rows=rows, group=group):
+        centre = circles.centre[group]
+        ahead = _corner_geometry(coefficients[rows], sign[rows], s + step)[0]
+        behind = _corner_geometry(coefficients[rows], sign[rows], s - step)[0]
+        return (np.abs(ahead - centre) ** 2 - np.abs(behind - centre) ** 2) / (2 * step)
 
     a, b = t[k], t[k + 2]
     ok = np.sign(slope(a)) * np.sign(slope(b)) <= 0
-    if not ok.any():
-        return
-    a, b, group, centre, radius = a[ok], b[ok], group[ok], centre[ok], radius[ok]
-    roots = _roots(slope, a, b)
-    points = _corner_points(links, corner, roots)
-    near = np.abs(np.abs(points - centre) - radius) < _TOUCH
-    cuts += roots[near].tolist()
-    for g_index, point in zip(group[near], points[near], strict=True):
-        circle_cuts[g_index].append(float(np.angle(point - circles.centre[g_index])))
+    rows, group, a, b = rows[ok], group[ok], a[ok], b[ok]
+    if not len(rows):
+        return empty
+    roots = _roots(lambda s: slope(s, rows, group), a, b)
+    points = _corner_geometry(coefficients[rows], sign[rows], roots)[0]
+    near = np.abs(np.abs(points - circles.centre[group]) - circles.radius[group]) < _TOUCH
+    return rows[near], roots[near], points[near], group[near]
 
 
 def _polyline_crossings(first, second):
@@ -766,12 +842,12 @@ def _polyline_crossings(first, second):
     return [(t1[a] + u[a, b] * (t1[a + 1] - t1[a]), t2[b] + v[a, b] * (t2[b + 1] - t2[b])) for a, b in hit]
 
 
-def _refine_crossing(links, first, second, s1, s2):
+def _refine_crossing(first, second, s1, s2):
     """Newton's method on x1(s1) = x2(s2)."""
     step = 1e-7
     for _ in range(8):
-        z1 = _corner_points(links, first, np.array([s1, s1 + step]))
-        z2 = _corner_points(links, second, np.array([s2, s2 + step]))
+        z1 = _corner_points(first, np.array([s1, s1 + step]))
+        z2 = _corner_points(second, np.array([s2, s2 + step]))
         residual = z1[0] - z2[0]
         d1, d2 = (z1[1] - z1[0]) / step, -(z2[1] - z2[0]) / step
         matrix = np.array([[d1.real, d2.real], [d1.imag, d2.imag]])
@@ -796,23 +872,42 @@ class _Piece:
 
 
 def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
-    circle_cuts = _circle_crossings(circles)
-    corner_cuts = _corner_crossings(links, corners, circles, circle_cuts)
+    """Split every candidate circle and corner curve at all its crossings.
+
+    Circle pieces run counter-clockwise between consecutive cuts (angles about the centre);
+    each belongs to the first member arc of its circle that covers it.
+    """
+    groups, angles = _circle_crossings(circles)
+    corner_circle_cuts = [[] for _ in circles.members]
+    corner_cuts = _corner_crossings(corners, circles, corner_circle_cuts)
+    table = [(g, member) for g, members in enumerate(circles.members) for member in members]
     pieces = []
-    for g, members_g in enumerate(circles.members):
-        cuts = [np.mod(circle_cuts[g], TWO_PI)] if circle_cuts[g] else []
-        for _, _, begin, span in members_g:
-            cuts.append(np.mod([begin, begin + span], TWO_PI))
-        cuts = np.unique(np.concatenate(cuts))
-        hi = np.append(cuts[1:], cuts[0] + TWO_PI)
-        for a, b in zip(cuts, hi, strict=True):
-            if b - a <= _MIN_PIECE:
-                continue
-            mid = 0.5 * (a + b)
-            for member in members_g:
-                if np.mod(mid - member[2], TWO_PI) <= member[3]:
-                    pieces.append(_Piece("circle", g, float(a), float(b), member))
-                    break
+    if table:
+        member_group = np.array([g for g, _ in table])
+        member_start = np.array([m[2] for _, m in table])
+        member_span = np.array([m[3] for _, m in table])
+        extra = [(g, v) for g, row in enumerate(corner_circle_cuts) for v in row]
+        cut_group = np.concatenate([groups, [g for g, _ in extra], member_group, member_group]).astype(int)
+        cut_angle = np.mod(
+            np.concatenate([angles, [v for _, v in extra], member_start, member_start + member_span]), TWO_PI
+        )
+        order = np.lexsort((cut_angle, cut_group))
+        cut_group, cut_angle = cut_group[order], cut_angle[order]
+        fresh = np.r_[True, (cut_group[1:] != cut_group[:-1]) | (cut_angle[1:] != cut_angle[:-1])]
+        cut_group, cut_angle = cut_group[fresh], cut_angle[fresh]
+        first = np.r_[True, cut_group[1:] != cut_group[:-1]]
+        last = np.r_[cut_group[1:] != cut_group[:-1], True]
+        head = np.flatnonzero(first)[np.cumsum(first) - 1]
+        upper = np.where(last, cut_angle[head] + TWO_PI, np.roll(cut_angle, -1))
+        middle = 0.5 * (cut_angle + upper)
+        cover = (member_group[None, :] == cut_group[:, None]) & (
+            np.mod(middle[:, None] - member_start[None, :], TWO_PI) <= member_span[None, :]
+        )
+        useful = cover.any(axis=1) & (upper - cut_angle > _MIN_PIECE)
+        owner = cover.argmax(axis=1)
+        for k in np.flatnonzero(useful):
+            member = table[owner[k]][1]
+            pieces.append(_Piece("circle", int(cut_group[k]), float(cut_angle[k]), float(upper[k]), member))
     for index, corner in enumerate(corners):
         cuts = np.unique(
             np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper)
@@ -823,22 +918,20 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
     return pieces
 
 
-def _corner_samples(links, pieces, parameters):
-    """Corner-curve points at per-piece parameters (k columns), one evaluation per corner."""
+def _corner_samples(pieces, parameters):
+    """Corner-curve points at per-piece parameters (k columns), all in one evaluation."""
     out = np.zeros(parameters.shape, dtype=complex)
-    by_corner = {}
-    for index, piece in enumerate(pieces):
-        if piece.kind == "corner":
-            by_corner.setdefault(id(piece.member), (piece.member, []))[1].append(index)
-    for corner, indices in by_corner.values():
-        out[indices] = _corner_points(links, corner, parameters[indices])
+    rows = [index for index, piece in enumerate(pieces) if piece.kind == "corner"]
+    if rows:
+        coefficients, sign = _corner_table([pieces[k].member for k in rows])
+        out[rows] = _corner_geometry(coefficients[:, None, :], sign[:, None], parameters[rows])[0]
     return out
 
 
 def _piece_ends(links, circles, pieces):
     """Start and end points (complex) of every piece in its own parameter direction."""
     bounds = np.array([[p.start, p.end] for p in pieces])
-    points = _corner_samples(links, pieces, bounds)
+    points = _corner_samples(pieces, bounds)
     circle = np.array([p.kind == "circle" for p in pieces])
     if circle.any():
         groups = np.array([p.source for p in pieces])[circle]
@@ -871,7 +964,7 @@ def _probes(arm, circles, pieces):
     end = np.array([p.end for p in pieces])
     mid = 0.5 * (start + end)
     delta = 1e-6 * (end - start)
-    z = _corner_samples(arm.links, pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
+    z = _corner_samples(pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
     tangent = z[:, 2] - z[:, 0]
     size = np.abs(tangent)
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
@@ -893,12 +986,23 @@ def _probes(arm, circles, pieces):
 def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray, starts, ends):
     """Chain oriented boundary pieces into closed loops of merged curves.
 
+    ``forward`` says whether each piece runs with the region on its left in its own parameter
+    direction; ``starts`` and ``ends`` are its end points in that direction.
+
     Returns the loops and the Green's-theorem terms of the chords that close the gaps (shorter
     than the join tolerance) left at vertices by rounding and by dropped specks: a gap of
     1e-8 m at 0.7 m from the base is otherwise an error of 4e-9 m² in the area.
     """
     p_begin = np.where(forward, starts, ends)
     p_end = np.where(forward, ends, starts)
+    # Green's terms of the corner pieces in their own direction, integrated all at once.
+    terms = np.full(len(pieces), np.nan)
+    rows = [k for k, piece in enumerate(pieces) if piece.kind == "corner"]
+    if rows:
+        coefficients, sign = _corner_table([pieces[k].member for k in rows])
+        terms[rows] = _corner_area_terms(
+            coefficients, sign, [pieces[k].start for k in rows], [pieces[k].end for k in rows]
+        )
     n = len(pieces)
     used = np.zeros(n, dtype=bool)
     loops = []
@@ -920,7 +1024,7 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
                 )
             chain.append(nxt)
             used[nxt] = True
-        loops.append(_merge(arm, chain, pieces, circles, forward))
+        loops.append(_merge(arm, chain, pieces, circles, forward, terms))
         chains.append(chain)
     order = np.concatenate(chains)
     following = np.concatenate([np.roll(chain, -1) for chain in chains])
@@ -928,7 +1032,7 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
     return loops, float(chords.sum())
 
 
-def _merge(arm, chain, pieces, circles, forward):
+def _merge(arm, chain, pieces, circles, forward, terms):
     """Consecutive pieces of one curve with one condition become one arc."""
     runs = []
     for index in chain:
@@ -977,11 +1081,8 @@ def _merge(arm, chain, pieces, circles, forward):
                 t0, t1 = ordered[0].start, ordered[-1].end
             else:
                 t0, t1 = ordered[0].end, ordered[-1].start
-            area = sum(
-                corner_area_term(links, corner, p.start, p.end) * (1 if forward[k] else -1)
-                for k, p in zip(indices, ordered, strict=True)
-            )
-            fixed = {a.joint + 1: a.value for a in (corner.first, corner.second) if a.kind == "limit"}
+            area = sum(terms[k] * (1 if forward[k] else -1) for k in indices)
+            fixed = {a.joint + 1: a.value for a in (corner.first, corner.second)}
             arcs.append(
                 Arc(
                     corner.locked + 1,
@@ -1008,8 +1109,11 @@ def _active_corners(arm: Arm, corners, member, samples: int = 41):
     """
     if not corners:
         return corners
-    t = np.stack([np.linspace(c.lower, c.upper, samples) for c in corners])
-    z = np.stack([_corner_points(arm.links, c, row) for c, row in zip(corners, t, strict=True)])
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
+    z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
     tangent = np.gradient(z, axis=1)
     size = np.abs(tangent)
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
