@@ -6,6 +6,8 @@ two-link sub-problems short; the public functions take and return real arrays.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ftw.robot import Arm
@@ -165,6 +167,48 @@ def _locked_solutions_complex(links, z, joint, theta):
         q[..., 0, k] = first[k]
         q[..., 1, k] = second[k]
     return q, np.broadcast_to(cosine, shape)
+
+
+def _locked_joint_angles(links, z, joint, theta, target, base=None):
+    """Angle of joint ``target`` on both branches (..., 2) with ``joint`` held at scalar theta.
+
+    The part of :func:`_locked_solutions_complex` that the breakpoints of a projection need,
+    with arg(z) (``base``) shared between calls; NaN where the point is out of reach.
+    """
+    l1, l2, l3 = (float(v) for v in links)
+    theta = float(theta)
+    r2 = z.real * z.real + z.imag * z.imag
+    if joint == 0:
+        p = z * complex(math.cos(-theta), math.sin(-theta)) - l1
+        cosine = (p.real * p.real + p.imag * p.imag - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        clipped = np.clip(cosine, -1, 1)
+        if target == 2:
+            elbow = np.arccos(clipped)
+            angles = np.stack([elbow, -elbow], axis=-1)
+        else:
+            shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
+            turn = np.arctan2(p.imag, p.real)
+            angles = np.stack([turn - shoulder, turn + shoulder], axis=-1)
+    else:
+        w = complex(math.cos(theta), math.sin(theta))
+        if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|)
+            c = l2 + l3 * w
+            first, second = l1, abs(c)
+        else:  # joint 3 at c = l1 + l2 w in link 1's frame: a two-link arm (|c|, l3)
+            c = l1 + l2 * w
+            first, second = abs(c), l3
+        offset = math.atan2(c.imag, c.real)
+        cosine = (r2 - first * first - second * second) / (2 * first * second)
+        clipped = np.clip(cosine, -1, 1)
+        if target == 0:
+            shoulder = np.arctan2(second * np.sqrt(1 - clipped * clipped), first + second * clipped)
+            turn = (np.arctan2(z.imag, z.real) if base is None else base) - (offset if joint == 1 else 0.0)
+            angles = np.stack([turn - shoulder, turn + shoulder], axis=-1)
+        else:
+            elbow = np.arccos(clipped)
+            shift = -offset if joint == 2 else offset - theta
+            angles = np.stack([elbow + shift, -elbow + shift], axis=-1)
+    return np.where((np.abs(cosine) <= _REACH)[..., None], angles, np.nan)
 
 
 def locked_joint_solutions(arm: Arm, points, joint: int, theta):

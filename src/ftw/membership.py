@@ -22,7 +22,13 @@ import dataclasses
 import numpy as np
 
 from ftw._validation import check_finite_array
-from ftw.kinematics import _REACH, _as_complex, _locked_solutions_complex, _singular_angles_complex
+from ftw.kinematics import (
+    _REACH,
+    _as_complex,
+    _locked_joint_angles,
+    _locked_solutions_complex,
+    _singular_angles_complex,
+)
 from ftw.robot import TWO_PI, Arm, Limits
 
 __all__ = [
@@ -50,12 +56,17 @@ def limits_array(limits) -> np.ndarray:
     return check_finite_array(limits, "limits", shape=(3, 2))
 
 
+def _turns(angle):
+    """``angle`` mod 2π in [0, 2π]; a floor is several times faster than np.mod on these arrays."""
+    return angle - TWO_PI * np.floor(angle * (1.0 / TWO_PI))
+
+
 def _inside(q, lower, upper):
     """Whether angles q lie in the arc [lower, upper] of the circle (tolerant at both ends)."""
     span = upper - lower
     if span >= TWO_PI:
         return np.ones(np.shape(q), dtype=bool)
-    offset = np.mod(q - lower + _TOL, TWO_PI) - _TOL
+    offset = _turns(q - lower + _TOL) - _TOL
     return offset <= span + _TOL
 
 
@@ -129,15 +140,14 @@ def _feasible_chunk(links, z, joint, limits, window):
         mids = breaks[:, :1]
     else:
         candidates = [_singular_angles_complex(links, z, joint)]
+        base = np.arctan2(z.imag, z.real) if joint == 0 else None
         for j in others:
             if limits[j, 1] - limits[j, 0] >= TWO_PI:
                 continue
             for value in limits[j]:
-                q, cosine = _locked_solutions_complex(links, z, j, value)
-                theta = np.where(np.abs(cosine)[..., None] <= _REACH, q[..., joint], np.nan)
-                candidates.append(theta)
+                candidates.append(_locked_joint_angles(links, z, j, value, joint, base))
         cand = np.concatenate(candidates, axis=-1)
-        cand = lo + np.mod(cand - lo, TWO_PI)
+        cand = lo + _turns(cand - lo)
         cand = np.where(cand <= hi, cand, np.nan)
         ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
         breaks = np.sort(np.concatenate([ends, cand], axis=1), axis=1)
@@ -264,11 +274,11 @@ def _wrap_signed(angle):
 def _distance_table_chunk(links, z, centre, values2, values3, window):
     lo, hi = float(window[0]), float(window[1])
     candidates = [_singular_angles_complex(links, z, 0)]
+    base = np.arctan2(z.imag, z.real)
     for joint, values in ((1, values2), (2, values3)):
         for value in np.concatenate([centre[joint] - values, centre[joint] + values]):
-            q, cosine = _locked_solutions_complex(links, z, joint, value)
-            candidates.append(np.where(np.abs(cosine)[..., None] <= _REACH, q[..., 0], np.nan))
-    cand = lo + np.mod(np.concatenate(candidates, axis=-1) - lo, TWO_PI)
+            candidates.append(_locked_joint_angles(links, z, joint, value, 0, base))
+    cand = lo + _turns(np.concatenate(candidates, axis=-1) - lo)
     cand = np.where(cand <= hi, cand, np.nan)
     ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
     breaks = np.sort(np.concatenate([ends, cand], axis=1), axis=1)
