@@ -1,3 +1,6 @@
+import json
+import pathlib
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -206,3 +209,24 @@ def test_vertex_gaps_do_not_bias_the_area(monkeypatch):
     without_cut = region_boundary(PA10, limits, "W2")
     assert with_cut.area == pytest.approx(without_cut.area, abs=1e-13)
     assert abs(with_cut.area - sum(arc.area for arc in with_cut.arcs)) < 1e-7
+
+
+def _hard_designs():
+    path = pathlib.Path(__file__).parent / "data" / "hard_designs.json"
+    designs = json.loads(path.read_text())["designs"]
+    return [pytest.param(d, id=f"{d['region']}-{d['found'].rsplit(' ', 1)[-1].rstrip(')')}") for d in designs]
+
+
+@pytest.mark.parametrize("design", _hard_designs())
+def test_designs_that_once_did_not_close(design):
+    # Every one of these made a region's boundary fail to close (a random search found 12 in
+    # 2,000 arms and designs); kept at full precision, since rounding would undo the
+    # near-coincidences that made them hard.
+    arm = Arm(
+        "hard",
+        np.array(design["links"]),
+        np.array(design["lower"]),
+        np.array(design["upper"]),
+        np.array(design["nominal"]),
+    )
+    _check_against_grid(arm, np.array(design["limits"]))

@@ -50,6 +50,7 @@ _MIN_PIECE = 1e-9  # radians; shorter pieces are crossings computed twice, and a
 _PROBE = 1e-7  # of the reach: how far beside a piece its two sides are tested ...
 _MIN_PROBE = 1e-10  # ... and the least distance, when another curve passes closer
 _TOUCH = 1e-6  # m; a corner curve passing a circle closer than this is cut where it is closest
+_TOUCH_SAMPLE = 1e-3  # m; sampled minima closer than this are refined (samples are 0.5° apart)
 _LOWER_BAR, _OVER_BAR = "\u0332", "\u0304"
 
 
@@ -796,31 +797,36 @@ def _touching(coefficients, sign, owner, t, g, circles):
     A corner lies on a slice arc, and the slice arcs have envelopes among the candidate circles
     (q1 = b̲1 with θ3 = 0, say): the corner touches such a circle where its free joint passes
     the envelope's value, and the boundary turns from one curve to the other there.  Such
-    points show as a sampled minimum of |g| = ||x - c|² - r²| with no sign change; the
-    minimum is refined as a root of dg/dθ.  A cut where nothing touches is harmless.
+    points show as a sampled minimum of |g| = ||x - c|² - r²| with no sign change (the first
+    or last sample of a curve included); the minimum is refined as a root of dg/dθ, computed
+    in closed form.  A cut where nothing touches is harmless.
     """
     empty = (np.zeros(0, int), np.zeros(0), np.zeros(0, complex), np.zeros(0, int))
-    if len(t) < 3:
-        return empty
     size = np.abs(g)
-    inner = size[1:-1]
-    triple = (owner[:-2] == owner[1:-1]) & (owner[1:-1] == owner[2:])
-    low = (inner <= size[:-2]) & (inner <= size[2:]) & (np.sign(g[:-2]) == np.sign(g[2:]))
-    low &= triple[:, None] & (inner < _TOUCH * 2 * circles.radius[None, :])
+    n = len(t)
+    if n < 2:
+        return empty
+    # Neighbours on the same curve; a missing one (at a curve's end) never beats the sample.
+    before = np.r_[False, owner[1:] == owner[:-1]]
+    after = np.r_[owner[:-1] == owner[1:], False]
+    previous = np.where(before[:, None], np.roll(size, 1, axis=0), np.inf)
+    following = np.where(after[:, None], np.roll(size, -1, axis=0), np.inf)
+    sign_before = np.where(before[:, None], np.sign(np.roll(g, 1, axis=0)), np.sign(g))
+    sign_after = np.where(after[:, None], np.sign(np.roll(g, -1, axis=0)), np.sign(g))
+    low = (size <= previous) & (size <= following) & (sign_before == sign_after)
+    low &= size < _TOUCH_SAMPLE * 2 * circles.radius[None, :]
     k, group = np.nonzero(low)
     if not len(k):
         return empty
-    rows = owner[k + 1]
-    step = 1e-7
+    rows = owner[k]
 
     def slope(s, rows=rows, group=group):
-        centre = circles.centre[group]
-        ahead = _corner_geometry(coefficients[rows], sign[rows], s + step)[0]
-        behind = _corner_geometry(coefficients[rows], sign[rows], s - step)[0]
-        return (np.abs(ahead - centre) ** 2 - np.abs(behind - centre) ** 2) / (2 * step)
+        point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
+        return 2 * (np.conj(point - circles.centre[group]) * velocity).real
 
-    a, b = t[k], t[k + 2]
-    ok = np.sign(slope(a)) * np.sign(slope(b)) <= 0
+    a = t[np.where(before[k], k - 1, k)]
+    b = t[np.where(after[k], k + 1, k)]
+    ok = (np.sign(slope(a)) * np.sign(slope(b)) <= 0) & (b > a)
     rows, group, a, b = rows[ok], group[ok], a[ok], b[ok]
     if not len(rows):
         return empty
@@ -871,6 +877,24 @@ class _Piece:
     member: object  # covering circle member tuple, or the _Corner
 
 
+def _ends_on_circles(circles: _Circles, member_group, member_start, member_span):
+    """Cuts where an end of one candidate arc lies on another circle: (groups, angles).
+
+    Ends normally coincide with crossings already found; where two candidate circles nearly
+    coincide (a physical limit within 1e-5 rad of a singular value), an arc end can fall between
+    crossings, and the circle it lies on must be cut there too so that the duplicate pieces
+    have the same ends.
+    """
+    angle = np.concatenate([member_start, member_start + member_span])
+    owner = np.concatenate([member_group, member_group])
+    points = circles.centre[owner] + circles.radius[owner] * np.exp(1j * angle)
+    offset = points[:, None] - circles.centre[None, :]
+    near = np.abs(np.abs(offset) - circles.radius[None, :]) < _GROUP_TOL
+    near[np.arange(len(owner)), owner] = False
+    k, group = np.nonzero(near)
+    return group, np.angle(offset[k, group])
+
+
 def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
     """Split every candidate circle and corner curve at all its crossings.
 
@@ -887,9 +911,15 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
         member_start = np.array([m[2] for _, m in table])
         member_span = np.array([m[3] for _, m in table])
         extra = [(g, v) for g, row in enumerate(corner_circle_cuts) for v in row]
-        cut_group = np.concatenate([groups, [g for g, _ in extra], member_group, member_group]).astype(int)
+        ends_group, ends_angle = _ends_on_circles(circles, member_group, member_start, member_span)
+        cut_group = np.concatenate(
+            [groups, [g for g, _ in extra], member_group, member_group, ends_group]
+        ).astype(int)
         cut_angle = np.mod(
-            np.concatenate([angles, [v for _, v in extra], member_start, member_start + member_span]), TWO_PI
+            np.concatenate(
+                [angles, [v for _, v in extra], member_start, member_start + member_span, ends_angle]
+            ),
+            TWO_PI,
         )
         order = np.lexsort((cut_angle, cut_group))
         cut_group, cut_angle = cut_group[order], cut_angle[order]
@@ -981,6 +1011,22 @@ def _probes(arm, circles, pieces):
         left[circle] = c + (r - e) * direction  # counter-clockwise: the centre is on the left
         right[circle] = c + (r + e) * direction
     return left, right
+
+
+def _without_duplicates(keep, forward, starts, ends):
+    """Boundary pieces less those running between the same two vertices as an earlier one.
+
+    Two curves from one vertex to another, both with the region on their left, can only both be
+    boundary if the lens between them is thinner than the probes can resolve (two candidate
+    circles a few 1e-11 m apart); either bounds the region to that accuracy, so one is kept.
+    """
+    begin = np.where(forward[keep], starts[keep], ends[keep])
+    end = np.where(forward[keep], ends[keep], starts[keep])
+    same = (np.abs(begin[:, None] - begin[None, :]) < _JOIN_TOL) & (
+        np.abs(end[:, None] - end[None, :]) < _JOIN_TOL
+    )
+    earlier = np.tril(same, -1).any(axis=1)
+    return keep[~earlier]
 
 
 def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray, starts, ends):
@@ -1172,6 +1218,7 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     keep = np.flatnonzero((in_left != in_right) & (length >= _JOIN_TOL))
     if not len(keep):
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
+    keep = _without_duplicates(keep, in_left, starts, ends)
     kept = [pieces[k] for k in keep]
     loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep])
     area = float(sum(arc.area for loop in loops for arc in loop)) + chords
