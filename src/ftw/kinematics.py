@@ -211,6 +211,54 @@ def _locked_joint_angles(links, z, joint, theta, target, base=None):
     return np.where((np.abs(cosine) <= _REACH)[..., None], angles, np.nan)
 
 
+def _locked_branch_angles(links, z, joint, theta, base=None):
+    """The two healthy joints' angles, both branches, with ``joint`` held at (array) theta.
+
+    Returns ``{j: (..., 2) array}`` for the two joints j other than ``joint`` and the (...)
+    cosine of the sub-problem's elbow angle (real solutions where |cosine| <= 1): what a
+    membership test needs from :func:`_locked_solutions_complex`, without assembling q.
+    """
+    l1, l2, l3 = (float(v) for v in links)
+    theta = np.asarray(theta, dtype=float)
+    if base is None:
+        base = np.arctan2(z.imag, z.real)
+    r2 = z.real * z.real + z.imag * z.imag
+    if joint == 0:
+        p = z * np.exp(-1j * theta) - l1
+        cosine = (p.real * p.real + p.imag * p.imag - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        clipped = np.clip(cosine, -1, 1)
+        elbow = np.arccos(clipped)
+        shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
+        turn = np.arctan2(p.imag, p.real)
+        out = {
+            1: np.stack([turn - shoulder, turn + shoulder], axis=-1),
+            2: np.stack([elbow, -elbow], axis=-1),
+        }
+        return out, cosine
+    w = np.exp(1j * theta)
+    if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|)
+        c = l2 + l3 * w
+        length = np.abs(c)
+        first, second = l1, length
+    else:  # joint 3 at c = l1 + l2 w in link 1's frame: a two-link arm (|c|, l3)
+        c = l1 + l2 * w
+        length = np.abs(c)
+        first, second = length, l3
+    offset = np.arctan2(c.imag, c.real)
+    cosine = (r2 - first * first - second * second) / (2 * first * second)
+    clipped = np.clip(cosine, -1, 1)
+    elbow = np.arccos(clipped)
+    shoulder = np.arctan2(second * np.sqrt(1 - clipped * clipped), first + second * clipped)
+    if joint == 2:
+        turn = base
+        other = (1, np.stack([elbow - offset, -elbow - offset], axis=-1))
+    else:
+        turn = base - offset
+        other = (2, np.stack([elbow + offset - theta, -elbow + offset - theta], axis=-1))
+    out = {0: np.stack([turn - shoulder, turn + shoulder], axis=-1), other[0]: other[1]}
+    return out, cosine
+
+
 def locked_joint_solutions(arm: Arm, points, joint: int, theta):
     """Configurations reaching ``points`` with ``joint`` locked at ``theta``.
 

@@ -25,6 +25,7 @@ from ftw._validation import check_finite_array
 from ftw.kinematics import (
     _REACH,
     _as_complex,
+    _locked_branch_angles,
     _locked_joint_angles,
     _locked_solutions_complex,
     _singular_angles_complex,
@@ -154,10 +155,11 @@ def _feasible_chunk(links, z, joint, limits, window):
         mids = 0.5 * (breaks[:, :-1] + breaks[:, 1:])
     known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
     safe_mids = np.where(known, mids, lo)
-    q, cosine = _locked_solutions_complex(links, z[:, None], joint, safe_mids)
+    base = np.arctan2(z.imag, z.real)[:, None] if joint != 0 else None
+    angles, cosine = _locked_branch_angles(links, z[:, None], joint, safe_mids, base)
     ok = (np.abs(cosine) <= _REACH)[..., None]
     for j in others:
-        ok = ok & _inside(q[..., j], limits[j, 0], limits[j, 1])
+        ok = ok & _inside(angles[j], limits[j, 0], limits[j, 1])
     feasible = ok.any(axis=-1) & known
     return breaks, feasible, known
 
