@@ -398,6 +398,34 @@ def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     return out
 
 
+def _newton_roots(function, a, b, *, iterations: int = 30):
+    """Roots in brackets [a, b] of ``function(x) -> (value, slope)``, by safeguarded Newton.
+
+    A Newton step that leaves the bracket (kept around the sign change) is replaced by
+    bisection; every bracket is refined at once.
+    """
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    fa, fb = function(a)[0], function(b)[0]
+    # From the end nearer a zero: a crossing at a sample point puts a rounding-sized value,
+    # of either sign, at one end.
+    x = np.where(np.abs(fa) <= np.abs(fb), a, b)
+    for _ in range(iterations):
+        value, slope = function(x)
+        # Keep the bracket around the sign change.
+        left = np.sign(value) == np.sign(fa)
+        a, fa = np.where(left, x, a), np.where(left, value, fa)
+        b = np.where(left, b, x)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(slope != 0, value / slope, np.inf)
+        done = (np.abs(step) <= 4e-15 * np.maximum(1.0, np.abs(x))) | (np.abs(value) <= 1e-15)
+        nxt = x - step
+        inside = (nxt >= np.minimum(a, b)) & (nxt <= np.maximum(a, b))
+        x = np.where(done, x, np.where(inside, nxt, 0.5 * (a + b)))
+        if done.all():
+            break
+    return x
+
+
 def _roots(function, a, b, *, iterations: int = 60):
     """Roots of a vectorised ``function`` in brackets [a, b] (arrays), by the Illinois method.
 
@@ -751,10 +779,11 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
             rows = owner[k]
 
             def distance(s):
-                point = _corner_geometry(coefficients[rows], sign[rows], s)[0]
-                return np.abs(point - centres[group]) ** 2 - radii[group] ** 2
+                point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
+                offset = point - centres[group]
+                return np.abs(offset) ** 2 - radii[group] ** 2, 2 * (np.conj(offset) * velocity).real
 
-            roots = _roots(distance, t[k], t[k + 1])
+            roots = _newton_roots(distance, t[k], t[k + 1])
             add(rows, roots, _corner_geometry(coefficients[rows], sign[rows], roots)[0], group)
         add(*_touching(coefficients, sign, owner, t, g, circles))
     bounds = np.cumsum(counts)[:-1]
@@ -869,12 +898,41 @@ def _refine_crossing(first, second, s1, s2):
 
 
 @dataclasses.dataclass
-class _Piece:
-    kind: str  # "circle" or "corner"
-    source: int  # circle group or corner index
-    start: float  # circle angle (counter-clockwise) or locked angle, start < end
-    end: float
-    member: object  # covering circle member tuple, or the _Corner
+class _Pieces:
+    """Pieces of candidate curves between consecutive cuts, as parallel arrays.
+
+    Row k is a piece of circle group ``source[k]`` (``circle[k]``; angles about the centre,
+    counter-clockwise) or of corner curve ``source[k]`` (locked-joint angles); ``start < end``.
+    ``member[k]`` indexes ``members`` (the covering candidate arc of a circle piece).
+    """
+
+    circle: np.ndarray
+    source: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    member: np.ndarray
+    members: list
+    corners: list
+
+    def __len__(self) -> int:
+        return len(self.start)
+
+    def take(self, rows) -> _Pieces:
+        rows = np.asarray(rows, dtype=int)
+        return dataclasses.replace(
+            self,
+            circle=self.circle[rows],
+            source=self.source[rows],
+            start=self.start[rows],
+            end=self.end[rows],
+            member=self.member[rows],
+        )
+
+    def corner_table(self):
+        """Rows of corner pieces, and their curves' coefficients and signs."""
+        rows = np.flatnonzero(~self.circle)
+        coefficients, sign = _corner_table(self.corners)
+        return rows, coefficients[self.source[rows]], sign[self.source[rows]]
 
 
 def _ends_on_circles(circles: _Circles, member_group, member_start, member_span):
@@ -895,7 +953,7 @@ def _ends_on_circles(circles: _Circles, member_group, member_start, member_span)
     return group, np.angle(offset[k, group])
 
 
-def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
+def _pieces(links, circles: _Circles, corners) -> _Pieces:
     """Split every candidate circle and corner curve at all its crossings.
 
     Circle pieces run counter-clockwise between consecutive cuts (angles about the centre);
@@ -904,12 +962,12 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
     groups, angles = _circle_crossings(circles)
     corner_circle_cuts = [[] for _ in circles.members]
     corner_cuts = _corner_crossings(corners, circles, corner_circle_cuts)
-    table = [(g, member) for g, members in enumerate(circles.members) for member in members]
-    pieces = []
-    if table:
-        member_group = np.array([g for g, _ in table])
-        member_start = np.array([m[2] for _, m in table])
-        member_span = np.array([m[3] for _, m in table])
+    members = [member for row in circles.members for member in row]
+    parts = []
+    if members:
+        member_group = np.array([g for g, row in enumerate(circles.members) for _ in row])
+        member_start = np.array([m[2] for m in members])
+        member_span = np.array([m[3] for m in members])
         extra = [(g, v) for g, row in enumerate(corner_circle_cuts) for v in row]
         ends_group, ends_angle = _ends_on_circles(circles, member_group, member_start, member_span)
         cut_group = np.concatenate(
@@ -933,41 +991,60 @@ def _pieces(links, circles: _Circles, corners) -> list[_Piece]:
         cover = (member_group[None, :] == cut_group[:, None]) & (
             np.mod(middle[:, None] - member_start[None, :], TWO_PI) <= member_span[None, :]
         )
-        useful = cover.any(axis=1) & (upper - cut_angle > _MIN_PIECE)
-        owner = cover.argmax(axis=1)
-        for k in np.flatnonzero(useful):
-            member = table[owner[k]][1]
-            pieces.append(_Piece("circle", int(cut_group[k]), float(cut_angle[k]), float(upper[k]), member))
+        useful = np.flatnonzero(cover.any(axis=1) & (upper - cut_angle > _MIN_PIECE))
+        parts.append(
+            (
+                np.ones(len(useful), bool),
+                cut_group[useful],
+                cut_angle[useful],
+                upper[useful],
+                cover.argmax(axis=1)[useful],
+            )
+        )
     for index, corner in enumerate(corners):
         cuts = np.unique(
             np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper)
         )
-        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-            if b - a > _MIN_PIECE:
-                pieces.append(_Piece("corner", index, float(a), float(b), corner))
-    return pieces
+        keep = np.flatnonzero(np.diff(cuts) > _MIN_PIECE)
+        parts.append(
+            (
+                np.zeros(len(keep), bool),
+                np.full(len(keep), index),
+                cuts[keep],
+                cuts[keep + 1],
+                np.full(len(keep), -1),
+            )
+        )
+    columns = [np.concatenate([p[k] for p in parts]) if parts else np.zeros(0) for k in range(5)]
+    return _Pieces(
+        columns[0].astype(bool),
+        columns[1].astype(int),
+        columns[2].astype(float),
+        columns[3].astype(float),
+        columns[4].astype(int),
+        members,
+        list(corners),
+    )
 
 
-def _corner_samples(pieces, parameters):
-    """Corner-curve points at per-piece parameters (k columns), all in one evaluation."""
+def _piece_points(circles: _Circles, pieces: _Pieces, parameters):
+    """Points of every piece at per-piece parameters (P, k), all in one evaluation."""
     out = np.zeros(parameters.shape, dtype=complex)
-    rows = [index for index, piece in enumerate(pieces) if piece.kind == "corner"]
-    if rows:
-        coefficients, sign = _corner_table([pieces[k].member for k in rows])
+    rows, coefficients, sign = pieces.corner_table()
+    if len(rows):
         out[rows] = _corner_geometry(coefficients[:, None, :], sign[:, None], parameters[rows])[0]
+    rows = np.flatnonzero(pieces.circle)
+    if len(rows):
+        groups = pieces.source[rows]
+        out[rows] = circles.centre[groups][:, None] + circles.radius[groups][:, None] * np.exp(
+            1j * parameters[rows]
+        )
     return out
 
 
-def _piece_ends(links, circles, pieces):
+def _piece_ends(circles, pieces: _Pieces):
     """Start and end points (complex) of every piece in its own parameter direction."""
-    bounds = np.array([[p.start, p.end] for p in pieces])
-    points = _corner_samples(pieces, bounds)
-    circle = np.array([p.kind == "circle" for p in pieces])
-    if circle.any():
-        groups = np.array([p.source for p in pieces])[circle]
-        points[circle] = circles.centre[groups][:, None] + circles.radius[groups][:, None] * np.exp(
-            1j * bounds[circle]
-        )
+    points = _piece_points(circles, pieces, np.stack([pieces.start, pieces.end], axis=1))
     return points[:, 0], points[:, 1]
 
 
@@ -981,33 +1058,28 @@ def _probe_steps(arm, circles, pieces, middle):
     step = np.full(len(pieces), _PROBE * arm.reach)
     if len(circles.radius):
         gap = np.abs(np.abs(middle[:, None] - circles.centre[None, :]) - circles.radius[None, :])
-        own = np.array([p.source if p.kind == "circle" else -1 for p in pieces])
-        rows = np.flatnonzero(own >= 0)
-        gap[rows, own[rows]] = np.inf
+        rows = np.flatnonzero(pieces.circle)
+        gap[rows, pieces.source[rows]] = np.inf
         step = np.minimum(step, 0.25 * gap.min(axis=1))
     return np.maximum(step, _MIN_PROBE * arm.reach)
 
 
-def _probes(arm, circles, pieces):
+def _probes(arm, circles, pieces: _Pieces):
     """Points just left and just right of each piece's middle, in parameter direction."""
-    start = np.array([p.start for p in pieces])
-    end = np.array([p.end for p in pieces])
-    mid = 0.5 * (start + end)
-    delta = 1e-6 * (end - start)
-    z = _corner_samples(pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
+    mid = 0.5 * (pieces.start + pieces.end)
+    delta = 1e-6 * (pieces.end - pieces.start)
+    z = _piece_points(circles, pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
     tangent = z[:, 2] - z[:, 0]
     size = np.abs(tangent)
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
-    circle = np.array([p.kind == "circle" for p in pieces])
-    if circle.any():
-        groups = np.array([p.source for p in pieces])[circle]
-        c, r = circles.centre[groups], circles.radius[groups]
-        direction = np.exp(1j * mid[circle])
-        z[circle, 1] = c + r * direction
     step = _probe_steps(arm, circles, pieces, z[:, 1])
     left, right = z[:, 1] + step * normal, z[:, 1] - step * normal
+    circle = pieces.circle
     if circle.any():
+        groups = pieces.source[circle]
+        c, r = circles.centre[groups], circles.radius[groups]
         e = np.minimum(step[circle], 0.25 * r)
+        direction = np.exp(1j * mid[circle])
         left[circle] = c + (r - e) * direction  # counter-clockwise: the centre is on the left
         right[circle] = c + (r + e) * direction
     return left, right
@@ -1043,12 +1115,9 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
     p_end = np.where(forward, ends, starts)
     # Green's terms of the corner pieces in their own direction, integrated all at once.
     terms = np.full(len(pieces), np.nan)
-    rows = [k for k, piece in enumerate(pieces) if piece.kind == "corner"]
-    if rows:
-        coefficients, sign = _corner_table([pieces[k].member for k in rows])
-        terms[rows] = _corner_area_terms(
-            coefficients, sign, [pieces[k].start for k in rows], [pieces[k].end for k in rows]
-        )
+    rows, coefficients, sign = pieces.corner_table()
+    if len(rows):
+        terms[rows] = _corner_area_terms(coefficients, sign, pieces.start[rows], pieces.end[rows])
     n = len(pieces)
     used = np.zeros(n, dtype=bool)
     loops = []
@@ -1082,9 +1151,12 @@ def _merge(arm, chain, pieces, circles, forward, terms):
     """Consecutive pieces of one curve with one condition become one arc."""
     runs = []
     for index in chain:
-        piece = pieces[index]
-        conditions = piece.member[0].conditions if piece.kind == "circle" else piece.member.conditions
-        key = (piece.kind, piece.source, conditions)
+        circle, source = bool(pieces.circle[index]), int(pieces.source[index])
+        if circle:
+            conditions = pieces.members[pieces.member[index]][0].conditions
+        else:
+            conditions = pieces.corners[source].conditions
+        key = ("circle" if circle else "corner", source, conditions)
         if runs and runs[-1][0] == key:
             runs[-1][1].append(index)
         else:
@@ -1095,13 +1167,13 @@ def _merge(arm, chain, pieces, circles, forward, terms):
     arcs = []
     links = tuple(arm.links)
     for (kind, source, _), indices in runs:
-        first = pieces[indices[0]]
+        first = indices[0]
         if kind == "circle":
-            candidate, offset, _, _ = first.member
+            candidate, offset, _, _ = pieces.members[pieces.member[first]]
             centre, radius = circles.centre[source], circles.radius[source]
-            signed = [(pieces[k].end - pieces[k].start) * (1 if forward[k] else -1) for k in indices]
-            a0 = first.start if forward[indices[0]] else first.end
-            total = float(sum(signed))
+            signed = (pieces.end[indices] - pieces.start[indices]) * np.where(forward[indices], 1, -1)
+            a0 = float(pieces.start[first] if forward[first] else pieces.end[first])
+            total = float(signed.sum())
             t0 = _angle_in(a0 - offset, (candidate.lower, candidate.upper))
             t0 = a0 - offset if t0 is None else t0
             fixed = {j + 1: candidate.fixed[j] for j in range(3) if j != candidate.varying}
@@ -1121,13 +1193,13 @@ def _merge(arm, chain, pieces, circles, forward, terms):
                 )
             )
         else:
-            corner = first.member
-            ordered = [pieces[k] for k in indices]
-            if forward[indices[0]]:
-                t0, t1 = ordered[0].start, ordered[-1].end
+            corner = pieces.corners[source]
+            last = indices[-1]
+            if forward[first]:
+                t0, t1 = pieces.start[first], pieces.end[last]
             else:
-                t0, t1 = ordered[0].end, ordered[-1].start
-            area = sum(terms[k] * (1 if forward[k] else -1) for k in indices)
+                t0, t1 = pieces.end[first], pieces.start[last]
+            area = float((terms[indices] * np.where(forward[indices], 1, -1)).sum())
             fixed = {a.joint + 1: a.value for a in (corner.first, corner.second)}
             arcs.append(
                 Arc(
@@ -1208,18 +1280,16 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     inside = member(np.stack([probes.real, probes.imag], axis=1))
     n = len(pieces)
     in_left, in_right = inside[:n], inside[n:]
-    starts, ends = _piece_ends(arm.links, circles, pieces)
+    starts, ends = _piece_ends(circles, pieces)
     # A boundary piece shorter than the join tolerance is a crossing or touching point computed
     # twice; kept, it would close on itself as a loop of its own.
-    circle = np.array([p.kind == "circle" for p in pieces])
-    radius = np.append(circles.radius, 0.0)[[p.source if p.kind == "circle" else -1 for p in pieces]]
-    span = np.array([p.end - p.start for p in pieces])
-    length = np.where(circle, radius * span, np.abs(ends - starts))
+    radius = np.append(circles.radius, 0.0)[np.where(pieces.circle, pieces.source, -1)]
+    length = np.where(pieces.circle, radius * (pieces.end - pieces.start), np.abs(ends - starts))
     keep = np.flatnonzero((in_left != in_right) & (length >= _JOIN_TOL))
     if not len(keep):
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
     keep = _without_duplicates(keep, in_left, starts, ends)
-    kept = [pieces[k] for k in keep]
+    kept = pieces.take(keep)
     loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep])
     area = float(sum(arc.area for loop in loops for arc in loop)) + chords
     return Boundary(region, loops, area)
