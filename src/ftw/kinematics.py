@@ -212,51 +212,43 @@ def _locked_joint_angles(links, z, joint, theta, target, base=None):
 
 
 def _locked_branch_angles(links, z, joint, theta, base=None):
-    """The two healthy joints' angles, both branches, with ``joint`` held at (array) theta.
+    """The two healthy joints' angles on both branches, with ``joint`` held at (array) theta.
 
-    Returns ``{j: (..., 2) array}`` for the two joints j other than ``joint`` and the (...)
-    cosine of the sub-problem's elbow angle (real solutions where |cosine| <= 1): what a
-    membership test needs from :func:`_locked_solutions_complex`, without assembling q.
+    Returns ``{j: (branch +1, branch -1)}`` for the two joints j other than ``joint`` (arrays
+    of the broadcast shape) and the cosine of the sub-problem's elbow angle (real solutions
+    where |cosine| <= 1): what a membership test needs from :func:`_locked_solutions_complex`,
+    in real arithmetic and without assembling q.
     """
     l1, l2, l3 = (float(v) for v in links)
     theta = np.asarray(theta, dtype=float)
-    if base is None:
-        base = np.arctan2(z.imag, z.real)
-    r2 = z.real * z.real + z.imag * z.imag
+    cos, sin = np.cos(theta), np.sin(theta)
+    x, y = z.real, z.imag
     if joint == 0:
-        p = z * np.exp(-1j * theta) - l1
-        cosine = (p.real * p.real + p.imag * p.imag - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        # The point seen from joint 2 in link 1's frame: a two-link (l2, l3) problem.
+        px, py = x * cos + y * sin - l1, y * cos - x * sin
+        cosine = (px * px + py * py - l2 * l2 - l3 * l3) / (2 * l2 * l3)
         clipped = np.clip(cosine, -1, 1)
         elbow = np.arccos(clipped)
         shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
-        turn = np.arctan2(p.imag, p.real)
-        out = {
-            1: np.stack([turn - shoulder, turn + shoulder], axis=-1),
-            2: np.stack([elbow, -elbow], axis=-1),
-        }
-        return out, cosine
-    w = np.exp(1j * theta)
-    if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|)
-        c = l2 + l3 * w
-        length = np.abs(c)
-        first, second = l1, length
-    else:  # joint 3 at c = l1 + l2 w in link 1's frame: a two-link arm (|c|, l3)
-        c = l1 + l2 * w
-        length = np.abs(c)
-        first, second = length, l3
-    offset = np.arctan2(c.imag, c.real)
-    cosine = (r2 - first * first - second * second) / (2 * first * second)
+        turn = np.arctan2(py, px)
+        return {1: (turn - shoulder, turn + shoulder), 2: (elbow, -elbow)}, cosine
+    if base is None:
+        base = np.arctan2(y, x)
+    if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|), c = l2 + l3 e^{iθ}
+        cx, cy = l2 + l3 * cos, l3 * sin
+    else:  # joint 3 at c = l1 + l2 e^{iθ} in link 1's frame: a two-link arm (|c|, l3)
+        cx, cy = l1 + l2 * cos, l2 * sin
+    length = np.sqrt(cx * cx + cy * cy)
+    offset = np.arctan2(cy, cx)
+    first, second = (l1, length) if joint == 2 else (length, l3)
+    cosine = (x * x + y * y - first * first - second * second) / (2 * first * second)
     clipped = np.clip(cosine, -1, 1)
     elbow = np.arccos(clipped)
     shoulder = np.arctan2(second * np.sqrt(1 - clipped * clipped), first + second * clipped)
     if joint == 2:
-        turn = base
-        other = (1, np.stack([elbow - offset, -elbow - offset], axis=-1))
-    else:
-        turn = base - offset
-        other = (2, np.stack([elbow + offset - theta, -elbow + offset - theta], axis=-1))
-    out = {0: np.stack([turn - shoulder, turn + shoulder], axis=-1), other[0]: other[1]}
-    return out, cosine
+        return {0: (base - shoulder, base + shoulder), 1: (elbow - offset, -elbow - offset)}, cosine
+    turn, shift = base - offset, offset - theta
+    return {0: (turn - shoulder, turn + shoulder), 2: (elbow + shift, -elbow + shift)}, cosine
 
 
 def locked_joint_solutions(arm: Arm, points, joint: int, theta):

@@ -157,10 +157,11 @@ def _feasible_chunk(links, z, joint, limits, window):
     safe_mids = np.where(known, mids, lo)
     base = np.arctan2(z.imag, z.real)[:, None] if joint != 0 else None
     angles, cosine = _locked_branch_angles(links, z[:, None], joint, safe_mids, base)
-    ok = (np.abs(cosine) <= _REACH)[..., None]
-    for j in others:
-        ok = ok & _inside(angles[j], limits[j, 0], limits[j, 1])
-    feasible = ok.any(axis=-1) & known
+    branches = []
+    for branch in (0, 1):
+        ok = _inside(angles[others[0]][branch], *limits[others[0]])
+        branches.append(ok & _inside(angles[others[1]][branch], *limits[others[1]]))
+    feasible = (branches[0] | branches[1]) & (np.abs(cosine) <= _REACH) & known
     return breaks, feasible, known
 
 
