@@ -878,13 +878,15 @@ def _polyline_crossings(first, second):
 
 
 def _refine_crossing(first, second, s1, s2):
-    """Newton's method on x1(s1) = x2(s2)."""
-    step = 1e-7
-    for _ in range(8):
-        z1 = _corner_points(first, np.array([s1, s1 + step]))
-        z2 = _corner_points(second, np.array([s2, s2 + step]))
-        residual = z1[0] - z2[0]
-        d1, d2 = (z1[1] - z1[0]) / step, -(z2[1] - z2[0]) / step
+    """Newton's method on x1(s1) = x2(s2), with the curves' derivatives in closed form."""
+    c1, c2 = np.array(first.coefficients), np.array(second.coefficients)
+    for _ in range(20):
+        z1, d1 = _corner_velocity(c1, first.sign, s1)
+        z2, d2 = _corner_velocity(c2, second.sign, s2)
+        residual = complex(z1 - z2)
+        if abs(residual) < 1e-14:
+            break
+        d1, d2 = complex(d1), -complex(d2)
         matrix = np.array([[d1.real, d2.real], [d1.imag, d2.imag]])
         try:
             ds = np.linalg.solve(matrix, [-residual.real, -residual.imag])
@@ -892,8 +894,6 @@ def _refine_crossing(first, second, s1, s2):
             break
         s1 = float(np.clip(s1 + ds[0], first.lower, first.upper))
         s2 = float(np.clip(s2 + ds[1], second.lower, second.upper))
-        if abs(residual) < 1e-13:
-            break
     return s1, s2
 
 
