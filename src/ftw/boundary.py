@@ -1119,6 +1119,10 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
     if len(rows):
         terms[rows] = _corner_area_terms(coefficients, sign, pieces.start[rows], pieces.end[rows])
     n = len(pieces)
+    chains = _chains(p_begin, p_end)
+    if chains is not None:
+        loops = [_merge(arm, chain, pieces, circles, forward, terms) for chain in chains]
+        return loops, _chord_terms(chains, p_begin, p_end)
     used = np.zeros(n, dtype=bool)
     loops = []
     chains = []
@@ -1141,10 +1145,39 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
             used[nxt] = True
         loops.append(_merge(arm, chain, pieces, circles, forward, terms))
         chains.append(chain)
+    return loops, _chord_terms(chains, p_begin, p_end)
+
+
+def _chains(p_begin, p_end):
+    """Loops as lists of piece indices when every piece has one clear successor, else None.
+
+    The common case, done with one distance matrix; ambiguous vertices (two pieces starting
+    within the join tolerance of one end) are left to the greedy chaining of :func:`_loops`.
+    """
+    n = len(p_begin)
+    gap = np.abs(p_begin[None, :] - p_end[:, None])
+    successor = gap.argmin(axis=1)
+    close = gap < _JOIN_TOL
+    if not (close.sum(axis=1) == 1).all() or len(np.unique(successor)) != n:
+        return None
+    seen = np.zeros(n, dtype=bool)
+    chains = []
+    for first in range(n):
+        if seen[first]:
+            continue
+        chain = [first]
+        seen[first] = True
+        while successor[chain[-1]] != first:
+            chain.append(int(successor[chain[-1]]))
+            seen[chain[-1]] = True
+        chains.append(chain)
+    return chains
+
+
+def _chord_terms(chains, p_begin, p_end) -> float:
     order = np.concatenate(chains)
     following = np.concatenate([np.roll(chain, -1) for chain in chains])
-    chords = 0.5 * (np.conj(p_end[order]) * p_begin[following]).imag
-    return loops, float(chords.sum())
+    return float((0.5 * (np.conj(p_end[order]) * p_begin[following]).imag).sum())
 
 
 def _merge(arm, chain, pieces, circles, forward, terms):
