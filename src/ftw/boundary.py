@@ -1061,7 +1061,42 @@ def _probe_steps(arm, circles, pieces, middle):
         rows = np.flatnonzero(pieces.circle)
         gap[rows, pieces.source[rows]] = np.inf
         step = np.minimum(step, 0.25 * gap.min(axis=1))
+    if pieces.corners:
+        gap = _corner_distances(pieces.corners, middle, 4 * step.max())
+        rows = np.flatnonzero(~pieces.circle)
+        gap[rows, pieces.source[rows]] = np.inf
+        step = np.minimum(step, 0.25 * gap.min(axis=1))
     return np.maximum(step, _MIN_PROBE * arm.reach)
+
+
+def _corner_distances(corners, points, within, samples: int = 65):
+    """(P, K) distances from points to corner curves, exact where under ``within``, else a bound.
+
+    The nearest of ``samples`` samples gives a distance good to half a chord; pairs that may be
+    closer than ``within`` are refined by Gauss-Newton steps on the foot of the perpendicular.
+    """
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
+    z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
+    distance = np.abs(points[:, None, None] - z[None, :, :])
+    nearest = distance.argmin(axis=2)
+    coarse = np.take_along_axis(distance, nearest[..., None], axis=2)[..., 0]
+    chord = 0.5 * np.abs(np.diff(z, axis=1)).max(axis=1)
+    out = np.maximum(coarse - chord[None, :], within)
+    p, k = np.nonzero(coarse - chord[None, :] < within)
+    if not len(p):
+        return out
+    theta = t[k, nearest[p, k]]
+    for _ in range(3):
+        point, velocity = _corner_velocity(coefficients[k], sign[k], theta)
+        speed = np.abs(velocity) ** 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            move = np.where(speed > 0, (np.conj(point - points[p]) * velocity).real / speed, 0.0)
+        theta = np.clip(theta - move, lower[k], upper[k])
+    out[p, k] = np.abs(_corner_geometry(coefficients[k], sign[k], theta)[0] - points[p])
+    return out
 
 
 def _probes(arm, circles, pieces: _Pieces):
