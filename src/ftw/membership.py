@@ -27,7 +27,6 @@ from ftw.kinematics import (
     _as_complex,
     _locked_branch_angles,
     _locked_joint_angles,
-    _locked_solutions_complex,
     _singular_angles_complex,
 )
 from ftw.robot import TWO_PI, Arm, Limits
@@ -271,7 +270,7 @@ def in_wf(arm: Arm, points, limits, *, failures=None) -> np.ndarray:
 
 
 def _wrap_signed(angle):
-    return np.mod(angle + np.pi, TWO_PI) - np.pi
+    return _turns(angle + np.pi) - np.pi
 
 
 def _distance_table_chunk(links, z, centre, values2, values3, window):
@@ -288,11 +287,11 @@ def _distance_table_chunk(links, z, centre, values2, values3, window):
     start, end = breaks[:, :-1], breaks[:, 1:]
     mids = 0.5 * (start + end)
     known = np.isfinite(mids)
-    q, cosine = _locked_solutions_complex(links, z[:, None], 0, np.where(known, mids, lo))
+    angles, cosine = _locked_branch_angles(links, z[:, None], 0, np.where(known, mids, lo))
     # Within a segment each branch keeps the class of (|q2 - θ2*|, |q3 - θ3*|) among the
     # lattice values, because every crossing of a lattice value is a breakpoint.
-    d2 = np.abs(_wrap_signed(q[..., 1] - centre[1]))
-    d3 = np.abs(_wrap_signed(q[..., 2] - centre[2]))
+    d2 = np.abs(_wrap_signed(np.stack(angles[1], axis=-1) - centre[1]))
+    d3 = np.abs(_wrap_signed(np.stack(angles[2], axis=-1) - centre[2]))
     k2 = np.searchsorted(values2, d2 - _TOL)
     k3 = np.searchsorted(values3, d3 - _TOL)
     gap = np.maximum(np.maximum(start - centre[0], centre[0] - end), 0.0)

@@ -218,26 +218,48 @@ def read_sweep(path) -> SweepResult:
 
 
 def _grid_chunk(arm: Arm, points, axes_radians, failures):
-    """Counts of member cells of W0, WF, W1-W3 for every design, and of W0max, over ``points``."""
+    """Counts of member cells of W0, WF, W1-W3 for every design, and of W0max, over ``points``.
+
+    Each point is in W0 for Δθ1 from its distance-table entry up, and in Wi for Δθi up to its
+    half-width, so per point and (Δθ2, Δθ3) the designs it belongs to are a run of Δθ1 values:
+    counting runs with a difference array costs O(points x (Δθ2, Δθ3) pairs) instead of a
+    boolean per point and design.
+    """
     v1, v2, v3 = axes_radians
+    n1, n2, n3 = len(v1), len(v2), len(v3)
     table = w0_distance_table(arm, points, v2, v3, dtheta1_max=float(v1.max()))
     half = wi_half_widths(arm, points)
-    in_w0_all = table[:, None, :, :] <= v1[None, :, None, None] + _TOL
-    in_wi = [half[j][:, None] >= axis[None, :] - _TOL for j, axis in enumerate(axes_radians)]
-    shape = (len(v1), len(v2), len(v3))
-    expand = [
-        (slice(None), slice(None), None, None),
-        (slice(None), None, slice(None), None),
-        (slice(None), None, None, slice(None)),
-    ]
-    wf = in_w0_all.copy()
-    for j in failures:
-        wf &= in_wi[j - 1][expand[j - 1]]
-    counts = np.empty(shape + (5,), dtype=np.int64)
-    counts[..., 0] = in_w0_all.sum(axis=0)
-    counts[..., 1] = wf.sum(axis=0)
-    for j in range(3):
-        counts[..., 2 + j] = np.broadcast_to(in_wi[j].sum(axis=0)[expand[j][1:]], shape)
+    # W0 for design index i >= first (v1[i] >= table - tol); Wi for index < last (v[i] <= half + tol).
+    first = np.searchsorted(v1, table - _TOL, side="left")
+    last = [np.searchsorted(axis, half[j] + _TOL, side="right") for j, axis in enumerate(axes_radians)]
+    pairs = (np.arange(n2)[:, None] * n3 + np.arange(n3)[None, :])[None, :, :]
+    size = (n1 + 1) * n2 * n3
+
+    def runs(start, stop, valid):
+        """Count, per design, the points whose run [start, stop) of Δθ1 indices covers it."""
+        starts = np.bincount((start * n2 * n3 + pairs)[valid], minlength=size)
+        stops = np.bincount((stop * n2 * n3 + pairs)[valid], minlength=size)
+        return np.cumsum((starts - stops).reshape(n1 + 1, n2, n3), axis=0)[:n1]
+
+    everything = np.broadcast_to(n1, first.shape)
+    w0 = runs(first, everything, first < n1)
+    stop = np.minimum(last[0][:, None, None], n1) if 1 in failures else everything
+    stop = np.broadcast_to(stop, first.shape)
+    valid = first < stop
+    if 2 in failures:
+        valid = valid & (np.arange(n2)[None, :, None] < last[1][:, None, None])
+    if 3 in failures:
+        valid = valid & (np.arange(n3)[None, None, :] < last[2][:, None, None])
+    wf = runs(first, stop, valid)
+    counts = np.empty((n1, n2, n3, 5), dtype=np.int64)
+    counts[..., 0] = w0
+    counts[..., 1] = wf
+    for j, axis in enumerate(axes_radians):
+        # Points in Wi at index k: those with last > k.
+        inside = len(points) - np.cumsum(np.bincount(last[j], minlength=len(axis) + 1))[: len(axis)]
+        shape = [1, 1, 1]
+        shape[j] = len(axis)
+        counts[..., 2 + j] = np.broadcast_to(inside.reshape(shape), (n1, n2, n3))
     full = int(in_w0(arm, points, arm.physical).sum())
     return counts.reshape(-1, 5), full
 
