@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import ftw.boundary as boundary_module
+import ftw.boundary.pieces as pieces_module
 from common import (
     PA10,
     TABLE_I,
@@ -205,7 +205,7 @@ def test_vertex_gaps_do_not_bias_the_area(monkeypatch):
     # to 4e-8 rad) moved P2's A2 by 8e-9 m²; with them, the cut changes nothing.
     limits = symmetric_limits(PA10, TABLE_I["P2"][0])
     with_cut = region_boundary(PA10, limits, "W2")
-    monkeypatch.setattr(boundary_module, "_TOUCH", 0.0)
+    monkeypatch.setattr(pieces_module, "_TOUCH", 0.0)
     without_cut = region_boundary(PA10, limits, "W2")
     assert with_cut.area == pytest.approx(without_cut.area, abs=1e-13)
     assert abs(with_cut.area - sum(arc.area for arc in with_cut.arcs)) < 1e-7

@@ -1,0 +1,168 @@
+"""Candidate circular arcs from the critical strata of a box of joint values (paper Sec. IV).
+
+Every boundary curve of W0, W1 and WF, and most of W2 and W3, is a circular arc on which two
+joints are fixed and the third varies: about the base when joint 1 varies, about joint 2 when joint
+2 varies, about joint 3 when joint 3 varies.  The fixed values come from the conditions of the
+paper's Tables II-III: an artificial limit (a_i, ā_i), a physical limit (b_i, b̄_i), or a
+singularity of the arm left after a locked failure (n_Ji = 0, Eq. 3).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ftw.boundary._shared import (
+    _angle_in,
+    _limit_name,
+)
+from ftw.robot import TWO_PI, Arm
+
+
+@dataclasses.dataclass(frozen=True)
+class _Value:
+    """A value at which a joint is held on a candidate arc, and why."""
+
+    angle: float
+    condition: str
+
+
+def _box_values(arm: Arm, box: np.ndarray, kinds: list[tuple[str, str]]):
+    """Candidate fixed values per joint: the box's limits, plus θ2, θ3 ∈ {0, π} inside it."""
+    values = []
+    for j in range(3):
+        row = []
+        if box[j, 1] - box[j, 0] < TWO_PI - 1e-12:
+            row.append(_Value(float(box[j, 0]), _limit_name(kinds[j][0], j)))
+            row.append(_Value(float(box[j, 1]), _limit_name(kinds[j][1], j)))
+        if j > 0:
+            for angle in (0.0, math.pi):
+                inside = _angle_in(angle, box[j])
+                if inside is not None:
+                    text = (
+                        "n_J1(q) = 0"
+                        if j == 2
+                        else f"q2 = {int(round(math.degrees(angle)))}° (n_J3 = 0 with θ3 = 0 or π)"
+                    )
+                    row.append(_Value(inside, text))
+        values.append(row)
+    return values
+
+
+def _face_singular_values(arm: Arm, joint: int, angle: float):
+    """Values of the other wrist joint on the singular curve of the face q_joint = angle.
+
+    joint 1 (q2 = c): n_J2 = 0  <=>  l2 sin q3 + l1 sin(c + q3) = 0, solved for q3;
+    joint 2 (q3 = c): n_J3 = 0  <=>  l2 sin q2 + l3 sin(q2 + c) = 0, solved for q2.
+    """
+    l1, l2, l3 = arm.links
+    if joint == 1:
+        base = -math.atan2(l1 * math.sin(angle), l2 + l1 * math.cos(angle))
+        return 2, [base, base + math.pi], "n_J2(q) = 0"
+    base = -math.atan2(l3 * math.sin(angle), l2 + l3 * math.cos(angle))
+    return 1, [base, base + math.pi], "n_J3(q) = 0"
+
+
+@dataclasses.dataclass(frozen=True)
+class _Candidate:
+    varying: int
+    fixed: tuple[float, float, float]  # NaN at the varying joint
+    conditions: tuple[str, str]
+    lower: float
+    upper: float
+
+
+def box_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
+    """Candidate boundary arcs of the image of a box of joint values (and of slices of it).
+
+    Edges of the box (two joints at limits, the third over its range), singular curves of its
+    faces (n_Jm = 0 on the face q_m = limit), and arcs with θ2 or θ3 at 0 or π (where n_J1 or the
+    whole Jacobian's rank drops).
+    """
+    box = np.asarray(box, dtype=float)
+    values = _box_values(arm, box, kinds)
+    out = []
+    for varying in range(3):
+        j, k = [m for m in range(3) if m != varying]
+        for vj in values[j]:
+            for vk in values[k]:
+                fixed = [math.nan] * 3
+                fixed[j], fixed[k] = vj.angle, vk.angle
+                out.append(_Candidate(varying, tuple(fixed), (vj.condition, vk.condition), *box[varying]))
+    for face in (1, 2):
+        for value in values[face][:2] if box[face, 1] - box[face, 0] < TWO_PI - 1e-12 else []:
+            other, solutions, text = _face_singular_values(arm, face, value.angle)
+            for solution in solutions:
+                inside = _angle_in(solution, box[other])
+                if inside is None:
+                    continue
+                fixed = [math.nan] * 3
+                fixed[face], fixed[other] = value.angle, inside
+                conditions = (text, value.condition) if other < face else (value.condition, text)
+                out.append(_Candidate(0, tuple(fixed), conditions, *box[0]))
+    return out
+
+
+def slice_corner_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
+    """Arcs traced by corners of the post-failure workspace of a locked joint 1.
+
+    With joint 1 locked at θ, links 2-3 form the same two-link arm rotated by θ, and the corners
+    where a boundary arc of one elbow branch crosses one of the other branch keep their
+    (q2, q3) as θ varies: they trace circles about the base.  The elbow flip of (q2, q3) is
+    (q2 + 2 arg(l2 + l3 e^{iq3}), -q3).  Two kinds of crossing give fixed values:
+
+    * q2 = c on one branch and q2 = c' on the other:  arg(l2 + l3 e^{iq3}) = (c' - c) / 2;
+    * q2 = c on one branch and q3 = c' on the other:  q3 = -c'.
+    """
+    box = np.asarray(box, dtype=float)
+    l2, l3 = float(arm.links[1]), float(arm.links[2])
+    if box[1, 1] - box[1, 0] >= TWO_PI - 1e-12:
+        return []
+    out = []
+    limits2 = [
+        (float(box[1, 0]), _limit_name(kinds[1][0], 1)),
+        (float(box[1, 1]), _limit_name(kinds[1][1], 1)),
+    ]
+    for c, name in limits2:
+        for c_other, name_other in limits2:
+            if c_other == c:
+                continue
+            for gamma in ((c_other - c) / 2, (c_other - c) / 2 + math.pi):
+                ratio = l2 * math.sin(gamma) / l3
+                if abs(ratio) > 1:
+                    continue
+                for s in (gamma + math.asin(ratio), gamma + math.pi - math.asin(ratio)):
+                    beta = math.atan2(l3 * math.sin(s), l2 + l3 * math.cos(s))
+                    if abs(math.remainder(c + 2 * beta - c_other, TWO_PI)) > 1e-9:
+                        continue
+                    inside = _angle_in(s, box[2])
+                    if inside is not None:
+                        text = f"other elbow branch at {name_other.split(' = ')[1]}"
+                        out.append(_Candidate(0, (math.nan, c, inside), (name, text), *box[0]))
+        if box[2, 1] - box[2, 0] < TWO_PI - 1e-12:
+            for k, value in enumerate(box[2]):
+                inside = _angle_in(-float(value), box[2])
+                if inside is not None:
+                    text = f"other elbow branch at {_limit_name(kinds[2][k], 2).split(' = ')[1]}"
+                    out.append(_Candidate(0, (math.nan, c, inside), (name, text), *box[0]))
+    return out
+
+
+def _circle_arrays(links, varying, q1, q2, q3):
+    """Centre (complex), radius and angle offset of the circle traced when ``varying`` turns."""
+    l1, l2, l3 = links
+    if varying == 0:
+        reach = l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3))
+        return np.zeros_like(reach), np.abs(reach), np.angle(reach)
+    if varying == 1:
+        tail = l2 + l3 * np.exp(1j * q3)
+        return l1 * np.exp(1j * q1) + 0j, np.abs(tail), q1 + np.angle(tail)
+    centre = l1 * np.exp(1j * q1) + l2 * np.exp(1j * (q1 + q2))
+    return centre, np.full(np.shape(centre), float(l3)), q1 + q2
+
+
+def _circle(links, varying, fixed):
+    centre, radius, offset = _circle_arrays(links, varying, *(np.asarray(f, dtype=float) for f in fixed))
+    return complex(centre), float(radius), float(offset)

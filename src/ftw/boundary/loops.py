@@ -1,0 +1,341 @@
+"""Boundary pieces chained into closed loops of arcs, and their Green's-theorem terms (Eqs. 8, 11)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ftw.boundary._shared import (
+    _JOIN_TOL,
+    BoundaryError,
+    _angle_in,
+)
+from ftw.boundary.corners import (
+    _corner_area_terms,
+    _corner_points,
+)
+from ftw.boundary.pieces import (
+    _Circles,
+)
+from ftw.robot import Arm
+
+
+@dataclasses.dataclass(frozen=True)
+class Arc:
+    """One boundary curve, traversed with its region on the left.
+
+    Attributes
+    ----------
+    joint : int
+        The varying joint, 1-based (for a corner curve, the locked joint whose angle moves it).
+    start, end : float
+        That joint's angle at the curve's two ends, radians, in the loop's direction.
+    fixed : dict
+        The two other joints (1-based keys) and their constant angles, radians; for a corner
+        curve, the joints held at a limit on either branch, and their limits.
+    conditions : tuple of str
+        Why each fixed joint has its value, in joint order (Tables II-III's last column).
+    kind : str
+        ``"arc"`` (a circular arc) or ``"corner"`` (a curve traced by a corner of a
+        post-failure workspace; not a circle).
+    centre : complex or None
+    radius : float or None
+        The circle of an arc.
+    area : float
+        The curve's Green's-theorem term ½∫(x dy - y dx) (Eqs. 8, 11), m².
+    """
+
+    joint: int
+    start: float
+    end: float
+    fixed: dict
+    conditions: tuple
+    kind: str
+    centre: complex | None
+    radius: float | None
+    area: float
+    source: object = dataclasses.field(default=None, repr=False, compare=False)
+    links: tuple = dataclasses.field(default=(0.0, 0.0, 0.0), repr=False, compare=False)
+
+    @property
+    def condition(self) -> str:
+        """The boundary condition satisfied, as in Tables II-III: "q1 = ā1 and q3 = a̲3"."""
+        if self.kind == "corner":
+            return f"corner: {self.conditions[0]} crosses {self.conditions[1]}"
+        return " and ".join(self.conditions)
+
+    def points(self, count: int = 64) -> np.ndarray:
+        """(count, 2) points along the curve in its direction, metres."""
+        t = np.linspace(self.start, self.end, count)
+        if self.kind == "corner":
+            z = _corner_points(self.source, t)
+        else:
+            q = [np.full_like(t, self.fixed.get(j, 0.0)) for j in (1, 2, 3)]
+            q[self.joint - 1] = t
+            l1, l2, l3 = self.links
+            z = (
+                l1 * np.exp(1j * q[0])
+                + l2 * np.exp(1j * (q[0] + q[1]))
+                + l3 * np.exp(1j * (q[0] + q[1] + q[2]))
+            )
+        return np.stack([z.real, z.imag], axis=1)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict: degrees for angles, m² for the area."""
+        out = {
+            "joint": self.joint,
+            "from": math.degrees(self.start),
+            "to": math.degrees(self.end),
+            "fixed": {str(j): math.degrees(v) for j, v in sorted(self.fixed.items())},
+            "condition": self.condition,
+            "kind": self.kind,
+            "area": self.area,
+        }
+        if self.kind == "arc":
+            out["centre"] = [self.centre.real, self.centre.imag]
+            out["radius"] = self.radius
+        return out
+
+
+def arc_area_term(centre, radius, start_angle, end_angle):
+    """Green's-theorem term ½∫(x dy - y dx) along a circular arc, in closed form (Eq. 11).
+
+    On x = c + ρ e^{iβ} from β0 to β1 (either direction):
+    ½[ρ²(β1 - β0) + ρ c_x (sin β1 - sin β0) - ρ c_y (cos β1 - cos β0)].
+
+    Parameters
+    ----------
+    centre : complex or array of complex
+    radius, start_angle, end_angle : float or arrays
+
+    Examples
+    --------
+    >>> float(arc_area_term(0j, 1.0, 0.0, 2 * np.pi))  # the unit circle
+    3.141592653589793
+    """
+    centre = np.asarray(centre)
+    return 0.5 * (
+        radius**2 * (end_angle - start_angle)
+        + radius * centre.real * (np.sin(end_angle) - np.sin(start_angle))
+        - radius * centre.imag * (np.cos(end_angle) - np.cos(start_angle))
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class Boundary:
+    """A region's boundary: closed loops of curves, and the area they enclose.
+
+    Attributes
+    ----------
+    region : str
+    loops : list of list of Arc
+        Each loop closed, region on the left (outer loops counter-clockwise, holes clockwise).
+    area : float
+        Sum of the curves' Green's-theorem terms (Eq. 8), m², and of the chords closing the
+        rounding gaps (under 1e-7 m) where curves meet.
+    """
+
+    region: str
+    loops: list
+    area: float
+
+    @property
+    def arcs(self) -> list[Arc]:
+        """All curves, loop after loop."""
+        return [arc for loop in self.loops for arc in loop]
+
+    @property
+    def signature(self) -> tuple:
+        """The boundary's combinatorics: the sorted multiset of its curves, "θj varies, condition".
+
+        Slivers (|term| < 1e-8 m², a square centimetre) are left out: they come and go with
+        rounding where curves nearly touch.  Comparing signatures tells
+        whether two designs have the same boundary curves (Sec. IV).
+        """
+        return tuple(sorted(f"θ{a.joint} varies, {a.condition}" for a in self.arcs if abs(a.area) >= 1e-8))
+
+    def to_list(self) -> list[dict]:
+        """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
+        out = []
+        for number, loop in enumerate(self.loops):
+            for arc in loop:
+                row = arc.to_dict()
+                row["loop"] = number
+                out.append(row)
+        for index, row in enumerate(out):
+            row["curve"] = _curve_name(self.region, index)
+        return out
+
+
+def _curve_name(region: str, index: int) -> str:
+    letters = "abcdefghijklmno" if region in ("W0", "W0max") else "pqrstuvwxyzabcdefghijklmno"
+    return letters[index] if index < len(letters) else f"c{index}"
+
+
+def _without_duplicates(keep, forward, starts, ends):
+    """Boundary pieces less those running between the same two vertices as an earlier one.
+
+    Two curves from one vertex to another, both with the region on their left, can only both be
+    boundary if the lens between them is thinner than the probes can resolve (two candidate
+    circles a few 1e-11 m apart); either bounds the region to that accuracy, so one is kept.
+    """
+    begin = np.where(forward[keep], starts[keep], ends[keep])
+    end = np.where(forward[keep], ends[keep], starts[keep])
+    same = (np.abs(begin[:, None] - begin[None, :]) < _JOIN_TOL) & (
+        np.abs(end[:, None] - end[None, :]) < _JOIN_TOL
+    )
+    earlier = np.tril(same, -1).any(axis=1)
+    return keep[~earlier]
+
+
+def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray, starts, ends):
+    """Chain oriented boundary pieces into closed loops of merged curves.
+
+    ``forward`` says whether each piece runs with the region on its left in its own parameter
+    direction; ``starts`` and ``ends`` are its end points in that direction.
+
+    Returns the loops and the Green's-theorem terms of the chords that close the gaps (shorter
+    than the join tolerance) left at vertices by rounding and by dropped specks: a gap of
+    1e-8 m at 0.7 m from the base is otherwise an error of 4e-9 m² in the area.
+    """
+    p_begin = np.where(forward, starts, ends)
+    p_end = np.where(forward, ends, starts)
+    # Green's terms of the corner pieces in their own direction, integrated all at once.
+    terms = np.full(len(pieces), np.nan)
+    rows, coefficients, sign = pieces.corner_table()
+    if len(rows):
+        terms[rows] = _corner_area_terms(coefficients, sign, pieces.start[rows], pieces.end[rows])
+    n = len(pieces)
+    chains = _chains(p_begin, p_end)
+    if chains is not None:
+        loops = [_merge(arm, chain, pieces, circles, forward, terms) for chain in chains]
+        return loops, _chord_terms(chains, p_begin, p_end)
+    used = np.zeros(n, dtype=bool)
+    loops = []
+    chains = []
+    for first in range(n):
+        if used[first]:
+            continue
+        chain = [first]
+        used[first] = True
+        while abs(p_end[chain[-1]] - p_begin[first]) >= _JOIN_TOL:
+            gap = np.abs(p_begin - p_end[chain[-1]])
+            gap[used] = np.inf
+            nxt = int(np.argmin(gap))
+            if gap[nxt] >= _JOIN_TOL:
+                where = p_end[chain[-1]]
+                raise BoundaryError(
+                    f"{region}: the boundary does not close near ({where.real:.6f}, {where.imag:.6f}) m; "
+                    "a boundary curve lies outside the candidate families"
+                )
+            chain.append(nxt)
+            used[nxt] = True
+        loops.append(_merge(arm, chain, pieces, circles, forward, terms))
+        chains.append(chain)
+    return loops, _chord_terms(chains, p_begin, p_end)
+
+
+def _chains(p_begin, p_end):
+    """Loops as lists of piece indices when every piece has one clear successor, else None.
+
+    The common case, done with one distance matrix; ambiguous vertices (two pieces starting
+    within the join tolerance of one end) are left to the greedy chaining of :func:`_loops`.
+    """
+    n = len(p_begin)
+    gap = np.abs(p_begin[None, :] - p_end[:, None])
+    successor = gap.argmin(axis=1)
+    close = gap < _JOIN_TOL
+    if not (close.sum(axis=1) == 1).all() or len(np.unique(successor)) != n:
+        return None
+    seen = np.zeros(n, dtype=bool)
+    chains = []
+    for first in range(n):
+        if seen[first]:
+            continue
+        chain = [first]
+        seen[first] = True
+        while successor[chain[-1]] != first:
+            chain.append(int(successor[chain[-1]]))
+            seen[chain[-1]] = True
+        chains.append(chain)
+    return chains
+
+
+def _chord_terms(chains, p_begin, p_end) -> float:
+    order = np.concatenate(chains)
+    following = np.concatenate([np.roll(chain, -1) for chain in chains])
+    return float((0.5 * (np.conj(p_end[order]) * p_begin[following]).imag).sum())
+
+
+def _merge(arm, chain, pieces, circles, forward, terms):
+    """Consecutive pieces of one curve with one condition become one arc."""
+    runs = []
+    for index in chain:
+        circle, source = bool(pieces.circle[index]), int(pieces.source[index])
+        if circle:
+            conditions = pieces.members[pieces.member[index]][0].conditions
+        else:
+            conditions = pieces.corners[source].conditions
+        key = ("circle" if circle else "corner", source, conditions)
+        if runs and runs[-1][0] == key:
+            runs[-1][1].append(index)
+        else:
+            runs.append((key, [index]))
+    if len(runs) > 1 and runs[0][0] == runs[-1][0]:
+        runs[0] = (runs[0][0], runs[-1][1] + runs[0][1])
+        runs.pop()
+    arcs = []
+    links = tuple(arm.links)
+    for (kind, source, _), indices in runs:
+        first = indices[0]
+        if kind == "circle":
+            candidate, offset, _, _ = pieces.members[pieces.member[first]]
+            centre, radius = circles.centre[source], circles.radius[source]
+            signed = (pieces.end[indices] - pieces.start[indices]) * np.where(forward[indices], 1, -1)
+            a0 = float(pieces.start[first] if forward[first] else pieces.end[first])
+            total = float(signed.sum())
+            t0 = _angle_in(a0 - offset, (candidate.lower, candidate.upper))
+            t0 = a0 - offset if t0 is None else t0
+            fixed = {j + 1: candidate.fixed[j] for j in range(3) if j != candidate.varying}
+            arcs.append(
+                Arc(
+                    candidate.varying + 1,
+                    float(t0),
+                    float(t0 + total),
+                    fixed,
+                    candidate.conditions,
+                    "arc",
+                    complex(centre),
+                    float(radius),
+                    float(arc_area_term(centre, radius, a0, a0 + total)),
+                    candidate,
+                    links,
+                )
+            )
+        else:
+            corner = pieces.corners[source]
+            last = indices[-1]
+            if forward[first]:
+                t0, t1 = pieces.start[first], pieces.end[last]
+            else:
+                t0, t1 = pieces.end[first], pieces.start[last]
+            area = float((terms[indices] * np.where(forward[indices], 1, -1)).sum())
+            fixed = {a.joint + 1: a.value for a in (corner.first, corner.second)}
+            arcs.append(
+                Arc(
+                    corner.locked + 1,
+                    float(t0),
+                    float(t1),
+                    fixed,
+                    corner.conditions,
+                    "corner",
+                    None,
+                    None,
+                    float(area),
+                    corner,
+                    links,
+                )
+            )
+    return arcs

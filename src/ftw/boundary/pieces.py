@@ -1,0 +1,522 @@
+"""Splitting candidate curves at their crossings and probing both sides of every piece.
+
+The awkward cases this has to survive (circles 1e-11 m apart, corner curves touching their
+envelopes, triple points) are listed with their tests in docs/exact-boundaries.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ftw.boundary._shared import (
+    _GROUP_TOL,
+    _MIN_RADIUS,
+    _angle_in,
+)
+from ftw.boundary.candidates import (
+    _circle_arrays,
+)
+from ftw.boundary.corners import (
+    _corner_geometry,
+    _corner_table,
+    _corner_velocity,
+    _newton_roots,
+    _roots,
+)
+from ftw.robot import TWO_PI, Arm
+
+_TANGENT = 1e-7  # m; circles crossing at points closer than twice this are taken as touching
+_MIN_PIECE = 1e-9  # radians; shorter pieces are crossings computed twice, and are dropped
+_PROBE = 1e-7  # of the reach: how far beside a piece its two sides are tested ...
+_MIN_PROBE = 1e-10  # ... and the least distance, when another curve passes closer
+_TOUCH = 1e-6  # m; a corner curve passing a circle closer than this is cut where it is closest
+_TOUCH_SAMPLE = 1e-3  # m; sampled minima closer than this are refined (samples are 0.5° apart)
+
+
+@dataclasses.dataclass
+class _Circles:
+    """Candidate arcs grouped by geometric circle."""
+
+    centre: np.ndarray  # (G,) complex
+    radius: np.ndarray  # (G,)
+    members: list  # per group: list of (candidate, offset, start angle, span)
+
+
+def _group(arm: Arm, candidates) -> _Circles:
+    """Group candidate arcs by the circle they lie on, in order of first appearance."""
+    candidates = [c for c in candidates if c.upper - c.lower > 1e-12]
+    n = len(candidates)
+    centre, radius, offset = np.zeros(n, complex), np.zeros(n), np.zeros(n)
+    if n:
+        varying = np.array([c.varying for c in candidates])
+        fixed = np.nan_to_num(np.array([c.fixed for c in candidates], dtype=float))
+        for joint in range(3):
+            rows = np.flatnonzero(varying == joint)
+            if len(rows):
+                centre[rows], radius[rows], offset[rows] = _circle_arrays(arm.links, joint, *fixed[rows].T)
+    kept = np.flatnonzero(radius >= _MIN_RADIUS)
+    centre, radius, offset = centre[kept], radius[kept], offset[kept]
+    close = (np.abs(centre[:, None] - centre[None, :]) < _GROUP_TOL) & (
+        np.abs(radius[:, None] - radius[None, :]) < _GROUP_TOL
+    )
+    leader = close.argmax(axis=1) if len(kept) else np.zeros(0, int)
+    while len(leader) and (leader[leader] != leader).any():
+        leader = leader[leader]
+    heads, group = np.unique(leader, return_inverse=True)
+    members = [[] for _ in heads]
+    for position, (index, g) in enumerate(zip(kept, group, strict=True)):
+        candidate = candidates[index]
+        span = min(candidate.upper - candidate.lower, TWO_PI)
+        turn = float(offset[position])
+        members[g].append((candidate, turn, candidate.lower + turn, span))
+    return _Circles(centre[heads].astype(complex), radius[heads].astype(float), members)
+
+
+_SAMPLES = 193
+
+
+def _distinct_corners(links, corners, circles: _Circles):
+    """Split corner curves into genuine ones and those that run along a candidate circle.
+
+    A corner traced on a circle (the crossing of two arcs of one elbow branch traces an edge of
+    the box; symmetric limits can put a crossing of two branches on a circle too) is returned as
+    a circular candidate over the joint range it covers, so that no boundary is counted twice.
+    """
+    kept, samples, circular = [], [], []
+    if not corners:
+        return kept, circular
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    t_all = lower[:, None] + (upper - lower)[:, None] * np.linspace(0, 1, 9)[None, :]
+    z_all = _corner_geometry(coefficients[:, None, :], sign[:, None], t_all)[0]
+    for corner, z in zip(corners, z_all, strict=True):
+        if len(circles.radius):
+            residual = np.abs(np.abs(z[:, None] - circles.centre[None, :]) - circles.radius[None, :])
+            on = np.flatnonzero(residual.max(axis=0) < 1e-9)
+            if len(on):
+                candidate, offset, _, _ = circles.members[on[0]][0]
+                joint = np.unwrap(np.angle(z - circles.centre[on[0]])) - offset
+                lower = float(joint.min())
+                shift = _angle_in(lower, (candidate.lower - math.pi, candidate.lower + math.pi)) - lower
+                circular.append(
+                    dataclasses.replace(
+                        candidate,
+                        conditions=corner.conditions,
+                        lower=lower + shift,
+                        upper=float(joint.max()) + shift,
+                    )
+                )
+                continue
+        duplicate = any(
+            other.locked == corner.locked
+            and abs(other.lower - corner.lower) < 1e-12
+            and abs(other.upper - corner.upper) < 1e-12
+            and np.abs(zo - z).max() < 1e-9
+            for other, zo in zip(kept, samples, strict=True)
+        )
+        if not duplicate:
+            kept.append(corner)
+            samples.append(z)
+    return kept, circular
+
+
+def _circle_crossings(circles: _Circles):
+    """Where circles meet: (groups, angles), each crossing once per circle through it."""
+    c, r = circles.centre, circles.radius
+    n = len(c)
+    if n < 2:
+        return np.zeros(0, int), np.zeros(0)
+    i, j = np.triu_indices(n, 1)
+    delta = c[j] - c[i]
+    d = np.abs(delta)
+    ok = (d > _GROUP_TOL) & (d <= r[i] + r[j] + 1e-12) & (d >= np.abs(r[i] - r[j]) - 1e-12)
+    i, j, delta, d = i[ok], j[ok], delta[ok], d[ok]
+    a = (r[i] ** 2 - r[j] ** 2 + d**2) / (2 * d)
+    h = np.sqrt(np.maximum(r[i] ** 2 - a**2, 0.0))
+    # Tangent circles: rounding splits the touching point into two a few 1e-8 m apart, which
+    # would leave a sliver piece between them; snap them together.
+    h = np.where(h < _TANGENT, 0.0, h)
+    unit = delta / d
+    points = np.concatenate([c[i] + unit * (a + 1j * h), c[i] + unit * (a - 1j * h)])
+    first, second = np.tile(i, 2), np.tile(j, 2)
+    groups = np.concatenate([first, second])
+    return groups, np.angle(np.concatenate([points - c[first], points - c[second]]))
+
+
+def _corner_crossings(corners, circles: _Circles, circle_cuts):
+    """Parameters where corner curves meet circles and each other; circle cuts are appended.
+
+    All corner curves are sampled in one evaluation (about one sample per 0.5° of the locked
+    joint, 33 to ``_SAMPLES`` each) and every bracketed crossing is refined at once.
+    """
+    cuts = [[] for _ in corners]
+    if not corners:
+        return cuts
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    counts = np.clip(np.ceil((upper - lower) / 0.009), 33, _SAMPLES).astype(int)
+    owner = np.repeat(np.arange(len(corners)), counts)
+    position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
+    t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
+    z = _corner_geometry(coefficients[owner], sign[owner], t)[0]
+    centres, radii = circles.centre, circles.radius
+
+    def add(rows, parameters, points, groups):
+        for row, parameter, point, group in zip(rows, parameters, points, groups, strict=True):
+            cuts[row].append(float(parameter))
+            circle_cuts[group].append(float(np.angle(point - centres[group])))
+
+    if len(radii):
+        g = np.abs(z[:, None] - centres[None, :]) ** 2 - radii[None, :] ** 2
+        same = owner[:-1] == owner[1:]
+        k, group = np.nonzero(g == 0)
+        add(owner[k], t[k], z[k], group)
+        k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
+        if len(k):
+            rows = owner[k]
+
+            def distance(s):
+                point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
+                offset = point - centres[group]
+                return np.abs(offset) ** 2 - radii[group] ** 2, 2 * (np.conj(offset) * velocity).real
+
+            roots = _newton_roots(distance, t[k], t[k + 1])
+            add(rows, roots, _corner_geometry(coefficients[rows], sign[rows], roots)[0], group)
+        add(*_touching(coefficients, sign, owner, t, g, circles))
+    bounds = np.cumsum(counts)[:-1]
+    polylines = list(zip(np.split(t, bounds), np.split(z, bounds), strict=True))
+    low = np.array([[p[1].real.min(), p[1].imag.min()] for p in polylines])
+    high = np.array([[p[1].real.max(), p[1].imag.max()] for p in polylines])
+    for m in range(len(corners)):
+        for n in range(m + 1, len(corners)):
+            if (low[m] > high[n]).any() or (low[n] > high[m]).any():
+                continue  # bounding boxes apart
+            for s_m, s_n in _polyline_crossings(polylines[m], polylines[n]):
+                s_m, s_n = _refine_crossing(corners[m], corners[n], s_m, s_n)
+                cuts[m].append(s_m)
+                cuts[n].append(s_n)
+    # A corner curve touches, without crossing, the singular curve of a face where the locked
+    # joint takes that curve's fixed value (one elbow branch turns there): cut it at every fixed
+    # value of its locked joint, and cut each circle through the point.
+    values = {joint: set() for joint in {c.locked for c in corners}}
+    for members in circles.members:
+        for candidate, *_ in members:
+            for joint, held in values.items():
+                if candidate.varying != joint:
+                    held.add(candidate.fixed[joint])
+    for index, corner in enumerate(corners):
+        cuts[index] += [v for v in values[corner.locked] if corner.lower < v < corner.upper]
+    if len(radii):
+        rows = np.array([index for index, row in enumerate(cuts) for _ in row], dtype=int)
+        parameters = np.array([v for row in cuts for v in row])
+        if len(rows):
+            points = _corner_geometry(coefficients[rows], sign[rows], parameters)[0]
+            residual = np.abs(np.abs(points[:, None] - centres[None, :]) - radii[None, :])
+            for k, group in np.argwhere(residual < 1e-9):
+                circle_cuts[group].append(float(np.angle(points[k] - centres[group])))
+    return cuts
+
+
+def _touching(coefficients, sign, owner, t, g, circles):
+    """Where corner curves touch a circle without crossing it: (rows, parameters, points, groups).
+
+    A corner lies on a slice arc, and the slice arcs have envelopes among the candidate circles
+    (q1 = b̲1 with θ3 = 0, say): the corner touches such a circle where its free joint passes
+    the envelope's value, and the boundary turns from one curve to the other there.  Such
+    points show as a sampled minimum of |g| = ||x - c|² - r²| with no sign change (the first
+    or last sample of a curve included); the minimum is refined as a root of dg/dθ, computed
+    in closed form.  A cut where nothing touches is harmless.
+    """
+    empty = (np.zeros(0, int), np.zeros(0), np.zeros(0, complex), np.zeros(0, int))
+    size = np.abs(g)
+    n = len(t)
+    if n < 2:
+        return empty
+    # Neighbours on the same curve; a missing one (at a curve's end) never beats the sample.
+    before = np.r_[False, owner[1:] == owner[:-1]]
+    after = np.r_[owner[:-1] == owner[1:], False]
+    previous = np.where(before[:, None], np.roll(size, 1, axis=0), np.inf)
+    following = np.where(after[:, None], np.roll(size, -1, axis=0), np.inf)
+    sign_before = np.where(before[:, None], np.sign(np.roll(g, 1, axis=0)), np.sign(g))
+    sign_after = np.where(after[:, None], np.sign(np.roll(g, -1, axis=0)), np.sign(g))
+    low = (size <= previous) & (size <= following) & (sign_before == sign_after)
+    low &= size < _TOUCH_SAMPLE * 2 * circles.radius[None, :]
+    k, group = np.nonzero(low)
+    if not len(k):
+        return empty
+    rows = owner[k]
+
+    def slope(s, rows=rows, group=group):
+        point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
+        return 2 * (np.conj(point - circles.centre[group]) * velocity).real
+
+    a = t[np.where(before[k], k - 1, k)]
+    b = t[np.where(after[k], k + 1, k)]
+    ok = (np.sign(slope(a)) * np.sign(slope(b)) <= 0) & (b > a)
+    rows, group, a, b = rows[ok], group[ok], a[ok], b[ok]
+    if not len(rows):
+        return empty
+    roots = _roots(lambda s: slope(s, rows, group), a, b)
+    points = _corner_geometry(coefficients[rows], sign[rows], roots)[0]
+    near = np.abs(np.abs(points - circles.centre[group]) - circles.radius[group]) < _TOUCH
+    return rows[near], roots[near], points[near], group[near]
+
+
+def _polyline_crossings(first, second):
+    (t1, z1), (t2, z2) = first, second
+    p, r = z1[:-1, None], (z1[1:] - z1[:-1])[:, None]
+    q, s = z2[None, :-1], (z2[1:] - z2[:-1])[None, :]
+    cross = (np.conj(r) * s).imag
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (np.conj(q - p) * s).imag / cross
+        v = (np.conj(q - p) * r).imag / cross
+    hit = np.argwhere((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
+    return [(t1[a] + u[a, b] * (t1[a + 1] - t1[a]), t2[b] + v[a, b] * (t2[b + 1] - t2[b])) for a, b in hit]
+
+
+def _refine_crossing(first, second, s1, s2):
+    """Newton's method on x1(s1) = x2(s2), with the curves' derivatives in closed form."""
+    c1, c2 = np.array(first.coefficients), np.array(second.coefficients)
+    for _ in range(20):
+        z1, d1 = _corner_velocity(c1, first.sign, s1)
+        z2, d2 = _corner_velocity(c2, second.sign, s2)
+        residual = complex(z1 - z2)
+        if abs(residual) < 1e-14:
+            break
+        d1, d2 = complex(d1), -complex(d2)
+        matrix = np.array([[d1.real, d2.real], [d1.imag, d2.imag]])
+        try:
+            ds = np.linalg.solve(matrix, [-residual.real, -residual.imag])
+        except np.linalg.LinAlgError:
+            break
+        s1 = float(np.clip(s1 + ds[0], first.lower, first.upper))
+        s2 = float(np.clip(s2 + ds[1], second.lower, second.upper))
+    return s1, s2
+
+
+@dataclasses.dataclass
+class _Pieces:
+    """Pieces of candidate curves between consecutive cuts, as parallel arrays.
+
+    Row k is a piece of circle group ``source[k]`` (``circle[k]``; angles about the centre,
+    counter-clockwise) or of corner curve ``source[k]`` (locked-joint angles); ``start < end``.
+    ``member[k]`` indexes ``members`` (the covering candidate arc of a circle piece).
+    """
+
+    circle: np.ndarray
+    source: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    member: np.ndarray
+    members: list
+    corners: list
+
+    def __len__(self) -> int:
+        return len(self.start)
+
+    def take(self, rows) -> _Pieces:
+        rows = np.asarray(rows, dtype=int)
+        return dataclasses.replace(
+            self,
+            circle=self.circle[rows],
+            source=self.source[rows],
+            start=self.start[rows],
+            end=self.end[rows],
+            member=self.member[rows],
+        )
+
+    def corner_table(self):
+        """Rows of corner pieces, and their curves' coefficients and signs."""
+        rows = np.flatnonzero(~self.circle)
+        coefficients, sign = _corner_table(self.corners)
+        return rows, coefficients[self.source[rows]], sign[self.source[rows]]
+
+
+def _ends_on_circles(circles: _Circles, member_group, member_start, member_span):
+    """Cuts where an end of one candidate arc lies on another circle: (groups, angles).
+
+    Ends normally coincide with crossings already found; where two candidate circles nearly
+    coincide (a physical limit within 1e-5 rad of a singular value), an arc end can fall between
+    crossings, and the circle it lies on must be cut there too so that the duplicate pieces
+    have the same ends.
+    """
+    angle = np.concatenate([member_start, member_start + member_span])
+    owner = np.concatenate([member_group, member_group])
+    points = circles.centre[owner] + circles.radius[owner] * np.exp(1j * angle)
+    offset = points[:, None] - circles.centre[None, :]
+    near = np.abs(np.abs(offset) - circles.radius[None, :]) < _GROUP_TOL
+    near[np.arange(len(owner)), owner] = False
+    k, group = np.nonzero(near)
+    return group, np.angle(offset[k, group])
+
+
+def _pieces(links, circles: _Circles, corners) -> _Pieces:
+    """Split every candidate circle and corner curve at all its crossings.
+
+    Circle pieces run counter-clockwise between consecutive cuts (angles about the centre);
+    each belongs to the first member arc of its circle that covers it.
+    """
+    groups, angles = _circle_crossings(circles)
+    corner_circle_cuts = [[] for _ in circles.members]
+    corner_cuts = _corner_crossings(corners, circles, corner_circle_cuts)
+    members = [member for row in circles.members for member in row]
+    parts = []
+    if members:
+        member_group = np.array([g for g, row in enumerate(circles.members) for _ in row])
+        member_start = np.array([m[2] for m in members])
+        member_span = np.array([m[3] for m in members])
+        extra = [(g, v) for g, row in enumerate(corner_circle_cuts) for v in row]
+        ends_group, ends_angle = _ends_on_circles(circles, member_group, member_start, member_span)
+        cut_group = np.concatenate(
+            [groups, [g for g, _ in extra], member_group, member_group, ends_group]
+        ).astype(int)
+        cut_angle = np.mod(
+            np.concatenate(
+                [angles, [v for _, v in extra], member_start, member_start + member_span, ends_angle]
+            ),
+            TWO_PI,
+        )
+        order = np.lexsort((cut_angle, cut_group))
+        cut_group, cut_angle = cut_group[order], cut_angle[order]
+        fresh = np.r_[True, (cut_group[1:] != cut_group[:-1]) | (cut_angle[1:] != cut_angle[:-1])]
+        cut_group, cut_angle = cut_group[fresh], cut_angle[fresh]
+        first = np.r_[True, cut_group[1:] != cut_group[:-1]]
+        last = np.r_[cut_group[1:] != cut_group[:-1], True]
+        head = np.flatnonzero(first)[np.cumsum(first) - 1]
+        upper = np.where(last, cut_angle[head] + TWO_PI, np.roll(cut_angle, -1))
+        middle = 0.5 * (cut_angle + upper)
+        cover = (member_group[None, :] == cut_group[:, None]) & (
+            np.mod(middle[:, None] - member_start[None, :], TWO_PI) <= member_span[None, :]
+        )
+        useful = np.flatnonzero(cover.any(axis=1) & (upper - cut_angle > _MIN_PIECE))
+        parts.append(
+            (
+                np.ones(len(useful), bool),
+                cut_group[useful],
+                cut_angle[useful],
+                upper[useful],
+                cover.argmax(axis=1)[useful],
+            )
+        )
+    for index, corner in enumerate(corners):
+        cuts = np.unique(
+            np.clip([corner.lower, corner.upper, *corner_cuts[index]], corner.lower, corner.upper)
+        )
+        keep = np.flatnonzero(np.diff(cuts) > _MIN_PIECE)
+        parts.append(
+            (
+                np.zeros(len(keep), bool),
+                np.full(len(keep), index),
+                cuts[keep],
+                cuts[keep + 1],
+                np.full(len(keep), -1),
+            )
+        )
+    columns = [np.concatenate([p[k] for p in parts]) if parts else np.zeros(0) for k in range(5)]
+    return _Pieces(
+        columns[0].astype(bool),
+        columns[1].astype(int),
+        columns[2].astype(float),
+        columns[3].astype(float),
+        columns[4].astype(int),
+        members,
+        list(corners),
+    )
+
+
+def _piece_points(circles: _Circles, pieces: _Pieces, parameters):
+    """Points of every piece at per-piece parameters (P, k), all in one evaluation."""
+    out = np.zeros(parameters.shape, dtype=complex)
+    rows, coefficients, sign = pieces.corner_table()
+    if len(rows):
+        out[rows] = _corner_geometry(coefficients[:, None, :], sign[:, None], parameters[rows])[0]
+    rows = np.flatnonzero(pieces.circle)
+    if len(rows):
+        groups = pieces.source[rows]
+        out[rows] = circles.centre[groups][:, None] + circles.radius[groups][:, None] * np.exp(
+            1j * parameters[rows]
+        )
+    return out
+
+
+def _piece_ends(circles, pieces: _Pieces):
+    """Start and end points (complex) of every piece in its own parameter direction."""
+    points = _piece_points(circles, pieces, np.stack([pieces.start, pieces.end], axis=1))
+    return points[:, 0], points[:, 1]
+
+
+def _probe_steps(arm, circles, pieces, middle):
+    """How far from each piece's middle to probe: 1e-7 of the reach, or less near another curve.
+
+    Two candidate curves closer than the probe distance (a physical limit that nearly meets a
+    singular circle, two circles through nearly the same two points) would otherwise put both
+    probes of each on the same sides of both, and both would be taken as boundary.
+    """
+    step = np.full(len(pieces), _PROBE * arm.reach)
+    if len(circles.radius):
+        gap = np.abs(np.abs(middle[:, None] - circles.centre[None, :]) - circles.radius[None, :])
+        rows = np.flatnonzero(pieces.circle)
+        gap[rows, pieces.source[rows]] = np.inf
+        step = np.minimum(step, 0.25 * gap.min(axis=1))
+    if pieces.corners:
+        gap = _corner_distances(pieces.corners, middle, 4 * step.max())
+        rows = np.flatnonzero(~pieces.circle)
+        gap[rows, pieces.source[rows]] = np.inf
+        step = np.minimum(step, 0.25 * gap.min(axis=1))
+    return np.maximum(step, _MIN_PROBE * arm.reach)
+
+
+def _corner_distances(corners, points, within, samples: int = 65):
+    """(P, K) distances from points to corner curves, exact where under ``within``, else a bound.
+
+    The nearest of ``samples`` samples gives a distance good to half a chord; pairs that may be
+    closer than ``within`` are refined by Gauss-Newton steps on the foot of the perpendicular.
+    """
+    coefficients, sign = _corner_table(corners)
+    lower = np.array([c.lower for c in corners])
+    upper = np.array([c.upper for c in corners])
+    t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
+    z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
+    distance = np.abs(points[:, None, None] - z[None, :, :])
+    nearest = distance.argmin(axis=2)
+    coarse = np.take_along_axis(distance, nearest[..., None], axis=2)[..., 0]
+    chord = 0.5 * np.abs(np.diff(z, axis=1)).max(axis=1)
+    out = np.maximum(coarse - chord[None, :], within)
+    p, k = np.nonzero(coarse - chord[None, :] < within)
+    if not len(p):
+        return out
+    theta = t[k, nearest[p, k]]
+    for _ in range(3):
+        point, velocity = _corner_velocity(coefficients[k], sign[k], theta)
+        speed = np.abs(velocity) ** 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            move = np.where(speed > 0, (np.conj(point - points[p]) * velocity).real / speed, 0.0)
+        theta = np.clip(theta - move, lower[k], upper[k])
+    out[p, k] = np.abs(_corner_geometry(coefficients[k], sign[k], theta)[0] - points[p])
+    return out
+
+
+def _probes(arm, circles, pieces: _Pieces):
+    """Points just left and just right of each piece's middle, in parameter direction."""
+    mid = 0.5 * (pieces.start + pieces.end)
+    delta = 1e-6 * (pieces.end - pieces.start)
+    z = _piece_points(circles, pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
+    tangent = z[:, 2] - z[:, 0]
+    size = np.abs(tangent)
+    normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
+    step = _probe_steps(arm, circles, pieces, z[:, 1])
+    left, right = z[:, 1] + step * normal, z[:, 1] - step * normal
+    circle = pieces.circle
+    if circle.any():
+        groups = pieces.source[circle]
+        c, r = circles.centre[groups], circles.radius[groups]
+        e = np.minimum(step[circle], 0.25 * r)
+        direction = np.exp(1j * mid[circle])
+        left[circle] = c + (r - e) * direction  # counter-clockwise: the centre is on the left
+        right[circle] = c + (r + e) * direction
+    return left, right

@@ -1,0 +1,162 @@
+"""The boundary of each region: W0, W1-W3, WF and W0max (A0max), for any artificial limits."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ftw.boundary._shared import (
+    _JOIN_TOL,
+    BoundaryError,
+)
+from ftw.boundary.candidates import (
+    _Candidate,
+    box_candidates,
+    slice_corner_candidates,
+)
+from ftw.boundary.corners import (
+    _active_corners,
+    corner_candidates,
+)
+from ftw.boundary.loops import (
+    Boundary,
+    _loops,
+    _without_duplicates,
+)
+from ftw.boundary.pieces import (
+    _distinct_corners,
+    _group,
+    _piece_ends,
+    _pieces,
+    _probes,
+)
+from ftw.membership import in_w0, in_wi, limits_array
+from ftw.robot import Arm
+
+REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
+
+
+def _boundary_from_candidates(
+    arm: Arm, region: str, candidates, member, corners=(), *, prune=True
+) -> Boundary:
+    if corners and prune:
+        try:
+            return _boundary_from_candidates_once(
+                arm, region, candidates, member, _active_corners(arm, list(corners), member)
+            )
+        except BoundaryError:
+            pass
+    return _boundary_from_candidates_once(arm, region, candidates, member, corners)
+
+
+def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners) -> Boundary:
+    circles = _group(arm, candidates)
+    corners, circular = _distinct_corners(arm.links, list(corners), circles)
+    if circular:
+        circles = _group(arm, list(candidates) + circular)
+    pieces = _pieces(arm.links, circles, corners)
+    if not pieces:
+        return Boundary(region, [], 0.0)
+    left, right = _probes(arm, circles, pieces)
+    probes = np.concatenate([left, right])
+    inside = member(np.stack([probes.real, probes.imag], axis=1))
+    n = len(pieces)
+    in_left, in_right = inside[:n], inside[n:]
+    starts, ends = _piece_ends(circles, pieces)
+    # A boundary piece shorter than the join tolerance is a crossing or touching point computed
+    # twice; kept, it would close on itself as a loop of its own.
+    radius = np.append(circles.radius, 0.0)[np.where(pieces.circle, pieces.source, -1)]
+    length = np.where(pieces.circle, radius * (pieces.end - pieces.start), np.abs(ends - starts))
+    keep = np.flatnonzero((in_left != in_right) & (length >= _JOIN_TOL))
+    if not len(keep):
+        return Boundary(region, [], 0.0)  # an empty region (WF often is)
+    keep = _without_duplicates(keep, in_left, starts, ends)
+    kept = pieces.take(keep)
+    loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep])
+    area = float(sum(arc.area for loop in loops for arc in loop)) + chords
+    return Boundary(region, loops, area)
+
+
+_ARTIFICIAL = ("artificial lower", "artificial upper")
+_PHYSICAL = ("physical lower", "physical upper")
+
+
+def _region_setup(arm: Arm, limits: np.ndarray, region: str):
+    physical = arm.physical.array
+    if region == "W0":
+        return limits, [_ARTIFICIAL] * 3, (lambda p: in_w0(arm, p, limits))
+    if region == "W0max":
+        return physical, [_PHYSICAL] * 3, (lambda p: in_w0(arm, p, physical))
+    joint = int(region[1]) - 1
+    box = physical.copy()
+    box[joint] = limits[joint]
+    kinds = [_PHYSICAL] * 3
+    kinds[joint] = _ARTIFICIAL
+    return box, kinds, (lambda p: in_wi(arm, p, limits, joint + 1))
+
+
+def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None) -> Boundary:
+    """Exact boundary of one region for the given artificial limits.
+
+    Parameters
+    ----------
+    arm : Arm
+    limits : Limits or (3, 2) array
+    region : {"W0", "W1", "W2", "W3", "WF", "W0max"}
+        W0max is W0 with physical limits only (its area is A0max).
+    failures : sequence of int, optional, keyword-only
+        Failure index set for WF (1-based), default ``arm.failures``.
+    parts : dict, optional, keyword-only
+        Boundaries already found for W0 and the Wi, reused for WF.
+
+    Returns
+    -------
+    Boundary
+
+    Raises
+    ------
+    BoundaryError
+        When the boundary pieces do not close into loops.
+    """
+    limits = limits_array(limits)
+    if region not in REGIONS:
+        from ftw._validation import FtwInputError
+
+        raise FtwInputError("region", f"{region!r} is not one of {', '.join(REGIONS)}")
+    if region != "WF":
+        box, kinds, member = _region_setup(arm, limits, region)
+        candidates = box_candidates(arm, box, kinds)
+        corners = []
+        if region == "W1":
+            candidates += slice_corner_candidates(arm, box, kinds)
+        elif region in ("W2", "W3"):
+            corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
+        return _boundary_from_candidates(arm, region, candidates, member, corners)
+    failures = arm.failures if failures is None else tuple(failures)
+    parts = dict(parts or {})
+    names = ["W0"] + [f"W{j}" for j in failures]
+    for name in names:
+        if name not in parts:
+            parts[name] = region_boundary(arm, limits, name)
+    candidates, corners = [], []
+    for name in names:
+        for arc in parts[name].arcs:
+            low, high = sorted((arc.start, arc.end))
+            if arc.kind == "corner":
+                corners.append(dataclasses.replace(arc.source, lower=low, upper=high))
+            else:
+                fixed = [arc.fixed.get(j, math.nan) for j in (1, 2, 3)]
+                candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high))
+
+    def member(points):
+        # Each test only where the previous ones passed: WF = W0 ∩ (∩ Wi).
+        inside = in_w0(arm, points, limits)
+        for j in failures:
+            rows = np.flatnonzero(inside)
+            inside[rows] = in_wi(arm, points[rows], limits, j)
+        return inside
+
+    # The corner curves handed over are already cut to where they bound a Wi: no pruning.
+    return _boundary_from_candidates(arm, "WF", candidates, member, corners, prune=False)
