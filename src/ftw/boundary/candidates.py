@@ -14,10 +14,7 @@ import math
 
 import numpy as np
 
-from ftw.boundary._shared import (
-    _angle_in,
-    _limit_name,
-)
+from ftw.boundary._shared import _angle_in, _limit_name
 from ftw.robot import TWO_PI, Arm
 
 

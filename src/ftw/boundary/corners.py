@@ -13,9 +13,7 @@ import math
 
 import numpy as np
 
-from ftw.boundary._shared import (
-    _limit_name,
-)
+from ftw.boundary._shared import _limit_name
 from ftw.robot import TWO_PI, Arm
 
 

@@ -7,18 +7,9 @@ import math
 
 import numpy as np
 
-from ftw.boundary._shared import (
-    _JOIN_TOL,
-    BoundaryError,
-    _angle_in,
-)
-from ftw.boundary.corners import (
-    _corner_area_terms,
-    _corner_points,
-)
-from ftw.boundary.pieces import (
-    _Circles,
-)
+from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in
+from ftw.boundary.corners import _corner_area_terms, _corner_points
+from ftw.boundary.pieces import _Circles
 from ftw.robot import Arm
 
 

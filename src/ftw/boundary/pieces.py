@@ -11,21 +11,9 @@ import math
 
 import numpy as np
 
-from ftw.boundary._shared import (
-    _GROUP_TOL,
-    _MIN_RADIUS,
-    _angle_in,
-)
-from ftw.boundary.candidates import (
-    _circle_arrays,
-)
-from ftw.boundary.corners import (
-    _corner_geometry,
-    _corner_table,
-    _corner_velocity,
-    _newton_roots,
-    _roots,
-)
+from ftw.boundary._shared import _GROUP_TOL, _MIN_RADIUS, _angle_in
+from ftw.boundary.candidates import _circle_arrays
+from ftw.boundary.corners import _corner_geometry, _corner_table, _corner_velocity, _newton_roots, _roots
 from ftw.robot import TWO_PI, Arm
 
 _TANGENT = 1e-7  # m; circles crossing at points closer than twice this are taken as touching

@@ -7,31 +7,11 @@ import math
 
 import numpy as np
 
-from ftw.boundary._shared import (
-    _JOIN_TOL,
-    BoundaryError,
-)
-from ftw.boundary.candidates import (
-    _Candidate,
-    box_candidates,
-    slice_corner_candidates,
-)
-from ftw.boundary.corners import (
-    _active_corners,
-    corner_candidates,
-)
-from ftw.boundary.loops import (
-    Boundary,
-    _loops,
-    _without_duplicates,
-)
-from ftw.boundary.pieces import (
-    _distinct_corners,
-    _group,
-    _piece_ends,
-    _pieces,
-    _probes,
-)
+from ftw.boundary._shared import _JOIN_TOL, BoundaryError
+from ftw.boundary.candidates import _Candidate, box_candidates, slice_corner_candidates
+from ftw.boundary.corners import _active_corners, corner_candidates
+from ftw.boundary.loops import Boundary, _loops, _without_duplicates
+from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
 from ftw.membership import in_w0, in_wi, limits_array
 from ftw.robot import Arm
 
