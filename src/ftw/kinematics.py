@@ -6,8 +6,6 @@ two-link sub-problems short; the public functions take and return real arrays.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ftw.robot import Arm
@@ -169,46 +167,49 @@ def _locked_solutions_complex(links, z, joint, theta):
     return q, np.broadcast_to(cosine, shape)
 
 
-def _locked_joint_angles(links, z, joint, theta, target, base=None):
-    """Angle of joint ``target`` on both branches (..., 2) with ``joint`` held at scalar theta.
+def _locked_joint_angles(links, z, joint, values, target, base=None):
+    """Angles of joint ``target`` with ``joint`` held at each of ``values``: (N, 2 len(values)).
 
-    The part of :func:`_locked_solutions_complex` that the breakpoints of a projection need,
-    with arg(z) (``base``) shared between calls; NaN where the point is out of reach.
+    The part of :func:`_locked_solutions_complex` that the breakpoints of a projection need, for
+    N points ``z`` and a few locked values at once (both branches of each, in no particular
+    order), with arg(z) (``base``) shared between calls; NaN where a point is out of reach.
     """
     l1, l2, l3 = (float(v) for v in links)
-    theta = float(theta)
-    r2 = z.real * z.real + z.imag * z.imag
+    theta = np.atleast_1d(np.asarray(values, dtype=float))[None, :]
+    cos, sin = np.cos(theta), np.sin(theta)
+    x, y = z.real[:, None], z.imag[:, None]
     if joint == 0:
-        p = z * complex(math.cos(-theta), math.sin(-theta)) - l1
-        cosine = (p.real * p.real + p.imag * p.imag - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        # The point seen from joint 2 in link 1's frame: a two-link (l2, l3) problem.
+        px, py = x * cos + y * sin - l1, y * cos - x * sin
+        cosine = (px * px + py * py - l2 * l2 - l3 * l3) / (2 * l2 * l3)
         clipped = np.clip(cosine, -1, 1)
         if target == 2:
             elbow = np.arccos(clipped)
-            angles = np.stack([elbow, -elbow], axis=-1)
+            angles = (elbow, -elbow)
         else:
             shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
-            turn = np.arctan2(p.imag, p.real)
-            angles = np.stack([turn - shoulder, turn + shoulder], axis=-1)
+            turn = np.arctan2(py, px)
+            angles = (turn - shoulder, turn + shoulder)
     else:
-        w = complex(math.cos(theta), math.sin(theta))
-        if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|)
-            c = l2 + l3 * w
-            first, second = l1, abs(c)
-        else:  # joint 3 at c = l1 + l2 w in link 1's frame: a two-link arm (|c|, l3)
-            c = l1 + l2 * w
-            first, second = abs(c), l3
-        offset = math.atan2(c.imag, c.real)
-        cosine = (r2 - first * first - second * second) / (2 * first * second)
+        if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|), c = l2 + l3 e^{iθ}
+            cx, cy = l2 + l3 * cos, l3 * sin
+        else:  # joint 3 at c = l1 + l2 e^{iθ} in link 1's frame: a two-link arm (|c|, l3)
+            cx, cy = l1 + l2 * cos, l2 * sin
+        length = np.sqrt(cx * cx + cy * cy)
+        offset = np.arctan2(cy, cx)
+        first, second = (l1, length) if joint == 2 else (length, l3)
+        cosine = (x * x + y * y - first * first - second * second) / (2 * first * second)
         clipped = np.clip(cosine, -1, 1)
         if target == 0:
             shoulder = np.arctan2(second * np.sqrt(1 - clipped * clipped), first + second * clipped)
-            turn = (np.arctan2(z.imag, z.real) if base is None else base) - (offset if joint == 1 else 0.0)
-            angles = np.stack([turn - shoulder, turn + shoulder], axis=-1)
+            turn = (np.arctan2(y, x) if base is None else base[:, None]) - (offset if joint == 1 else 0.0)
+            angles = (turn - shoulder, turn + shoulder)
         else:
             elbow = np.arccos(clipped)
             shift = -offset if joint == 2 else offset - theta
-            angles = np.stack([elbow + shift, -elbow + shift], axis=-1)
-    return np.where((np.abs(cosine) <= _REACH)[..., None], angles, np.nan)
+            angles = (elbow + shift, -elbow + shift)
+    reach = np.abs(cosine) <= _REACH
+    return np.concatenate([np.where(reach, a, np.nan) for a in angles], axis=1)
 
 
 def _locked_branch_angles(links, z, joint, theta, base=None):

@@ -142,10 +142,8 @@ def _feasible_chunk(links, z, joint, limits, window):
         candidates = [_singular_angles_complex(links, z, joint)]
         base = np.arctan2(z.imag, z.real) if joint == 0 else None
         for j in others:
-            if limits[j, 1] - limits[j, 0] >= TWO_PI:
-                continue
-            for value in limits[j]:
-                candidates.append(_locked_joint_angles(links, z, j, value, joint, base))
+            if limits[j, 1] - limits[j, 0] < TWO_PI:
+                candidates.append(_locked_joint_angles(links, z, j, limits[j], joint, base))
         cand = np.concatenate(candidates, axis=-1)
         cand = lo + _turns(cand - lo)
         cand = np.where(cand <= hi, cand, np.nan)
@@ -278,8 +276,8 @@ def _distance_table_chunk(links, z, centre, values2, values3, window):
     candidates = [_singular_angles_complex(links, z, 0)]
     base = np.arctan2(z.imag, z.real)
     for joint, values in ((1, values2), (2, values3)):
-        for value in np.concatenate([centre[joint] - values, centre[joint] + values]):
-            candidates.append(_locked_joint_angles(links, z, joint, value, 0, base))
+        held = np.concatenate([centre[joint] - values, centre[joint] + values])
+        candidates.append(_locked_joint_angles(links, z, joint, held, 0, base))
     cand = lo + _turns(np.concatenate(candidates, axis=-1) - lo)
     cand = np.where(cand <= hi, cand, np.nan)
     ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
