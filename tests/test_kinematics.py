@@ -4,6 +4,8 @@ from hypothesis import strategies as st
 
 from common import PA10
 from ftw.kinematics import (
+    _locked_branch_angles,
+    _locked_joint_angles,
     forward,
     jacobian,
     locked_joint_singular_angles,
@@ -60,3 +62,27 @@ def test_singular_angles_are_where_the_locked_arm_is_singular(radius, phase, joi
         # Both branches meet and n_Ji vanishes there.
         assert np.allclose(np.angle(np.exp(1j * (solutions[0] - solutions[1]))), 0, atol=2e-4)
         assert abs(null_vector(PA10, solutions[0])[joint]) < 1e-3
+
+
+@given(
+    st.lists(st.floats(-1.5, 1.5), min_size=2, max_size=2),
+    st.lists(st.floats(-np.pi, np.pi), min_size=3, max_size=3),
+    st.integers(0, 2),
+)
+def test_fast_membership_kernels_agree_with_the_locked_solutions(point, thetas, joint):
+    # The membership tests use two specialised solvers (one joint only, or the two healthy
+    # joints without assembling q); both must give the same angles as locked_joint_solutions.
+    z = np.array([complex(*point)])
+    for theta in thetas:
+        q, valid = locked_joint_solutions(PA10, np.array([point]), joint, theta)
+        angles, cosine = _locked_branch_angles(PA10.links, z, joint, np.array([theta]))
+        for other in (j for j in range(3) if j != joint):
+            single = _locked_joint_angles(PA10.links, z, joint, [theta], other)[0]
+            for branch in (0, 1):
+                if not valid[0, branch]:
+                    assert np.isnan(single[branch])
+                    continue
+                expected = q[0, branch, other]
+                for got in (angles[other][branch][0], single[branch]):
+                    assert abs(np.angle(np.exp(1j * (got - expected)))) < 1e-9
+        assert (np.abs(cosine) <= 1 + 1e-12) == valid[0, 0]
