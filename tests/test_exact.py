@@ -230,3 +230,16 @@ def test_designs_that_once_did_not_close(design):
         np.array(design["nominal"]),
     )
     _check_against_grid(arm, np.array(design["limits"]))
+
+
+def test_twin_pieces_are_dropped_but_touching_closed_curves_are_not():
+    from ftw.boundary.loops import _without_duplicates
+
+    keep = np.arange(4)
+    forward = np.array([True, True, True, False])
+    # Pieces 0 and 1: twins from 0 to 1 (circles 1e-11 m apart); pieces 2 and 3: two whole
+    # circles, one a hole, cut where they touch, so both start and end at 2 + 0j.
+    starts = np.array([0j, 1e-11j, 2 + 0j, 2 + 0j])
+    ends = np.array([1 + 0j, 1 + 1e-11j, 2 + 0j, 2 + 0j])
+    middles = np.array([0.5 + 0.1j, 0.5 + 0.1j, 1 + 0j, 1.5 + 0j])
+    assert _without_duplicates(keep, forward, starts, ends, middles).tolist() == [0, 2, 3]

@@ -165,17 +165,21 @@ def _curve_name(region: str, index: int) -> str:
     return letters[index] if index < len(letters) else f"c{index}"
 
 
-def _without_duplicates(keep, forward, starts, ends):
+def _without_duplicates(keep, forward, starts, ends, middles):
     """Boundary pieces less those running between the same two vertices as an earlier one.
 
     Two curves from one vertex to another, both with the region on their left, can only both be
     boundary if the lens between them is thinner than the probes can resolve (two candidate
     circles a few 1e-11 m apart); either bounds the region to that accuracy, so one is kept.
+    ``middles`` (one per kept piece) tells such twins from two closed curves that merely start
+    at the same point (two circles touching where both are cut).
     """
     begin = np.where(forward[keep], starts[keep], ends[keep])
     end = np.where(forward[keep], ends[keep], starts[keep])
-    same = (np.abs(begin[:, None] - begin[None, :]) < _JOIN_TOL) & (
-        np.abs(end[:, None] - end[None, :]) < _JOIN_TOL
+    same = (
+        (np.abs(begin[:, None] - begin[None, :]) < _JOIN_TOL)
+        & (np.abs(end[:, None] - end[None, :]) < _JOIN_TOL)
+        & (np.abs(middles[:, None] - middles[None, :]) < _JOIN_TOL)
     )
     earlier = np.tril(same, -1).any(axis=1)
     return keep[~earlier]
