@@ -21,6 +21,12 @@ REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
 def _boundary_from_candidates(
     arm: Arm, region: str, candidates, member, corners=(), *, prune=True
 ) -> Boundary:
+    """The region's boundary from its candidate arcs and corner curves, given its membership test.
+
+    Corner curves are first cut down to where sampling says they may be boundary
+    (:func:`~ftw.boundary.corners._active_corners`); if the loops then fail to close, every
+    corner curve is used whole.
+    """
     if corners and prune:
         try:
             return _boundary_from_candidates_once(
@@ -32,6 +38,7 @@ def _boundary_from_candidates(
 
 
 def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners) -> Boundary:
+    """Group, split, probe, keep, chain: the pipeline of :mod:`ftw.boundary` once."""
     circles = _group(arm, candidates)
     corners, circular = _distinct_corners(arm.links, list(corners), circles)
     if circular:
