@@ -75,6 +75,12 @@ def _corner_table(corners):
     return coefficients, np.array([c.sign for c in corners], dtype=float)
 
 
+def _columns(coefficients):
+    """The eight coefficient columns of a (..., 8) array (indexing: np.moveaxis costs 25 µs)."""
+    coefficients = np.asarray(coefficients)
+    return [coefficients[..., k] for k in range(8)]
+
+
 def _corner_geometry(coefficients, sign, theta):
     """Points of corner curves at locked angles ``theta`` and the discriminant h² (m²) there.
 
@@ -82,7 +88,7 @@ def _corner_geometry(coefficients, sign, theta):
     crossing of the two slice circles on the side ``sign``, real where h² >= 0.
     """
     w = np.exp(1j * np.asarray(theta, dtype=float))
-    a1, b1, c1, d1, a2, b2, c2, d2 = np.moveaxis(np.asarray(coefficients), -1, 0)
+    a1, b1, c1, d1, a2, b2, c2, d2 = _columns(coefficients)
     centre_a, centre_b = a1 + b1 * w, a2 + b2 * w
     u, v = c1 + d1 * w, c2 + d2 * w
     ra2 = u.real * u.real + u.imag * u.imag
@@ -105,7 +111,7 @@ def _corner_velocity(coefficients, sign, theta):
     """
     w = np.exp(1j * np.asarray(theta, dtype=float))
     dw = 1j * w
-    a1, b1, c1, d1, a2, b2, c2, d2 = np.moveaxis(np.asarray(coefficients), -1, 0)
+    a1, b1, c1, d1, a2, b2, c2, d2 = _columns(coefficients)
     centre_a, u, v = a1 + b1 * w, c1 + d1 * w, c2 + d2 * w
     delta = (a2 - a1) + (b2 - b1) * w
     ddelta = (b2 - b1) * dw
