@@ -243,3 +243,12 @@ def test_twin_pieces_are_dropped_but_touching_closed_curves_are_not():
     ends = np.array([1 + 0j, 1 + 1e-11j, 2 + 0j, 2 + 0j])
     middles = np.array([0.5 + 0.1j, 0.5 + 0.1j, 1 + 0j, 1.5 + 0j])
     assert _without_duplicates(keep, forward, starts, ends, middles).tolist() == [0, 2, 3]
+
+
+def test_wf_equal_to_w0_gives_af_over_a0_exactly_one():
+    # Small limits: no single failure costs any of W0.  WF's loops are summed over other pieces
+    # than W0's, so the two areas used to differ by 1e-16 and rounding decided which of these
+    # designs the Pareto front kept (AF/A0 = 1.000000000000001 beat 0.9999999999999999).
+    for dtheta in ([5, 5, 5], [10, 10, 15], [15, 10, 15]):
+        result = exact_areas(PA10, symmetric_limits(PA10, dtheta), boundaries=False)
+        assert result.AF == result.A0 and result.AF_over_A0 == 1.0

@@ -20,6 +20,7 @@ from ftw.robot import Arm
 __all__ = ["BoundaryError", "exact_areas", "exact_boundaries", "exact_a0max", "curve_a_area", "curve_s_area"]
 
 _A0MAX_CACHE: dict = {}
+_SAME_AREA = 1e-12  # m², relative above 1 m²: exact areas agree to this, so closer ones are equal
 
 
 def exact_a0max(arm: Arm) -> float:
@@ -98,9 +99,14 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True) -> 
     if boundaries:
         details["boundary"] = {name: part.to_list() for name, part in parts.items()}
     zero = dict.fromkeys(("A0", "AF", "A0max", "A1", "A2", "A3"), 0.0)
+    a0, af = parts["W0"].area, parts["WF"].area
+    if abs(af - a0) <= _SAME_AREA * max(1.0, a0):
+        # WF = W0 (no failure costs any of W0), summed over other pieces: without this, AF/A0 of
+        # such designs is 1 ± 1e-16 and rounding decides which of them the Pareto front keeps.
+        af = a0
     return Areas(
-        A0=parts["W0"].area,
-        AF=parts["WF"].area,
+        A0=a0,
+        AF=af,
         A0max=exact_a0max(arm),
         Ai=(parts["W1"].area, parts["W2"].area, parts["W3"].area),
         method="exact",
