@@ -70,8 +70,9 @@ def test_singular_angles_are_where_the_locked_arm_is_singular(radius, phase, joi
     st.integers(0, 2),
 )
 def test_fast_membership_kernels_agree_with_the_locked_solutions(point, thetas, joint):
-    # The membership tests use two specialised solvers (one joint only, or the two healthy
-    # joints without assembling q); both must give the same angles as locked_joint_solutions.
+    # The membership tests call the two-link solver directly (the healthy joints' angles, or
+    # one joint's for several locked values at once, sharing arg(z)); both must give the angles
+    # of locked_joint_solutions, which the test above checks against Eq. (1).
     z = np.array([complex(*point)])
     for theta in thetas:
         q, valid = locked_joint_solutions(PA10, np.array([point]), joint, theta)

@@ -116,100 +116,30 @@ def _locked_solutions_complex(links, z, joint, theta):
 
     Returns q of shape (..., 2, 3) (branch σ = +1, -1 on axis -2) and the (...,) cosine of
     the sub-problem's elbow angle; the solutions are real where |cosine| <= 1.
-
-    Every membership test runs this on many points, so it avoids complex exponentials of the
-    broadcast shape: a two-link arm (a, b) with elbow angle ±γ has its first link at
-    arg(p) ∓ atan2(b sin γ, a + b cos γ), one arctangent for both branches.
     """
-    l1, l2, l3 = links
     theta = np.asarray(theta, dtype=float)
+    angles, cosine = _locked_branch_angles(links, z, joint, theta)
     shape = np.broadcast_shapes(np.shape(z), theta.shape)
-    if joint == 0:
-        # Point seen from joint 2, in link 1's frame: a two-link (l2, l3) problem.
-        p = z * np.exp(-1j * theta) - l1
-        cosine = (p.real * p.real + p.imag * p.imag - l2 * l2 - l3 * l3) / (2 * l2 * l3)
-        clipped = np.clip(cosine, -1, 1)
-        elbow = np.arccos(clipped)
-        shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
-        base = np.arctan2(p.imag, p.real)
-        q1 = np.broadcast_to(theta, shape)
-        first = (q1, base - shoulder, elbow)
-        second = (q1, base + shoulder, -elbow)
-    elif joint == 2:
-        # Links 2 and 3 make one rigid link of length |l2 + l3 e^{iθ3}|.
-        c = l2 + l3 * np.exp(1j * theta)
-        length, offset = np.abs(c), np.arctan2(c.imag, c.real)
-        cosine = (z.real * z.real + z.imag * z.imag - l1 * l1 - length * length) / (2 * l1 * length)
-        clipped = np.clip(cosine, -1, 1)
-        elbow = np.arccos(clipped)
-        shoulder = np.arctan2(length * np.sqrt(1 - clipped * clipped), l1 + length * clipped)
-        base = np.arctan2(z.imag, z.real)
-        q3 = np.broadcast_to(theta, shape)
-        first = (base - shoulder, elbow - offset, q3)
-        second = (base + shoulder, -elbow - offset, q3)
-    else:
-        # Joint 3 sits at the fixed vector c = l1 + l2 e^{iθ2} in link 1's frame.
-        c = l1 + l2 * np.exp(1j * theta)
-        length, offset = np.abs(c), np.arctan2(c.imag, c.real)
-        cosine = (z.real * z.real + z.imag * z.imag - length * length - l3 * l3) / (2 * length * l3)
-        clipped = np.clip(cosine, -1, 1)
-        u = np.arccos(clipped)
-        shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), length + l3 * clipped)
-        base = np.arctan2(z.imag, z.real) - offset
-        q2 = np.broadcast_to(theta, shape)
-        turn = offset - theta
-        first = (base - shoulder, q2, u + turn)
-        second = (base + shoulder, q2, -u + turn)
     q = np.empty(shape + (2, 3))
-    for k in range(3):
-        q[..., 0, k] = first[k]
-        q[..., 1, k] = second[k]
+    for branch in (0, 1):
+        q[..., branch, joint] = theta
+        for other, pair in angles.items():
+            q[..., branch, other] = pair[branch]
     return q, np.broadcast_to(cosine, shape)
 
 
 def _locked_joint_angles(links, z, joint, values, target, base=None):
     """Angles of joint ``target`` with ``joint`` held at each of ``values``: (N, 2 len(values)).
 
-    The part of :func:`_locked_solutions_complex` that the breakpoints of a projection need, for
-    N points ``z`` and a few locked values at once (both branches of each, in no particular
-    order), with arg(z) (``base``) shared between calls; NaN where a point is out of reach.
+    What the breakpoints of a projection need, for N points ``z`` and a few locked values at once
+    (both branches of each, in no particular order), with arg(z) (``base``) shared between calls;
+    NaN where a point is out of reach.
     """
-    l1, l2, l3 = (float(v) for v in links)
     theta = np.atleast_1d(np.asarray(values, dtype=float))[None, :]
-    cos, sin = np.cos(theta), np.sin(theta)
-    x, y = z.real[:, None], z.imag[:, None]
-    if joint == 0:
-        # The point seen from joint 2 in link 1's frame: a two-link (l2, l3) problem.
-        px, py = x * cos + y * sin - l1, y * cos - x * sin
-        cosine = (px * px + py * py - l2 * l2 - l3 * l3) / (2 * l2 * l3)
-        clipped = np.clip(cosine, -1, 1)
-        if target == 2:
-            elbow = np.arccos(clipped)
-            angles = (elbow, -elbow)
-        else:
-            shoulder = np.arctan2(l3 * np.sqrt(1 - clipped * clipped), l2 + l3 * clipped)
-            turn = np.arctan2(py, px)
-            angles = (turn - shoulder, turn + shoulder)
-    else:
-        if joint == 2:  # links 2-3 rigid: a two-link arm (l1, |c|), c = l2 + l3 e^{iθ}
-            cx, cy = l2 + l3 * cos, l3 * sin
-        else:  # joint 3 at c = l1 + l2 e^{iθ} in link 1's frame: a two-link arm (|c|, l3)
-            cx, cy = l1 + l2 * cos, l2 * sin
-        length = np.sqrt(cx * cx + cy * cy)
-        offset = np.arctan2(cy, cx)
-        first, second = (l1, length) if joint == 2 else (length, l3)
-        cosine = (x * x + y * y - first * first - second * second) / (2 * first * second)
-        clipped = np.clip(cosine, -1, 1)
-        if target == 0:
-            shoulder = np.arctan2(second * np.sqrt(1 - clipped * clipped), first + second * clipped)
-            turn = (np.arctan2(y, x) if base is None else base[:, None]) - (offset if joint == 1 else 0.0)
-            angles = (turn - shoulder, turn + shoulder)
-        else:
-            elbow = np.arccos(clipped)
-            shift = -offset if joint == 2 else offset - theta
-            angles = (elbow + shift, -elbow + shift)
+    base = None if base is None else base[:, None]
+    angles, cosine = _locked_branch_angles(links, z[:, None], joint, theta, base)
     reach = np.abs(cosine) <= _REACH
-    return np.concatenate([np.where(reach, a, np.nan) for a in angles], axis=1)
+    return np.concatenate([np.where(reach, a, np.nan) for a in angles[target]], axis=1)
 
 
 def _locked_branch_angles(links, z, joint, theta, base=None):
@@ -217,8 +147,9 @@ def _locked_branch_angles(links, z, joint, theta, base=None):
 
     Returns ``{j: (branch +1, branch -1)}`` for the two joints j other than ``joint`` (arrays
     of the broadcast shape) and the cosine of the sub-problem's elbow angle (real solutions
-    where |cosine| <= 1): what a membership test needs from :func:`_locked_solutions_complex`,
-    in real arithmetic and without assembling q.
+    where |cosine| <= 1), in real arithmetic: every membership test runs this on many points.
+    A two-link arm (a, b) reaching p with elbow angle ±γ has its first link at
+    arg(p) ∓ atan2(b sin γ, a + b cos γ), one arctangent for both branches.
     """
     l1, l2, l3 = (float(v) for v in links)
     theta = np.asarray(theta, dtype=float)

@@ -202,24 +202,26 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
     rows, coefficients, sign = pieces.corner_table()
     if len(rows):
         terms[rows] = _corner_area_terms(coefficients, sign, pieces.start[rows], pieces.end[rows])
-    n = len(pieces)
-    chains = _chains(p_begin, p_end)
-    if chains is not None:
-        loops = [_merge(arm, chain, pieces, circles, forward, terms) for chain in chains]
-        return loops, _chord_terms(chains, p_begin, p_end)
+    chains = _chains(region, p_begin, p_end)
+    loops = [_merge(arm, chain, pieces, circles, forward, terms) for chain in chains]
+    return loops, _chord_terms(chains, p_begin, p_end)
+
+
+def _chains(region: str, p_begin, p_end) -> list[list[int]]:
+    """Pieces chained end to start into closed loops (lists of indices), nearest start first."""
+    n = len(p_begin)
+    gap = np.abs(p_begin[None, :] - p_end[:, None])  # from the end of piece i to the start of j
     used = np.zeros(n, dtype=bool)
-    loops = []
     chains = []
     for first in range(n):
         if used[first]:
             continue
         chain = [first]
         used[first] = True
-        while abs(p_end[chain[-1]] - p_begin[first]) >= _JOIN_TOL:
-            gap = np.abs(p_begin - p_end[chain[-1]])
-            gap[used] = np.inf
-            nxt = int(np.argmin(gap))
-            if gap[nxt] >= _JOIN_TOL:
+        while gap[chain[-1], first] >= _JOIN_TOL:
+            row = np.where(used, np.inf, gap[chain[-1]])
+            nxt = int(np.argmin(row))
+            if row[nxt] >= _JOIN_TOL:
                 where = p_end[chain[-1]]
                 raise BoundaryError(
                     f"{region}: the boundary does not close near ({where.real:.6f}, {where.imag:.6f}) m; "
@@ -227,33 +229,6 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
                 )
             chain.append(nxt)
             used[nxt] = True
-        loops.append(_merge(arm, chain, pieces, circles, forward, terms))
-        chains.append(chain)
-    return loops, _chord_terms(chains, p_begin, p_end)
-
-
-def _chains(p_begin, p_end):
-    """Loops as lists of piece indices when every piece has one clear successor, else None.
-
-    The common case, done with one distance matrix; ambiguous vertices (two pieces starting
-    within the join tolerance of one end) are left to the greedy chaining of :func:`_loops`.
-    """
-    n = len(p_begin)
-    gap = np.abs(p_begin[None, :] - p_end[:, None])
-    successor = gap.argmin(axis=1)
-    close = gap < _JOIN_TOL
-    if not (close.sum(axis=1) == 1).all() or len(np.unique(successor)) != n:
-        return None
-    seen = np.zeros(n, dtype=bool)
-    chains = []
-    for first in range(n):
-        if seen[first]:
-            continue
-        chain = [first]
-        seen[first] = True
-        while successor[chain[-1]] != first:
-            chain.append(int(successor[chain[-1]]))
-            seen[chain[-1]] = True
         chains.append(chain)
     return chains
 
