@@ -470,15 +470,28 @@ def _corner_distances(corners, points, within, samples: int = 65):
     upper = np.array([c.upper for c in corners])
     t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
     z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
-    distance = np.abs(points[:, None, None] - z[None, :, :])
-    nearest = distance.argmin(axis=2)
-    coarse = np.take_along_axis(distance, nearest[..., None], axis=2)[..., 0]
     chord = 0.5 * np.abs(np.diff(z, axis=1)).max(axis=1)
-    out = np.maximum(coarse - chord[None, :], within)
-    p, k = np.nonzero(coarse - chord[None, :] < within)
+    # Most points are far from every corner curve: a box around the samples tells them apart.
+    margin = (within + chord)[None, :]
+    out = np.full((len(points), len(corners)), within)
+    near = (
+        (points.real[:, None] > z.real.min(axis=1)[None, :] - margin)
+        & (points.real[:, None] < z.real.max(axis=1)[None, :] + margin)
+        & (points.imag[:, None] > z.imag.min(axis=1)[None, :] - margin)
+        & (points.imag[:, None] < z.imag.max(axis=1)[None, :] + margin)
+    )
+    p, k = np.nonzero(near)
     if not len(p):
         return out
-    theta = t[k, nearest[p, k]]
+    distance = np.abs(points[p, None] - z[k])
+    nearest = distance.argmin(axis=1)
+    coarse = distance[np.arange(len(p)), nearest] - chord[k]
+    close = coarse < within
+    out[p[~close], k[~close]] = coarse[~close]
+    p, k, nearest = p[close], k[close], nearest[close]
+    if not len(p):
+        return out
+    theta = t[k, nearest]
     for _ in range(3):
         point, velocity = _corner_velocity(coefficients[k], sign[k], theta)
         speed = np.abs(velocity) ** 2
