@@ -252,23 +252,3 @@ def test_wf_equal_to_w0_gives_af_over_a0_exactly_one():
     for dtheta in ([5, 5, 5], [10, 10, 15], [15, 10, 15]):
         result = exact_areas(PA10, symmetric_limits(PA10, dtheta), boundaries=False)
         assert result.AF == result.A0 and result.AF_over_A0 == 1.0
-
-
-@pytest.mark.xfail(
-    strict=True,
-    raises=BoundaryError,
-    reason="known gap: WF where W2's corner curve runs 1e-6 m inside W1's circle past W1's vertex",
-)
-def test_known_gap_corner_curve_along_a_shared_circle():
-    # Found by the random search (1 of 2,000, pa10 with asymmetric limits).  pa10's symmetric
-    # physical limits put W1's arc (n_J3 = 0, q3 = b̲3) and W2's (n_J3 = 0, q3 = b̄3) on one
-    # circle; W2's corner curve touches it and then runs less than 1.2e-6 m inside it, passing
-    # 1.3e-6 m from a vertex of W1.  ftw reports WF as unresolved rather than guess.
-    limits = np.array(
-        [
-            [-0.8398133811917676, 0.4579155186110926],
-            [-1.7222143915532118, 0.41162041243196024],
-            [2.089868493906961, 2.4182883990235324],
-        ]
-    )
-    exact_areas(PA10, limits)

@@ -218,7 +218,8 @@ def _touching(coefficients, sign, owner, t, g, circles):
     the envelope's value, and the boundary turns from one curve to the other there.  Such
     points show as a sampled minimum of |g| = ||x - c|² - r²| with no sign change (the first
     or last sample of a curve included); the minimum is refined as a root of dg/dθ, computed
-    in closed form.  A cut where nothing touches is harmless.
+    in closed form.  A cut where nothing touches is harmless.  A minimum that lies across the
+    circle from the samples means two crossings between samples; both are returned as well.
     """
     empty = (np.zeros(0, int), np.zeros(0), np.zeros(0, complex), np.zeros(0, int))
     size = np.abs(g)
@@ -251,8 +252,25 @@ def _touching(coefficients, sign, owner, t, g, circles):
         return empty
     roots = _roots(lambda s: slope(s, rows, group), a, b)
     points = _corner_geometry(coefficients[rows], sign[rows], roots)[0]
-    near = np.abs(np.abs(points - circles.centre[group]) - circles.radius[group]) < _TOUCH
-    return rows[near], roots[near], points[near], group[near]
+    offset = np.abs(points - circles.centre[group]) - circles.radius[group]
+    near = np.abs(offset) < _TOUCH
+    out = [(rows[near], roots[near], points[near], group[near])]
+    # The extremum on the other side of the circle from the samples: the curve crosses it twice
+    # between two samples (0.2° apart, say), and both crossings are cuts.
+    sampled = np.sign(g[k[ok], group])
+    twice = np.flatnonzero((np.sign(offset) != sampled) & (offset != 0))
+    for lo, hi in ((a[twice], roots[twice]), (roots[twice], b[twice])):
+        r, grp = rows[twice], group[twice]
+
+        def distance(s, r=r, grp=grp):
+            point, velocity = _corner_velocity(coefficients[r], sign[r], s)
+            gap = point - circles.centre[grp]
+            return np.abs(gap) ** 2 - circles.radius[grp] ** 2, 2 * (np.conj(gap) * velocity).real
+
+        if len(r):
+            crossing = _newton_roots(distance, lo, hi)
+            out.append((r, crossing, _corner_geometry(coefficients[r], sign[r], crossing)[0], grp))
+    return tuple(np.concatenate([part[m] for part in out]) for m in range(4))
 
 
 def _polyline_crossings(first, second):
