@@ -158,8 +158,3 @@ def _circle_arrays(links, varying, q1, q2, q3):
         return l1 * np.exp(1j * q1) + 0j, np.abs(tail), q1 + np.angle(tail)
     centre = l1 * np.exp(1j * q1) + l2 * np.exp(1j * (q1 + q2))
     return centre, np.full(np.shape(centre), float(l3)), q1 + q2
-
-
-def _circle(links, varying, fixed):
-    centre, radius, offset = _circle_arrays(links, varying, *(np.asarray(f, dtype=float) for f in fixed))
-    return complex(centre), float(radius), float(offset)

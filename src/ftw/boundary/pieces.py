@@ -66,7 +66,7 @@ def _group(arm: Arm, candidates) -> _Circles:
 _SAMPLES = 193
 
 
-def _distinct_corners(links, corners, circles: _Circles):
+def _distinct_corners(corners, circles: _Circles):
     """Split corner curves into genuine ones and those that run along a candidate circle.
 
     A corner traced on a circle (the crossing of two arcs of one elbow branch traces an edge of
@@ -167,13 +167,7 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
         k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
         if len(k):
             rows = owner[k]
-
-            def distance(s):
-                point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
-                offset = point - centres[group]
-                return np.abs(offset) ** 2 - radii[group] ** 2, 2 * (np.conj(offset) * velocity).real
-
-            roots = _newton_roots(distance, t[k], t[k + 1])
+            roots = _newton_roots(_gap_to_circles(coefficients, sign, rows, group, circles), t[k], t[k + 1])
             add(rows, roots, _corner_geometry(coefficients[rows], sign[rows], roots)[0], group)
         add(*_touching(coefficients, sign, owner, t, g, circles))
     bounds = np.cumsum(counts)[:-1]
@@ -239,18 +233,15 @@ def _touching(coefficients, sign, owner, t, g, circles):
     if not len(k):
         return empty
     rows = owner[k]
-
-    def slope(s, rows=rows, group=group):
-        point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
-        return 2 * (np.conj(point - circles.centre[group]) * velocity).real
-
     a = t[np.where(before[k], k - 1, k)]
     b = t[np.where(after[k], k + 1, k)]
-    ok = (np.sign(slope(a)) * np.sign(slope(b)) <= 0) & (b > a)
+    gap = _gap_to_circles(coefficients, sign, rows, group, circles)
+    ok = (np.sign(gap(a)[1]) * np.sign(gap(b)[1]) <= 0) & (b > a)
     rows, group, a, b = rows[ok], group[ok], a[ok], b[ok]
     if not len(rows):
         return empty
-    roots = _roots(lambda s: slope(s, rows, group), a, b)
+    gap = _gap_to_circles(coefficients, sign, rows, group, circles)
+    roots = _roots(lambda s: gap(s)[1], a, b)
     points = _corner_geometry(coefficients[rows], sign[rows], roots)[0]
     offset = np.abs(points - circles.centre[group]) - circles.radius[group]
     near = np.abs(offset) < _TOUCH
@@ -259,18 +250,28 @@ def _touching(coefficients, sign, owner, t, g, circles):
     # between two samples (0.2° apart, say), and both crossings are cuts.
     sampled = np.sign(g[k[ok], group])
     twice = np.flatnonzero((np.sign(offset) != sampled) & (offset != 0))
-    for lo, hi in ((a[twice], roots[twice]), (roots[twice], b[twice])):
+    if len(twice):
         r, grp = rows[twice], group[twice]
-
-        def distance(s, r=r, grp=grp):
-            point, velocity = _corner_velocity(coefficients[r], sign[r], s)
-            gap = point - circles.centre[grp]
-            return np.abs(gap) ** 2 - circles.radius[grp] ** 2, 2 * (np.conj(gap) * velocity).real
-
-        if len(r):
-            crossing = _newton_roots(distance, lo, hi)
+        gap = _gap_to_circles(coefficients, sign, r, grp, circles)
+        for lo, hi in ((a[twice], roots[twice]), (roots[twice], b[twice])):
+            crossing = _newton_roots(gap, lo, hi)
             out.append((r, crossing, _corner_geometry(coefficients[r], sign[r], crossing)[0], grp))
     return tuple(np.concatenate([part[m] for part in out]) for m in range(4))
+
+
+def _gap_to_circles(coefficients, sign, rows, groups, circles):
+    """The function s -> (|x(s) - c|² - r², its derivative) of corner curves against circles.
+
+    Pairwise: corner curve ``rows[k]`` against circle ``groups[k]``, derivative in closed form;
+    what the crossing and touching searches solve for.
+    """
+
+    def gap(s):
+        point, velocity = _corner_velocity(coefficients[rows], sign[rows], s)
+        offset = point - circles.centre[groups]
+        return np.abs(offset) ** 2 - circles.radius[groups] ** 2, 2 * (np.conj(offset) * velocity).real
+
+    return gap
 
 
 def _polyline_crossings(first, second):
@@ -361,7 +362,7 @@ def _ends_on_circles(circles: _Circles, member_group, member_start, member_span)
     return group, np.angle(offset[k, group])
 
 
-def _pieces(links, circles: _Circles, corners) -> _Pieces:
+def _pieces(circles: _Circles, corners) -> _Pieces:
     """Split every candidate circle and corner curve at all its crossings.
 
     Circle pieces run counter-clockwise between consecutive cuts (angles about the centre);

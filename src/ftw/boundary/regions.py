@@ -40,10 +40,10 @@ def _boundary_from_candidates(
 def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners) -> Boundary:
     """Group, split, probe, keep, chain: the pipeline of :mod:`ftw.boundary` once."""
     circles = _group(arm, candidates)
-    corners, circular = _distinct_corners(arm.links, list(corners), circles)
+    corners, circular = _distinct_corners(list(corners), circles)
     if circular:
         circles = _group(arm, list(candidates) + circular)
-    pieces = _pieces(arm.links, circles, corners)
+    pieces = _pieces(circles, corners)
     if not pieces:
         return Boundary(region, [], 0.0)
     left, right = _probes(arm, circles, pieces)
