@@ -132,28 +132,34 @@ class JointIntervals:
         return np.where(self.known & self.feasible, gap, np.inf).min(axis=1)
 
 
+def _sorted_breaks(candidates, lo, hi):
+    """(N, M) sorted breakpoints in [lo, hi]: the window's ends and the candidate angles in it.
+
+    ``candidates`` are (N, k) arrays of angles (NaN for none), taken mod 2π into the window.
+    """
+    cand = lo + _turns(np.concatenate(candidates, axis=-1) - lo)
+    cand = np.where(cand <= hi, cand, np.nan)
+    ends = np.broadcast_to(np.array([lo, hi]), (cand.shape[0], 2))
+    return np.sort(np.concatenate([ends, cand], axis=1), axis=1)
+
+
 def _feasible_chunk(links, z, joint, limits, window):
     lo, hi = float(window[0]), float(window[1])
     others = [j for j in range(3) if j != joint]
+    base = np.arctan2(z.imag, z.real)  # arg(z), shared by every two-link solve below
     if hi - lo <= 0:
         breaks = np.full((z.shape[0], 2), lo)
         mids = breaks[:, :1]
     else:
         candidates = [_singular_angles_complex(links, z, joint)]
-        base = np.arctan2(z.imag, z.real) if joint == 0 else None
         for j in others:
             if limits[j, 1] - limits[j, 0] < TWO_PI:
                 candidates.append(_locked_joint_angles(links, z, j, limits[j], joint, base))
-        cand = np.concatenate(candidates, axis=-1)
-        cand = lo + _turns(cand - lo)
-        cand = np.where(cand <= hi, cand, np.nan)
-        ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
-        breaks = np.sort(np.concatenate([ends, cand], axis=1), axis=1)
+        breaks = _sorted_breaks(candidates, lo, hi)
         mids = 0.5 * (breaks[:, :-1] + breaks[:, 1:])
     known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
     safe_mids = np.where(known, mids, lo)
-    base = np.arctan2(z.imag, z.real)[:, None] if joint != 0 else None
-    angles, cosine = _locked_branch_angles(links, z[:, None], joint, safe_mids, base)
+    angles, cosine = _locked_branch_angles(links, z[:, None], joint, safe_mids, base[:, None])
     branches = []
     for branch in (0, 1):
         ok = _inside(angles[others[0]][branch], *limits[others[0]])
@@ -278,10 +284,7 @@ def _distance_table_chunk(links, z, centre, values2, values3, window):
     for joint, values in ((1, values2), (2, values3)):
         held = np.concatenate([centre[joint] - values, centre[joint] + values])
         candidates.append(_locked_joint_angles(links, z, joint, held, 0, base))
-    cand = lo + _turns(np.concatenate(candidates, axis=-1) - lo)
-    cand = np.where(cand <= hi, cand, np.nan)
-    ends = np.broadcast_to(np.array([lo, hi]), (z.shape[0], 2))
-    breaks = np.sort(np.concatenate([ends, cand], axis=1), axis=1)
+    breaks = _sorted_breaks(candidates, lo, hi)
     start, end = breaks[:, :-1], breaks[:, 1:]
     mids = 0.5 * (start + end)
     known = np.isfinite(mids)
