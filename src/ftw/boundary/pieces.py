@@ -522,7 +522,7 @@ def _corner_distances(corners, points, within, samples: int = 65):
 
 
 def _probes(arm, circles, pieces: _Pieces):
-    """Points just left and just right of each piece's middle, in parameter direction."""
+    """Points just left and just right of each piece's middle, in parameter direction, and the middle."""
     mid = 0.5 * (pieces.start + pieces.end)
     delta = 1e-6 * (pieces.end - pieces.start)
     z = _piece_points(circles, pieces, np.stack([mid - delta, mid, mid + delta], axis=1))
@@ -539,4 +539,4 @@ def _probes(arm, circles, pieces: _Pieces):
         direction = np.exp(1j * mid[circle])
         left[circle] = c + (r - e) * direction  # counter-clockwise: the centre is on the left
         right[circle] = c + (r + e) * direction
-    return left, right
+    return left, right, z[:, 1]

@@ -11,7 +11,7 @@ from ftw.boundary._shared import _JOIN_TOL, BoundaryError
 from ftw.boundary.candidates import _Candidate, box_candidates, slice_corner_candidates
 from ftw.boundary.corners import _active_corners, corner_candidates
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
-from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _piece_points, _pieces, _probes
+from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
 from ftw.membership import in_w0, in_wi, limits_array
 from ftw.robot import Arm
 
@@ -46,7 +46,7 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     pieces = _pieces(circles, corners)
     if not pieces:
         return Boundary(region, [], 0.0)
-    left, right = _probes(arm, circles, pieces)
+    left, right, middles = _probes(arm, circles, pieces)
     probes = np.concatenate([left, right])
     inside = member(np.stack([probes.real, probes.imag], axis=1))
     n = len(pieces)
@@ -59,9 +59,7 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     keep = np.flatnonzero((in_left != in_right) & (length >= _JOIN_TOL))
     if not len(keep):
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
-    middle = 0.5 * (pieces.start[keep] + pieces.end[keep])
-    middles = _piece_points(circles, pieces.take(keep), middle[:, None])[:, 0]
-    keep = _without_duplicates(keep, in_left, starts, ends, middles)
+    keep = _without_duplicates(keep, in_left, starts, ends, middles[keep])
     kept = pieces.take(keep)
     loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep])
     area = float(sum(arc.area for loop in loops for arc in loop)) + chords
