@@ -46,8 +46,8 @@ def grid_benchmarks():
 
 
 def exact_benchmarks(one_400=None):
-    from ftw.areas import exact as exact_module
-    from ftw.areas.exact import exact_a0max, exact_areas
+    from ftw.measure import exact as exact_module
+    from ftw.measure.exact import exact_a0max, exact_areas
 
     arm = ftw.preset("pa10")
     limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])

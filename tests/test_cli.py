@@ -162,7 +162,7 @@ def test_exact_area_and_boundary_json(capsys):
 def test_unresolved_design_says_so_with_status_3(capsys, monkeypatch):
     import importlib
 
-    exact = importlib.import_module("ftw.areas.exact")
+    exact = importlib.import_module("ftw.measure.exact")
     from ftw.boundary import BoundaryError
 
     def unresolved(*args, **kwargs):

@@ -16,10 +16,10 @@ from common import (
     limits_deg,
     unlimited_arm,
 )
-from ftw.areas import areas, grid_areas
-from ftw.areas.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries
 from ftw.boundary import BoundaryError, arc_area_term, region_boundary
 from ftw.kinematics import forward
+from ftw.measure import areas, grid_areas
+from ftw.measure.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries
 from ftw.robot import Arm, symmetric_limits
 
 
@@ -156,7 +156,7 @@ def test_outstretched_nominal_with_equal_links():
 def test_wi_cache_gives_the_same_boundaries():
     import importlib
 
-    exact = importlib.import_module("ftw.areas.exact")
+    exact = importlib.import_module("ftw.measure.exact")
     limits = symmetric_limits(PA10, TABLE_I["P2"][0])
     first = exact_areas(PA10, limits, boundaries=False)
     exact._WI_CACHE.clear()

@@ -10,7 +10,7 @@ from common import (
     limits_deg,
     unlimited_arm,
 )
-from ftw.areas import areas, grid_areas
+from ftw.measure import areas, grid_areas
 from ftw.robot import Arm, symmetric_limits
 
 

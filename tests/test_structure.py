@@ -2,8 +2,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from common import PA10, TABLE_I
-from ftw.areas.exact import exact_boundaries
 from ftw.figures import plot_boundary, plot_segment
+from ftw.measure.exact import exact_boundaries
 from ftw.robot import symmetric_limits
 from ftw.structure import PAPER_SEGMENT, boundary_changes
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from common import PA10
-from ftw.areas import grid_areas
+from ftw.measure import grid_areas
 from ftw.robot import symmetric_limits
 from ftw.sweep import COLUMNS, LIMIT_COLUMNS, Lattice, read_sweep, sweep
 
@@ -68,7 +68,7 @@ def test_lattice_outside_physical_range_is_refused():
 
 
 def test_sweep_of_listed_asymmetric_limits():
-    from ftw.areas.exact import exact_areas
+    from ftw.measure.exact import exact_areas
 
     limits = np.array(
         [[[-0.06, 19.18], [-76.1, 101.94], [-96.01, 87.0]], [[-20.0, 20.0], [50.0, 130.0], [50.0, 130.0]]]

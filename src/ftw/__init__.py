@@ -5,16 +5,17 @@ Failure-Tolerant Workspace Area for a Planar Kinematically Redundant Robot".  Th
 one module per concept, in the order data flows:
 
 robot (Sec. II) → kinematics (Eqs. 1-3) → manifolds (Sec. III) → membership (Eqs. 4-7) →
-areas.grid (Sec. III) / areas.exact (Secs. IV-V) → sweep (Sec. III) → pareto → figures → cli.
+measure.grid (Sec. III) / measure.exact (Secs. IV-V) → sweep (Sec. III) → pareto → figures → cli.
 """
 
+from ftw import _compat, figures, measure
 from ftw._validation import FtwInputError
-from ftw.areas import Areas, areas, grid_areas
-from ftw.areas.exact import exact_areas, exact_boundaries
 from ftw.boundary import Arc, Boundary, BoundaryError, region_boundary
 from ftw.design import design_for_task
 from ftw.kinematics import forward, jacobian, null_vector
 from ftw.manifolds import Manifold, self_motion_manifolds
+from ftw.measure import Areas, areas, grid_areas
+from ftw.measure.exact import exact_areas, exact_boundaries
 from ftw.membership import explain_point, in_w0, in_wf, in_wi, membership
 from ftw.pareto import pareto_mask
 from ftw.report import reproduce
@@ -23,6 +24,8 @@ from ftw.structure import boundary_changes
 from ftw.sweep import Lattice, SweepResult, read_sweep, sweep
 
 __all__ = [
+    "figures",
+    "measure",
     "Arc",
     "Boundary",
     "BoundaryError",
@@ -59,3 +62,4 @@ __all__ = [
     "symmetric_limits",
 ]
 __version__ = "0.1.0"
+_compat.install()

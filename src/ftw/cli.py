@@ -190,7 +190,7 @@ def _area_table(result: dict) -> str:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_json):
     """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
-    from ftw.areas import areas
+    from ftw.measure import areas
 
     arm = _load_robot(robot, robot_file)
     limits = _load_limits(arm, dtheta, lower, upper)
@@ -244,7 +244,7 @@ def _boundary_tables(boundaries: dict) -> str:
 )
 def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot):
     """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
-    from ftw.areas.exact import exact_boundaries
+    from ftw.measure.exact import exact_boundaries
 
     arm = _load_robot(robot, robot_file)
     limits = _load_limits(arm, dtheta, lower, upper)

@@ -220,7 +220,7 @@ def plot_segment(report, *, ax=None, sweep=None) -> dict:
         ax.annotate(f"P{k + 1}", (x, y), xytext=(5, 5), textcoords="offset points")
     artists = {"ax": ax, "path": path, "points": points}
     if report.changes:
-        from ftw.areas.exact import exact_areas
+        from ftw.measure.exact import exact_areas
         from ftw.robot import symmetric_limits
 
         xy = []
@@ -264,7 +264,7 @@ def paper_boundary_figures(arm, dtheta, folder, *, report=None, sweep=None) -> l
     """Figs. 4, 5 and 6 of the paper (PNG and SVG) in ``folder``."""
     import matplotlib.pyplot as plt
 
-    from ftw.areas.exact import exact_boundaries
+    from ftw.measure.exact import exact_boundaries
     from ftw.robot import symmetric_limits
 
     folder = Path(folder)

@@ -15,7 +15,7 @@ import os
 import numpy as np
 
 from ftw._validation import FtwInputError, check_choice
-from ftw.areas import Method
+from ftw.measure import Method
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm
 
@@ -38,8 +38,8 @@ def hypervolume(objectives) -> float:
 
 
 def _evaluate(arm, limits_batch, method, resolution, failures):
-    from ftw.areas import areas
     from ftw.boundary import BoundaryError
+    from ftw.measure import areas
 
     out = np.zeros((len(limits_batch), 2))
     for k, limits in enumerate(limits_batch):

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ftw._io import atomic_write
-from ftw.areas.exact import exact_areas, exact_boundaries
-from ftw.areas.grid import grid_areas
+from ftw.measure.exact import exact_areas, exact_boundaries
+from ftw.measure.grid import grid_areas
 from ftw.robot import Arm, symmetric_limits
 from ftw.structure import PAPER_SEGMENT, boundary_changes
 from ftw.sweep import read_sweep, sweep

@@ -13,8 +13,8 @@ from collections import Counter
 
 import numpy as np
 
-from ftw.areas.exact import exact_a0max, exact_boundaries
 from ftw.boundary import BoundaryError
+from ftw.measure.exact import exact_a0max, exact_boundaries
 from ftw.robot import Arm, symmetric_limits
 
 __all__ = ["PAPER_SEGMENT", "StructureChange", "SegmentReport", "boundary_changes"]

@@ -25,8 +25,8 @@ import numpy as np
 
 from ftw._io import atomic_write
 from ftw._validation import FtwInputError, check_choice, check_finite_array
-from ftw.areas import Method
-from ftw.areas.grid import make_grid
+from ftw.measure import Method
+from ftw.measure.grid import make_grid
 from ftw.membership import in_w0, membership, w0_distance_table, wi_half_widths
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits, symmetric_limits
@@ -382,7 +382,7 @@ def sweep(
         meta["lattice"] = [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)]
     limits_deg = np.degrees(limits_rad)
     if method == "exact":
-        from ftw.areas.exact import exact_a0max
+        from ftw.measure.exact import exact_a0max
 
         chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
         tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
@@ -417,7 +417,7 @@ def _grid_limits_chunk(arm: Arm, points, limits_rad, failures):
 
 def _exact_chunk(arm: Arm, limits_rad, failures):
     """Exact A0, AF, A1-A3 of each design; NaN where a boundary cannot be resolved."""
-    from ftw.areas.exact import BoundaryError, exact_areas
+    from ftw.measure.exact import BoundaryError, exact_areas
 
     out = np.full((len(limits_rad), 5), np.nan)
     for k, limits in enumerate(limits_rad):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import enum
 
 from ftw._validation import check_choice
-from ftw.areas.grid import Grid, grid_areas, make_grid
-from ftw.areas.result import Areas
+from ftw.measure.grid import Grid, grid_areas, make_grid
+from ftw.measure.result import Areas
 
 __all__ = ["Areas", "Grid", "Method", "areas", "grid_areas", "make_grid"]
 
@@ -23,6 +23,6 @@ def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=
     method = check_choice(method, Method, "method")
     if method == "grid":
         return grid_areas(arm, limits, resolution=resolution, failures=failures)
-    from ftw.areas.exact import exact_areas
+    from ftw.measure.exact import exact_areas
 
     return exact_areas(arm, limits, failures=failures)

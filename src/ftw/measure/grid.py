@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 
 from ftw._validation import check_resolution
-from ftw.areas.result import Areas
+from ftw.measure.result import Areas
 from ftw.membership import in_w0, limits_array, membership
 from ftw.robot import Arm
 

@@ -12,8 +12,8 @@ import collections
 
 import numpy as np
 
-from ftw.areas.result import Areas
 from ftw.boundary import Boundary, BoundaryError, region_boundary
+from ftw.measure.result import Areas
 from ftw.membership import limits_array
 from ftw.robot import Arm
 
