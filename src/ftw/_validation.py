@@ -9,11 +9,26 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
+import warnings
 from collections.abc import Iterable
 
 import numpy as np
 
-__all__ = ["FtwInputError", "check_choice", "check_finite_array", "check_resolution"]
+__all__ = [
+    "FtwInputError",
+    "FtwWarning",
+    "check_arm",
+    "check_choice",
+    "check_failures",
+    "check_finite_array",
+    "check_integer",
+    "check_joint",
+    "check_points",
+    "check_resolution",
+    "check_workers",
+    "warn",
+]
 
 
 class FtwInputError(ValueError):
@@ -21,10 +36,26 @@ class FtwInputError(ValueError):
 
     def __init__(self, argument: str, message: str):
         self.argument = argument
+        self.message = message
         super().__init__(f"{argument}: {message}")
 
+    def __reduce__(self):
+        # Picklable, so that an error raised in a worker process reaches the user as itself.
+        return (type(self), (self.argument, self.message))
 
-def check_finite_array(value, argument: str, *, shape=None, positive=False, nonnegative=False):
+
+class FtwWarning(UserWarning):
+    """Something ftw can compute but that is probably not what the user meant (units, say)."""
+
+
+def warn(message: str, *, stacklevel: int = 3) -> None:
+    """Issue an :class:`FtwWarning` (the command line prints it as one ``ftw: warning:`` line)."""
+    warnings.warn(message, FtwWarning, stacklevel=stacklevel)
+
+
+def check_finite_array(
+    value, argument: str, *, shape=None, positive=False, nonnegative=False, allow_inf=False
+):
     """Return ``value`` as a float array, or raise naming ``argument``.
 
     Parameters
@@ -37,11 +68,19 @@ def check_finite_array(value, argument: str, *, shape=None, positive=False, nonn
         Required shape; ``-1`` matches any length.
     positive, nonnegative : bool, keyword-only
         Require every entry to be > 0 (or >= 0).
+    allow_inf : bool, keyword-only
+        Accept ``inf`` and ``-inf`` (physical limits of a free joint); NaN is always refused.
     """
+    if isinstance(value, (bool, np.bool_, str, bytes)) or (
+        isinstance(value, (list, tuple)) and any(isinstance(v, (bool, np.bool_, str, bytes)) for v in value)
+    ):
+        raise FtwInputError(argument, f"expected numbers, got {value!r}")
     try:
         array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise FtwInputError(argument, f"expected numbers, got {value!r}") from None
+    if np.asarray(value).dtype.kind == "b":
+        raise FtwInputError(argument, f"expected numbers, got {value!r}")
     if shape is not None:
         if array.ndim != len(shape) or any(
             want not in (-1, got) for want, got in zip(shape, array.shape, strict=True)
@@ -50,11 +89,105 @@ def check_finite_array(value, argument: str, *, shape=None, positive=False, nonn
             raise FtwInputError(argument, f"expected {want} numbers, got shape {array.shape}")
     if np.isnan(array).any():
         raise FtwInputError(argument, "NaN is not a number")
+    if not allow_inf and np.isinf(array).any():
+        raise FtwInputError(argument, f"every value must be finite, got {_show(array)}")
     if positive and not (array > 0).all():
-        raise FtwInputError(argument, f"every value must be > 0, got {array.tolist()}")
+        raise FtwInputError(argument, f"every value must be > 0, got {_show(array)}")
     if nonnegative and not (array >= 0).all():
-        raise FtwInputError(argument, f"every value must be >= 0, got {array.tolist()}")
+        raise FtwInputError(argument, f"every value must be >= 0, got {_show(array)}")
     return array
+
+
+def _show(array) -> str:
+    array = np.asarray(array)
+    return f"{array.tolist()}" if array.size <= 8 else f"an array of shape {array.shape}"
+
+
+def check_points(points, argument: str = "points") -> np.ndarray:
+    """(N, 2) float array of finite workspace points (metres); one point may be given as (2,)."""
+    array = check_finite_array(points, argument)
+    if array.ndim == 1 and array.shape == (2,):
+        array = array.reshape(1, 2)
+    if array.ndim == 1 and array.size == 0:
+        array = array.reshape(0, 2)
+    if array.ndim != 2 or array.shape[1] != 2:
+        raise FtwInputError(argument, f"expected an N x 2 array of x, y in metres, got shape {array.shape}")
+    return array
+
+
+def check_integer(value, argument: str, *, minimum=None, maximum=None) -> int:
+    """Return ``value`` as an int; refuse bools, fractions, NaN and values out of range."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise FtwInputError(argument, f"expected a whole number, got {value!r}")
+    if not math.isfinite(value) or value != int(value):
+        raise FtwInputError(argument, f"expected a whole number, got {value!r}")
+    value = int(value)
+    if minimum is not None and value < minimum or maximum is not None and value > maximum:
+        allowed = (
+            f"from {minimum} to {maximum}"
+            if minimum is not None and maximum is not None
+            else (f">= {minimum}" if minimum is not None else f"<= {maximum}")
+        )
+        raise FtwInputError(argument, f"expected a whole number {allowed}, got {value}")
+    return value
+
+
+def check_joint(joint, joints: int, argument: str = "joint") -> int:
+    """A 1-based joint number of an arm with ``joints`` joints, as an int (1 ... joints)."""
+    if isinstance(joint, (bool, np.bool_)) or not isinstance(joint, numbers.Real):
+        raise FtwInputError(argument, f"joints are numbered {_numbering(joints)}; got {joint!r}")
+    if not math.isfinite(joint) or joint != int(joint) or not 1 <= joint <= joints:
+        raise FtwInputError(argument, f"joints are numbered {_numbering(joints)}; got {joint!r}")
+    return int(joint)
+
+
+def _numbering(joints: int) -> str:
+    return ", ".join(str(j) for j in range(1, joints + 1))
+
+
+def check_failures(failures, joints: int, argument: str = "failures") -> tuple[int, ...]:
+    """The failure index set F as a sorted tuple of distinct 1-based joints (paper Eq. 7).
+
+    A single joint number is taken as the set of that one joint; an empty set is refused.
+    """
+    if isinstance(failures, numbers.Real) and not isinstance(failures, (bool, np.bool_)):
+        failures = (failures,)
+    if isinstance(failures, np.ndarray):
+        failures = failures.tolist()
+    if isinstance(failures, (str, bytes)) or not isinstance(failures, Iterable):
+        raise FtwInputError(
+            argument, f"expected joint numbers such as [2] or [1, 2, 3] (1-based), got {failures!r}"
+        )
+    given = list(failures)
+    if not given:
+        raise FtwInputError(argument, f"give at least one joint (numbered {_numbering(joints)})")
+    try:
+        return tuple(sorted({check_joint(f, joints, argument) for f in given}))
+    except FtwInputError:
+        raise FtwInputError(argument, f"joints are numbered {_numbering(joints)}; got {given!r}") from None
+
+
+def check_workers(workers, *, work: int | None = None, argument: str = "workers") -> int:
+    """Processes to use: default every core; never more than the pieces of ``work`` to share."""
+    import os
+
+    if workers is None:
+        workers = os.cpu_count() or 1
+    else:
+        workers = check_integer(workers, argument, minimum=1)
+    if work is not None:
+        workers = max(1, min(workers, int(work)))
+    return workers
+
+
+def check_arm(arm, argument: str = "arm"):
+    """Refuse anything that is not an :class:`ftw.Arm` (a preset name, say) with a clear message."""
+    from ftw.robot import Arm
+
+    if not isinstance(arm, Arm):
+        hint = f"ftw.preset({arm!r})" if isinstance(arm, str) else "ftw.preset('pa10')"
+        raise FtwInputError(argument, f"expected an ftw.Arm such as {hint}, got {type(arm).__name__}")
+    return arm
 
 
 def check_choice(value, choices: type[enum.Enum] | Iterable[str], argument: str):

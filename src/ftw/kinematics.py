@@ -35,6 +35,19 @@ def _as_complex(points) -> np.ndarray:
     return points[..., 0] + 1j * points[..., 1]
 
 
+def _configurations(arm, q) -> np.ndarray:
+    """``q`` as a float array of shape (..., n) for ``arm``, refused with a message otherwise."""
+    from ftw._validation import FtwInputError, check_arm, check_finite_array
+
+    check_arm(arm)
+    q = check_finite_array(q, "q")
+    if q.ndim == 0 or q.shape[-1] != arm.n:
+        raise FtwInputError(
+            "q", f"expected {arm.n} joint angles (radians) per configuration, got shape {q.shape}"
+        )
+    return q
+
+
 def _forward_complex(links, q):
     q = np.asarray(q, dtype=float)
     t1 = q[..., 0]
@@ -63,7 +76,7 @@ def forward(arm: Arm, q) -> np.ndarray:
     >>> forward(preset("pa10"), np.radians([0, 90, 90])).round(3).tolist()
     [0.0, 0.5]
     """
-    z = _forward_complex(arm.links, q)
+    z = _forward_complex(arm.links, _configurations(arm, q))
     return np.stack([z.real, z.imag], axis=-1) + 0.0
 
 
@@ -79,7 +92,7 @@ def jacobian(arm: Arm, q) -> np.ndarray:
     (..., 2, 3) array
         ∂f/∂q_j in column j.
     """
-    q = np.asarray(q, dtype=float)
+    q = _configurations(arm, q)
     l1, l2, l3 = arm.links
     t1 = q[..., 0]
     t12 = t1 + q[..., 1]
@@ -105,7 +118,7 @@ def null_vector(arm: Arm, q) -> np.ndarray:
     -------
     (..., 3) array
     """
-    q = np.asarray(q, dtype=float)
+    q = _configurations(arm, q)
     l1, l2, l3 = arm.links
     s2, s3, s23 = np.sin(q[..., 1]), np.sin(q[..., 2]), np.sin(q[..., 1] + q[..., 2])
     return np.stack([l2 * l3 * s3, -l2 * l3 * s3 - l1 * l3 * s23, l1 * l2 * s2 + l1 * l3 * s23], axis=-1)

@@ -21,7 +21,7 @@ import dataclasses
 
 import numpy as np
 
-from ftw._validation import check_finite_array
+from ftw._validation import check_arm, check_failures, check_finite_array, check_joint, check_points
 from ftw.kinematics import (
     _REACH,
     _as_complex,
@@ -43,6 +43,7 @@ __all__ = [
     "w0_distance_table",
     "wi_half_widths",
     "explain_point",
+    "failure_set",
 ]
 
 _TOL = 1e-10
@@ -50,10 +51,27 @@ _CHUNK = 16384
 
 
 def limits_array(limits) -> np.ndarray:
-    """(3, 2) radian array from a :class:`~ftw.robot.Limits` or an array of the same."""
+    """(3, 2) radian array from a :class:`~ftw.robot.Limits` or an array of the same.
+
+    A bare array is in radians, like :class:`~ftw.robot.Limits`; use
+    :meth:`Limits.from_degrees <ftw.robot.Limits.from_degrees>` for degrees.
+    """
     if isinstance(limits, Limits):
         return limits.array
-    return check_finite_array(limits, "limits", shape=(3, 2))
+    array = check_finite_array(limits, "limits", shape=(3, 2))
+    if (np.abs(array) > 2 * TWO_PI).any():
+        from ftw._validation import warn
+
+        warn(
+            "limits: a bare limits array is in radians; values beyond ±4π look like degrees "
+            "(use Limits.from_degrees)"
+        )
+    return array
+
+
+def failure_set(arm: Arm, failures) -> tuple[int, ...]:
+    """The failure index set F to use: ``failures`` checked, or the arm's own (1-based joints)."""
+    return arm.failures if failures is None else check_failures(failures, arm.n)
 
 
 def _turns(angle):
@@ -188,10 +206,10 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
     JointIntervals
     """
     limits = limits_array(limits)
-    window = limits[joint] if window is None else np.asarray(window, dtype=float)
+    window = limits[joint] if window is None else check_finite_array(window, "window", shape=(2,))
     if window[1] - window[0] > TWO_PI:
         window = np.array([window[0], window[0] + TWO_PI])
-    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    points = check_points(points)
     z = _as_complex(points)
     parts = [
         _feasible_chunk(arm.links, z[s : s + _CHUNK], joint, limits, window)
@@ -230,18 +248,33 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
     >>> in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], symmetric_limits(arm, [24.4, 45.1, 40.9])).tolist()
     [True, False]
     """
+    check_arm(arm)
     limits = limits_array(limits)
     return feasible_intervals(arm, points, 0, limits).meets(limits[0, 0], limits[0, 1])
 
 
 def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
-    """(N,) bool: points in Wi, reachable after ``joint`` (1-based) locks anywhere in its range, Eq. (6)."""
-    limits = limits_array(limits)
-    index = int(joint) - 1
-    if index not in (0, 1, 2):
-        from ftw._validation import FtwInputError
+    """(N,) bool: points in Wi, reachable after ``joint`` locks anywhere in its range, Eq. (6).
 
-        raise FtwInputError("joint", f"joints are numbered 1, 2, 3; got {joint!r}")
+    Parameters
+    ----------
+    arm : Arm
+    points : (N, 2) array
+        Workspace points, metres.
+    limits : Limits or (3, 2) array
+        Artificial limits (a bare array is in radians).
+    joint : int
+        The joint that locks, 1-based.
+
+    Returns
+    -------
+    (N,) bool array
+        Whether every lock angle θi in [ai, āi] leaves the point reachable with the other joints
+        inside their physical limits.
+    """
+    check_arm(arm)
+    limits = limits_array(limits)
+    index = check_joint(joint, arm.n) - 1
     intervals = feasible_intervals(arm, points, index, _wi_limits(arm, limits, index))
     return intervals.covers(limits[index, 0], limits[index, 1])
 
@@ -258,10 +291,33 @@ class Membership:
 def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
     """Membership of ``points`` in W0, W1, W2, W3 and WF at once (Eqs. 4, 6, 7).
 
-    ``failures`` (1-based joints, default ``arm.failures``) is the failure index set F.
+    Parameters
+    ----------
+    arm : Arm
+    points : (N, 2) array
+        Workspace points, metres.
+    limits : Limits or (3, 2) array
+        Artificial limits (a bare array is in radians).
+    failures : sequence of int, optional, keyword-only
+        The failure index set F (1-based joints); default ``arm.failures``.
+
+    Returns
+    -------
+    Membership
+        ``w0`` (N,), ``wi`` (3, N) for W1..W3 and ``wf`` (N,) bool arrays.
+
+    Examples
+    --------
+    >>> from ftw.robot import preset, symmetric_limits
+    >>> arm = preset("pa10")
+    >>> m = membership(arm, [[0.0, 0.5]], symmetric_limits(arm, [24.4, 45.1, 40.9]), failures=[2])
+    >>> bool(m.w0[0]), bool(m.wf[0])
+    (True, True)
     """
+    check_arm(arm)
     limits = limits_array(limits)
-    failures = arm.failures if failures is None else tuple(failures)
+    failures = failure_set(arm, failures)
+    points = check_points(points)
     w0 = in_w0(arm, points, limits)
     wi = np.stack([in_wi(arm, points, limits, j) for j in (1, 2, 3)])
     wf = w0 & wi[[f - 1 for f in failures]].all(axis=0)
@@ -269,7 +325,22 @@ def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
 
 
 def in_wf(arm: Arm, points, limits, *, failures=None) -> np.ndarray:
-    """(N,) bool: points in the failure-tolerant workspace WF = W0 ∩ (∩_{i∈F} Wi), Eq. (7)."""
+    """(N,) bool: points in the failure-tolerant workspace WF = W0 ∩ (∩_{i∈F} Wi), Eq. (7).
+
+    Parameters
+    ----------
+    arm : Arm
+    points : (N, 2) array
+        Workspace points, metres.
+    limits : Limits or (3, 2) array
+        Artificial limits (a bare array is in radians).
+    failures : sequence of int, optional, keyword-only
+        The failure index set F (1-based joints); default ``arm.failures``.
+
+    Returns
+    -------
+    (N,) bool array
+    """
     return membership(arm, points, limits, failures=failures).wf
 
 
@@ -365,8 +436,9 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
         also list ``uncovered``, the locked angles of [a_i, ā_i] (degrees) after which the point
         cannot be reached with the other joints inside their physical limits.
     """
+    check_arm(arm)
     limits = limits_array(limits)
-    failures = arm.failures if failures is None else tuple(failures)
+    failures = failure_set(arm, failures)
     point = check_finite_array(point, "point", shape=(2,)).reshape(1, 2)
     out = {}
     w0 = bool(in_w0(arm, point, limits)[0])

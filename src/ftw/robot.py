@@ -15,11 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_finite_array
+from ftw._validation import FtwInputError, check_failures, check_finite_array, warn
 
 __all__ = ["Arm", "Limits", "load_arm", "preset", "preset_names", "symmetric_limits"]
 
 TWO_PI = 2.0 * math.pi
+JOINTS = 3  # ftw models planar 3R arms
+MAX_REACH = 1e6  # m: beyond this, areas of order reach² lose the digits ftw prints
+PLAUSIBLE_REACH = 100.0  # m: a longer arm is more likely given in millimetres than in metres
+SHORTEST_LINK = 1e-6  # of the reach: shorter links make the geometry numerically degenerate
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -48,26 +52,60 @@ class Arm:
 
     def __post_init__(self):
         links = check_finite_array(self.links, "links", shape=(-1,))
-        if links.shape != (3,):
+        if links.shape != (JOINTS,):
             raise FtwInputError("links", f"ftw models planar 3R arms: give 3 lengths, got {len(links)}")
-        if not (links > 0).all() or not np.isfinite(links).all():
-            raise FtwInputError("links", f"link lengths must be finite and > 0 m, got {links.tolist()}")
-        lower = check_finite_array(self.lower, "lower", shape=(3,))
-        upper = check_finite_array(self.upper, "upper", shape=(3,))
+        if not (links > 0).all():
+            raise FtwInputError("links", f"link lengths must be > 0 m, got {links.tolist()}")
+        reach = float(links.sum())
+        if reach > MAX_REACH:
+            raise FtwInputError("links", f"the arm's reach must be at most {MAX_REACH:g} m, got {reach:g} m")
+        if links.min() < SHORTEST_LINK * reach:
+            raise FtwInputError(
+                "links", f"each link must be at least {SHORTEST_LINK:g} of the reach, got {links.tolist()}"
+            )
+        if reach > PLAUSIBLE_REACH:
+            warn(
+                f"links: the arm reaches {reach:g} m; lengths are in metres (were they given in millimetres?)"
+            )
+        lower = check_finite_array(self.lower, "lower", shape=(JOINTS,), allow_inf=True)
+        upper = check_finite_array(self.upper, "upper", shape=(JOINTS,), allow_inf=True)
         if not (lower < upper).all():
             raise FtwInputError("lower", "each physical lower limit must be below its upper limit")
-        nominal = check_finite_array(self.nominal, "nominal", shape=(3,))
-        if not np.isfinite(nominal).all():
-            raise FtwInputError("nominal", "the nominal configuration must be finite")
+        finite = np.concatenate([lower[np.isfinite(lower)], upper[np.isfinite(upper)]])
+        if (np.abs(finite) > TWO_PI + 1e-9).any():
+            warn(
+                "lower/upper: physical limits beyond ±2π rad (±360°): Arm takes radians; were they "
+                "given in degrees? Use Arm.from_degrees(...)"
+            )
+        nominal = check_finite_array(self.nominal, "nominal", shape=(JOINTS,))
         if not ((lower <= nominal) & (nominal <= upper)).all():
             raise FtwInputError("nominal", "the nominal configuration must lie within the physical limits")
-        failures = tuple(sorted({int(f) for f in self.failures}))
-        if not failures or any(f not in (1, 2, 3) for f in failures):
-            raise FtwInputError("failures", f"joints are numbered 1, 2, 3; got {list(self.failures)}")
+        failures = check_failures(self.failures, JOINTS)
         for field, value in [("links", links), ("lower", lower), ("upper", upper), ("nominal", nominal)]:
             value.setflags(write=False)
             object.__setattr__(self, field, value)
         object.__setattr__(self, "failures", failures)
+
+    @classmethod
+    def from_degrees(cls, name: str, links, lower, upper, nominal, failures=(1, 2, 3)) -> Arm:
+        """An arm from metres and degrees, the units of robot files and the command line.
+
+        Examples
+        --------
+        >>> arm = Arm.from_degrees("pa10", [0.45, 0.5, 0.45], [-94, -143, -150], [94, 143, 150], [0, 90, 90])
+        >>> arm.nominal.round(4).tolist()
+        [0.0, 1.5708, 1.5708]
+        """
+        degrees = {}
+        for key, value in (("lower", lower), ("upper", upper), ("nominal", nominal)):
+            allow_inf = key != "nominal"
+            degrees[key] = np.radians(check_finite_array(value, key, shape=(JOINTS,), allow_inf=allow_inf))
+        return cls(name, links, failures=failures, **degrees)
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.links)
 
     @property
     def reach(self) -> float:
@@ -85,7 +123,7 @@ class Arm:
 
     def with_failures(self, failures) -> Arm:
         """A copy of this arm with another failure index set (1-based)."""
-        return dataclasses.replace(self, failures=tuple(failures))
+        return dataclasses.replace(self, failures=check_failures(failures, self.n))
 
     def to_dict(self) -> dict:
         """The arm in the units of its robot file (metres and degrees)."""
@@ -101,8 +139,8 @@ class Arm:
     def __repr__(self) -> str:
         d = self.to_dict()
         return (
-            f"Arm(name={d['name']!r}, links={d['links']}, lower={d['lower']}, "
-            f"upper={d['upper']}, nominal={d['nominal']})"
+            f"Arm.from_degrees(name={d['name']!r}, links={d['links']}, lower={d['lower']}, "
+            f"upper={d['upper']}, nominal={d['nominal']}, failures={tuple(d['failures'])})"
         )
 
 
@@ -110,7 +148,8 @@ class Arm:
 class Limits:
     """Artificial joint limits [a_i, ā_i] of an arm, in radians (paper Sec. II).
 
-    Use :func:`symmetric_limits` for the paper's θ* ± Δθ, or give ``lower`` and ``upper``.
+    Use :func:`symmetric_limits` for the paper's θ* ± Δθ, :meth:`from_degrees` for limits in
+    degrees, or give ``lower`` and ``upper`` in radians.
     """
 
     arm: Arm
@@ -122,10 +161,11 @@ class Limits:
         lower = np.array(self.lower, dtype=float)
         upper = np.array(self.upper, dtype=float)
         if _check:
-            lower = check_finite_array(lower, "lower", shape=(3,))
-            upper = check_finite_array(upper, "upper", shape=(3,))
-            if not (np.isfinite(lower).all() and np.isfinite(upper).all()):
-                raise FtwInputError("limits", "artificial limits must be finite")
+            from ftw._validation import check_arm
+
+            check_arm(self.arm)
+            lower = check_finite_array(lower, "lower", shape=(JOINTS,))
+            upper = check_finite_array(upper, "upper", shape=(JOINTS,))
             if not (lower <= upper).all():
                 raise FtwInputError("limits", "each artificial lower limit must not exceed its upper limit")
             tol = 1e-9
@@ -149,6 +189,20 @@ class Limits:
         upper.setflags(write=False)
         object.__setattr__(self, "lower", lower)
         object.__setattr__(self, "upper", upper)
+
+    @classmethod
+    def from_degrees(cls, arm: Arm, lower, upper) -> Limits:
+        """Artificial limits [a_i, ā_i] given in degrees.
+
+        Examples
+        --------
+        >>> limits = Limits.from_degrees(preset("pa10"), [-10, 60, 50], [30, 120, 130])
+        >>> limits.to_dict()["dtheta"] is None
+        True
+        """
+        lower = check_finite_array(lower, "lower", shape=(JOINTS,))
+        upper = check_finite_array(upper, "upper", shape=(JOINTS,))
+        return cls(arm, np.radians(lower), np.radians(upper))
 
     @property
     def array(self) -> np.ndarray:
@@ -179,7 +233,10 @@ def symmetric_limits(arm: Arm, dtheta_degrees, *, argument: str = "dtheta") -> L
     >>> np.degrees(limits.upper).round(1).tolist()
     [24.4, 135.1, 130.9]
     """
-    dtheta = check_finite_array(dtheta_degrees, argument, shape=(3,), nonnegative=True)
+    from ftw._validation import check_arm
+
+    check_arm(arm)
+    dtheta = check_finite_array(dtheta_degrees, argument, shape=(JOINTS,), nonnegative=True)
     half = np.radians(dtheta)
     lower, upper = arm.nominal - half, arm.nominal + half
     tol = 1e-9
@@ -205,20 +262,17 @@ def _arm_from_mapping(data, source: str) -> Arm:
     unknown = set(data) - {"name", "links", "lower", "upper", "nominal", "failures"}
     if unknown:
         raise FtwInputError(source, f"unknown key(s) {', '.join(sorted(unknown))}")
-    values = {}
-    for key in ("links", "lower", "upper", "nominal"):
-        try:
-            values[key] = check_finite_array(data[key], key, shape=(3,))
-        except FtwInputError as error:
-            raise FtwInputError(source, str(error)) from None
+    name = data.get("name", Path(source).stem)
+    if not isinstance(name, str):
+        raise FtwInputError(source, f"name: expected a string, got {name!r}")
     try:
-        return Arm(
-            name=str(data.get("name", Path(source).stem)),
-            links=values["links"],
-            lower=np.radians(values["lower"]),
-            upper=np.radians(values["upper"]),
-            nominal=np.radians(values["nominal"]),
-            failures=tuple(data.get("failures", (1, 2, 3))),
+        return Arm.from_degrees(
+            name=name,
+            links=data["links"],
+            lower=data["lower"],
+            upper=data["upper"],
+            nominal=data["nominal"],
+            failures=data.get("failures", (1, 2, 3)),
         )
     except FtwInputError as error:
         raise FtwInputError(source, str(error)) from None
@@ -227,10 +281,26 @@ def _arm_from_mapping(data, source: str) -> Arm:
 
 
 def load_arm(path) -> Arm:
-    """Read an arm from a TOML robot file (metres and degrees; see ``presets/pa10.toml``)."""
+    """Read an arm from a TOML robot file (metres and degrees; see ``presets/pa10.toml``).
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML file with ``links`` (m), ``lower``, ``upper`` and ``nominal`` (degrees; ``inf``
+        for a joint without limits), and optionally ``name`` and ``failures`` (1-based joints).
+
+    Returns
+    -------
+    Arm
+
+    Raises
+    ------
+    FtwInputError
+        Naming the file and the key that is wrong.
+    """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as error:
         raise FtwInputError(str(path), f"cannot read robot file ({error.__class__.__name__})") from None
     try:

@@ -12,7 +12,7 @@ from ftw.boundary.candidates import _Candidate, box_candidates, slice_corner_can
 from ftw.boundary.corners import _active_corners, corner_candidates
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
-from ftw.membership import in_w0, in_wi, limits_array
+from ftw.membership import failure_set, in_w0, in_wi, limits_array
 from ftw.robot import Arm
 
 REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
@@ -121,7 +121,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         elif region in ("W2", "W3"):
             corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
         return _boundary_from_candidates(arm, region, candidates, member, corners)
-    failures = arm.failures if failures is None else tuple(failures)
+    failures = failure_set(arm, failures)
     parts = dict(parts or {})
     names = ["W0"] + [f"W{j}" for j in failures]
     for name in names:

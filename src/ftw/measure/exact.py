@@ -12,9 +12,10 @@ import collections
 
 import numpy as np
 
+from ftw._validation import check_arm
 from ftw.boundary import Boundary, BoundaryError, region_boundary
 from ftw.measure.result import Areas
-from ftw.membership import limits_array
+from ftw.membership import failure_set, limits_array
 from ftw.robot import Arm
 
 __all__ = ["BoundaryError", "exact_areas", "exact_boundaries", "exact_a0max", "curve_a_area", "curve_s_area"]
@@ -67,8 +68,9 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     BoundaryError
         When a region's boundary cannot be resolved into closed loops.
     """
+    check_arm(arm)
     limits = limits_array(limits)
-    failures = arm.failures if failures is None else tuple(failures)
+    failures = failure_set(arm, failures)
     parts = {"W0": region_boundary(arm, limits, "W0")}
     parts.update({f"W{j}": _wi_boundary(arm, limits, j) for j in (1, 2, 3)})
     parts["WF"] = region_boundary(arm, limits, "WF", failures=failures, parts=parts)

@@ -6,9 +6,9 @@ import dataclasses
 
 import numpy as np
 
-from ftw._validation import check_resolution
+from ftw._validation import check_arm, check_resolution
 from ftw.measure.result import Areas
-from ftw.membership import in_w0, limits_array, membership
+from ftw.membership import failure_set, in_w0, limits_array, membership
 from ftw.robot import Arm
 
 __all__ = ["Grid", "grid_areas", "make_grid", "boundary_cells"]
@@ -112,9 +112,10 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None) -> Are
     >>> round(areas.A0, 2), round(areas.AF, 2)
     (0.99, 0.22)
     """
-    grid = make_grid(arm, resolution)
+    check_arm(arm)
     limits = limits_array(limits)
-    failures = arm.failures if failures is None else tuple(failures)
+    failures = failure_set(arm, failures)
+    grid = make_grid(arm, resolution)
     member = membership(arm, grid.points, limits, failures=failures)
     full = in_w0(arm, grid.points, arm.physical)
     cell_area = grid.cell_area
