@@ -133,7 +133,7 @@ def test_sweep_pareto_and_figures(capsys, tmp_path):
     assert code == 0 and rows and all(row["pareto"] for row in rows)
     code, text, _ = run(capsys, "figures", str(out), "--out", str(tmp_path / "fig"))
     assert code == 0
-    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == [
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir() if not p.name.startswith(".")) == [
         "fig2_tradeoff.png",
         "fig2_tradeoff.svg",
         "fig3_tradeoff_normalised.png",

@@ -75,8 +75,9 @@ def test_design_check_manifold_commands(capsys, tmp_path):
     task = tmp_path / "t.csv"
     task.write_text("0.0,0.5\n0.6,0.3\n")
     code, out, _ = run(capsys, "check", "--dtheta", "24.4", "45.1", "40.9", "--points", str(task), "--json")
-    rows = json.loads(out)
-    assert code == 0 and rows[0]["WF"] and not rows[1]["WF"]
+    data = json.loads(out)
+    rows = data["points"]
+    assert code == 0 and data["failures"] == [1, 2, 3] and rows[0]["WF"] and not rows[1]["WF"]
     code, out, _ = run(
         capsys,
         "manifold",

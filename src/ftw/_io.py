@@ -1,29 +1,244 @@
-"""Atomic file writes: a result is either absent or whole, never half-written."""
+"""Safe output files: atomic, with the user's umask, and never over a file ftw did not write.
+
+The rules, which every command that writes follows:
+
+* A regular file is written to a temporary file beside it and renamed over it only when whole,
+  so a result is either absent or complete.  A symlink is followed (its target is written).
+  Devices and FIFOs (``/dev/null``, a named pipe) are written through, never replaced.
+* New files get the mode the user's umask gives (0644 under umask 022); a file replaced keeps
+  its mode.
+* ftw overwrites a regular file only if it wrote that file itself, for the same configuration,
+  and nobody changed it since.  It keeps that record in ``.ftw-manifest.json`` in the file's
+  folder (name → SHA-256 and configuration key).  Anything else needs ``force=True`` (the
+  command line's ``--force``).
+* Any failure to write is a :class:`~ftw._validation.FtwInputError` naming the argument (the
+  option) that gave the path, with the operating system's reason.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import json
 import os
+import stat
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write"]
+from ftw._validation import FtwInputError
+
+__all__ = [
+    "MANIFEST",
+    "OutputGuard",
+    "atomic_write",
+    "config_key",
+    "is_special",
+    "lock_folder",
+    "umask_mode",
+]
+
+MANIFEST = ".ftw-manifest.json"
+
+
+def config_key(config) -> str:
+    """A short stable hash of a JSON-ready configuration (robot, limits, method, version...)."""
+    from ftw import __version__
+
+    text = json.dumps({"config": config, "version": __version__}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def umask_mode() -> int:
+    """The mode a new file gets from the user's umask (0o666 & ~umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def is_special(path) -> bool:
+    """Whether ``path`` (after symlinks) exists and is neither a regular file nor a folder."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
+def _reason(error: OSError) -> str:
+    return error.strerror or error.__class__.__name__
+
+
+def check_output_path(path, argument: str) -> Path:
+    """Refuse an empty path, a folder, or a path whose parent is a file, before any work."""
+    text = os.fspath(path) if path is not None else ""
+    if not text.strip():
+        raise FtwInputError(argument, "expected a file name, got an empty path")
+    path = Path(os.path.realpath(text))
+    if path.is_dir():
+        raise FtwInputError(argument, f"{text} is a folder; give a file name")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise FtwInputError(argument, f"cannot write {text}: {parent} is a file, not a folder")
+            if not os.access(parent, os.W_OK | os.X_OK) and not path.exists():
+                raise FtwInputError(argument, f"cannot write {text}: permission denied in {parent}")
+            break
+    return path
+
+
+def check_output_folder(folder, argument: str) -> Path:
+    """Refuse an empty path or one that is a file (a folder to write into), before any work."""
+    text = os.fspath(folder) if folder is not None else ""
+    if not text.strip():
+        raise FtwInputError(argument, "expected a folder, got an empty path")
+    path = Path(os.path.realpath(text))
+    if path.exists() and not path.is_dir():
+        raise FtwInputError(argument, f"{text} is a file, not a folder")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise FtwInputError(argument, f"cannot create {text}: {parent} is a file, not a folder")
+            break
+    return path
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", **kwargs):
-    """Open a temporary file beside ``path``; it replaces ``path`` only if the block succeeds."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+def atomic_write(path, mode: str = "w", *, argument: str = "out", **kwargs):
+    """Open ``path`` for writing so that it appears whole or not at all (see the module rules)."""
+    shown = os.fspath(path)
+    target = Path(os.path.realpath(shown)) if shown else Path(shown)
+    if not shown:
+        raise FtwInputError(argument, "expected a file name, got an empty path")
+    if is_special(target):
+        try:
+            with open(target, mode, **kwargs) as file:
+                yield file
+        except OSError as error:
+            raise FtwInputError(argument, f"cannot write {shown} ({_reason(error)})") from None
+        return
+    if target.is_dir():
+        raise FtwInputError(argument, f"{shown} is a folder; give a file name")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as error:
+        raise FtwInputError(argument, f"cannot write {shown} ({_reason(error)})") from None
     os.close(handle)
     try:
+        try:
+            os.chmod(temporary, stat.S_IMODE(os.stat(target).st_mode))
+        except FileNotFoundError:
+            os.chmod(temporary, umask_mode())
         with open(temporary, mode, **kwargs) as file:
             yield file
             file.flush()
             os.fsync(file.fileno())
-        os.replace(temporary, path)
+        os.replace(temporary, target)
+    except OSError as error:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise FtwInputError(argument, f"cannot write {shown} ({_reason(error)})") from None
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
+        with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+@contextlib.contextmanager
+def lock_folder(folder):
+    """Hold an exclusive lock on ``folder`` (flock on the directory) for a short update."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on Linux or macOS
+        yield
+        return
+    descriptor = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(descriptor, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(descriptor)
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as file:
+        for block in iter(lambda: file.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _read_manifest(folder: Path) -> dict:
+    try:
+        data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data.get("files", {}) if isinstance(data, dict) else {}
+
+
+class OutputGuard:
+    """The files one configuration of one command may write, checked before any work is done.
+
+    Parameters
+    ----------
+    config : str
+        The configuration key (:func:`config_key`) of what is being written.
+    force : bool
+        Replace files ftw did not write for this configuration (``--force``).
+    argument : str
+        The option that gave the paths, for messages (``"out"``, ``"plot"``).
+    """
+
+    def __init__(self, config: str, *, force: bool = False, argument: str = "out"):
+        self.config = config
+        self.force = force
+        self.argument = argument
+
+    def owned(self, path) -> bool:
+        """Whether ftw wrote ``path`` for this configuration and it is unchanged since."""
+        path = Path(os.path.realpath(path))
+        entry = _read_manifest(path.parent).get(path.name)
+        try:
+            return bool(entry) and entry.get("config") == self.config and entry.get("sha256") == _sha256(path)
+        except OSError:
+            return False
+
+    def check(self, *paths) -> None:
+        """Refuse now if writing any of ``paths`` would replace a file ftw may not replace."""
+        for path in paths:
+            shown = os.fspath(path)
+            real = Path(os.path.realpath(shown))
+            if is_special(real) or not real.exists():
+                continue
+            if real.is_dir():
+                raise FtwInputError(self.argument, f"{shown} is a folder; give a file name")
+            if self.force or self.owned(real):
+                continue
+            raise FtwInputError(
+                self.argument,
+                f"{shown} exists and ftw did not write it with these settings; use --force to "
+                "replace it, or choose another path",
+            )
+
+    @contextlib.contextmanager
+    def write(self, path, mode: str = "w", **kwargs):
+        """:func:`atomic_write` after :meth:`check`, then record the file in the manifest."""
+        self.check(path)
+        with atomic_write(path, mode, argument=self.argument, **kwargs) as file:
+            yield file
+        self.record(path)
+
+    def record(self, path) -> None:
+        """Note in the folder's manifest that ftw wrote ``path`` for this configuration."""
+        real = Path(os.path.realpath(path))
+        if is_special(real):
+            return
+        try:
+            digest = _sha256(real)
+            with lock_folder(real.parent):
+                files = _read_manifest(real.parent)
+                files[real.name] = {"config": self.config, "sha256": digest}
+                with atomic_write(real.parent / MANIFEST, argument=self.argument) as file:
+                    json.dump({"written_by": "ftw", "files": files}, file, indent=1, sort_keys=True)
+        except OSError as error:
+            raise FtwInputError(self.argument, f"cannot record {path} ({_reason(error)})") from None

@@ -6,8 +6,11 @@ every user error becomes one line on stderr and exit status 2.
 
 from __future__ import annotations
 
+import errno
 import json
+import os
 import sys
+import warnings
 from pathlib import Path
 
 import click
@@ -17,12 +20,62 @@ from ftw._validation import FtwInputError
 
 __all__ = ["main"]
 
-_OPTION_NAMES = {"failures": "--fail", "robot_file": "--robot-file", "from": "--from", "to": "--to"}
+_OPTION_NAMES = {
+    "failures": "--fail",
+    "robot_file": "--robot-file",
+    "from": "--from",
+    "to": "--to",
+    "task": "--task",
+    "journal": "--out",
+}
 
 
-def _fail(message: str):
-    click.echo(f"ftw: error: {message}", err=True)
-    sys.exit(2)
+def _fail(message: str, status: int = 2):
+    click.echo(f"ftw: error: {_one_line(message)}", err=True)
+    sys.exit(status)
+
+
+def _one_line(text) -> str:
+    return " ".join(str(text).split())
+
+
+def _plural(count: int, word: str) -> str:
+    return f"{count} {word}" if count == 1 else f"{count} {word}s"
+
+
+def _set_text(failures) -> str:
+    return "F = {" + ", ".join(str(f) for f in failures) + "}"
+
+
+def _nonempty(ctx, param, value):
+    """Refuse an empty path at once (click would turn it into '.')."""
+    if value is not None and not str(value).strip():
+        raise FtwInputError(param.name, "expected a path, got an empty string")
+    return None if value is None else Path(value)
+
+
+def _force_option(function):
+    return click.option(
+        "--force",
+        is_flag=True,
+        help="Replace output files that ftw did not write with these same settings.",
+    )(function)
+
+
+def _check_figure_path(path: Path, argument: str = "plot") -> str:
+    """The image format of ``path`` from its suffix, refused at once if matplotlib cannot write it."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    from ftw._io import check_output_path
+
+    check_output_path(path, argument)
+    formats = sorted(FigureCanvasBase.get_supported_filetypes())
+    kind = path.suffix[1:].lower() or "png"
+    if kind not in formats:
+        raise FtwInputError(
+            argument, f"unknown image format {path.suffix!r}; use one of {', '.join(formats)}"
+        )
+    return kind
 
 
 def _argument_text(error: FtwInputError) -> str:
@@ -38,7 +91,7 @@ def _robot_options(function):
         "--robot-file",
         type=click.Path(dir_okay=False, path_type=Path),
         default=None,
-        help="TOML robot file (links in m; lower, upper, nominal in degrees).",
+        help="TOML robot file (links in m; lower, upper, nominal in degrees; optional failures).",
     )(function)
     function = click.option(
         "--robot", default=None, metavar="NAME", help="Preset robot (default pa10; see `ftw robots`)."
@@ -53,7 +106,7 @@ def _limit_options(function):
         type=int,
         multiple=True,
         metavar="J",
-        help="Failure-prone joints (1-based), repeat or list: --fail 2 --fail 3. Default: all.",
+        help="Failure-prone joints F (1-based), listed or repeated: --fail 2 3. Default: the robot's.",
     )(function)
     function = click.option(
         "--upper",
@@ -106,11 +159,9 @@ def _load_limits(arm, dtheta, lower, upper):
 
 
 def _failures(arm, fail):
-    if not fail:
-        return arm.failures
-    if any(f not in (1, 2, 3) for f in fail):
-        raise FtwInputError("failures", f"joints are numbered 1, 2, 3; got {list(fail)}")
-    return tuple(sorted(set(fail)))
+    from ftw.membership import failure_set
+
+    return failure_set(arm, list(fail) if fail else None)
 
 
 def _fix_fail_argv(argv):
@@ -137,7 +188,8 @@ def _fix_fail_argv(argv):
 def cli():
     """Failure-tolerant workspace of planar 3R robots (Naik et al.): areas, sweeps, Pareto fronts.
 
-    Angles are in degrees and lengths in metres.
+    Angles are in degrees and lengths in metres.  Bad input gives one line on stderr and exit
+    status 2; an exact boundary that cannot be resolved, exit status 3; Ctrl-C, exit status 130.
     """
 
 
@@ -154,6 +206,17 @@ def robots():
         )
 
 
+def _number(value, width: int, decimals: int = 6) -> str:
+    """``value`` right-aligned in ``width``, wider if needed, always with a space before it."""
+    if value is None or not np.isfinite(value):
+        text = "undefined"
+    else:
+        text = f"{value + 0.0:.{decimals}f}"
+        if text.lstrip("-").strip("0.") == "":
+            text = text.lstrip("-")
+    return " " + text.rjust(width - 1)
+
+
 def _area_table(result: dict) -> str:
     lines = [f"robot {result['robot']['name']}, method {result['method']}"]
     limits = result["limits"]
@@ -164,26 +227,37 @@ def _area_table(result: dict) -> str:
             for j, (lo, hi) in enumerate(zip(limits["lower"], limits["upper"], strict=True))
         )
     )
+    lines.append(f"failure set {_set_text(result['failures'])}")
     if result["method"] == "grid":
         lines.append(
             f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm"
         )
     grid = result["method"] == "grid"
-    lines.append(f"{'area':<10}{'m^2':>12}" + (f"{'± bound':>12}" if grid else ""))
-    for key in ("A0", "AF", "A1", "A2", "A3", "A0max"):
-        row = f"{key:<10}{result[key]:>12.6f}"
+    keys = ("A0", "AF", "A1", "A2", "A3", "A0max")
+    values = [result[k] for k in keys] + ([result["errors"][k] for k in keys] if grid else [])
+    width = max([12] + [len(f"{v:.6f}") + 2 for v in values if v is not None and np.isfinite(v)])
+    lines.append(f"{'area':<10}{'m^2':>{width}}" + (f"{'± bound':>{width}}" if grid else ""))
+    for key in keys:
+        row = f"{key:<10}{_number(result[key], width)}"
         if grid:
-            row += f"{result['errors'][key]:>12.6f}"
+            row += _number(result["errors"][key], width)
         lines.append(row)
-    lines.append(f"{'A0/A0max':<10}{result['A0_over_A0max']:>12.6f}")
-    lines.append(f"{'AF/A0':<10}{result['AF_over_A0']:>12.6f}")
+    lines.append(f"{'A0/A0max':<10}{_number(result['A0_over_A0max'], width)}")
+    ratio = result["AF_over_A0"]
+    lines.append(f"{'AF/A0':<10}{_number(ratio, width)}" + ("  (A0 = 0)" if ratio is None else ""))
     return "\n".join(lines)
 
 
 @cli.command()
 @_robot_options
 @_limit_options
-@click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
+@click.option(
+    "--method",
+    type=click.Choice(["grid", "exact"]),
+    default="grid",
+    show_default=True,
+    help="Count grid cells (with an error bound) or integrate the exact boundaries.",
+)
 @click.option(
     "--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method)."
 )
@@ -195,7 +269,12 @@ def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_j
     arm = _load_robot(robot, robot_file)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
-    result = areas(arm, limits, method=method, resolution=resolution, failures=failures)
+    if method == "grid":
+        from ftw.measure.grid import make_grid
+
+        make_grid(arm, resolution)  # refuse a bad resolution before anything else
+    progress = _progress_bar("grid") if method == "grid" and resolution >= 1000 else None
+    result = areas(arm, limits, method=method, resolution=resolution, failures=failures, progress=progress)
     out = result.to_dict()
     out.update({"robot": arm.to_dict(), "limits": limits.to_dict(), "failures": list(failures)})
     if as_json:
@@ -207,9 +286,9 @@ def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_j
 def _angle_cell(arc: dict, joint: int) -> str:
     key = str(joint)
     if arc["joint"] == joint:
-        return f"{arc['from']:.3f} to {arc['to']:.3f}"
+        return f"{_number(arc['from'], 1, 3).strip()} to {_number(arc['to'], 1, 3).strip()}"
     if key in arc["fixed"]:
-        return f"{arc['fixed'][key]:.3f}"
+        return _number(arc["fixed"][key], 1, 3).strip()
     return "varies"
 
 
@@ -221,13 +300,14 @@ def _boundary_tables(boundaries: dict) -> str:
             "W0": "Table II analogue: boundaries of W0",
             "WF": "Table III analogue: boundaries of WF",
         }.get(region, f"boundaries of {region}")
-        lines.append(f"{title} ({len(rows)} curves, area {sum(r['area'] for r in rows):.6f} m^2)")
+        area = _number(sum(r["area"] for r in rows), 1).strip()
+        lines.append(f"{title} ({_plural(len(rows), 'curve')}, area {area} m^2)")
         lines.append(
             f"{'curve':<6}{'θ1 (deg)':<22}{'θ2 (deg)':<22}{'θ3 (deg)':<22}{'area m^2':>11}  condition"
         )
         for row in rows:
             cells = "".join(f"{_angle_cell(row, j):<22}" for j in (1, 2, 3))
-            lines.append(f"{row['curve']:<6}{cells}{row['area']:>11.6f}  {row['condition']}")
+            lines.append(f"{row['curve']:<6}{cells}{_number(row['area'], 11)}  {row['condition']}")
         lines.append("")
     return "\n".join(lines).rstrip()
 
@@ -238,28 +318,36 @@ def _boundary_tables(boundaries: dict) -> str:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with lists W0, W1, W2, W3, WF.")
 @click.option(
     "--plot",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=click.Path(file_okay=False),
+    callback=_nonempty,
     default=None,
     help="Also draw W0 and WF with every curve labelled (Figs. 5-6) into this folder.",
 )
-def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot):
+@_force_option
+def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot, force):
     """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
     from ftw.measure.exact import exact_boundaries
 
     arm = _load_robot(robot, robot_file)
     limits = _load_limits(arm, dtheta, lower, upper)
-    parts = exact_boundaries(arm, limits, failures=_failures(arm, fail))
+    failures = _failures(arm, fail)
+    guard = None
+    if plot is not None:
+        guard = _plot_guard(plot, ["fig5_w0", "fig6_wf"], [arm.to_dict(), limits.to_dict(), failures], force)
+    parts = exact_boundaries(arm, limits, failures=failures)
     out = {name: part.to_list() for name, part in parts.items()}
     if as_json:
         out.update(
             {
                 "robot": arm.to_dict(),
                 "limits": limits.to_dict(),
+                "failures": list(failures),
                 "areas": {name: part.area for name, part in parts.items()},
             }
         )
         click.echo(json.dumps(out, indent=2))
     else:
+        click.echo(f"failure set {_set_text(failures)}")
         click.echo(_boundary_tables(out))
     if plot is not None:
         import matplotlib.pyplot as plt
@@ -269,9 +357,19 @@ def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot):
         for name, region in (("fig5_w0", "W0"), ("fig6_wf", "WF")):
             artists = plot_boundary(parts[region])
             artists["ax"].figure.set_size_inches(9, 5.5)
-            for path in save_figure(artists["ax"].figure, plot / name):
+            for path in save_figure(artists["ax"].figure, plot / name, guard=guard):
                 click.echo(f"wrote {path}", err=as_json)
             plt.close(artists["ax"].figure)
+
+
+def _plot_guard(folder, stems, config, force, argument="plot"):
+    """Check a folder of figures (PNG and SVG per stem) before any work; the guard writes them."""
+    from ftw._io import OutputGuard, check_output_folder, config_key
+
+    check_output_folder(folder, argument)
+    guard = OutputGuard(config_key(config), force=force, argument=argument)
+    guard.check(*[Path(folder) / f"{stem}{suffix}" for stem in stems for suffix in (".png", ".svg")])
+    return guard
 
 
 @cli.command()
@@ -285,15 +383,23 @@ def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot):
     metavar="D1 D2 D3",
     help="Corners of the path of Δθ (repeat); default P1, P2, P3 of Table I.",
 )
-@click.option("--samples", type=click.IntRange(3, 10_000), default=61, show_default=True)
-@click.option("--json", "as_json", is_flag=True)
+@click.option(
+    "--samples",
+    type=click.IntRange(3, 10_000),
+    default=61,
+    show_default=True,
+    help="Designs sampled along the path (changes between samples are found by bisection).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option(
     "--plot",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=click.Path(file_okay=False),
+    callback=_nonempty,
     default=None,
     help="Also draw Fig. 4 (the exact front along the path) into this folder.",
 )
-def segment(robot, robot_file, through, samples, as_json, plot):
+@_force_option
+def segment(robot, robot_file, through, samples, as_json, plot, force):
     """Where the curves of W0 and WF change along a path of designs (library: ftw.boundary_changes)."""
     from ftw.structure import PAPER_SEGMENT, boundary_changes
 
@@ -301,11 +407,10 @@ def segment(robot, robot_file, through, samples, as_json, plot):
     through = [list(p) for p in through] if through else [list(p) for p in PAPER_SEGMENT]
     if len(through) < 2:
         raise FtwInputError("through", "give at least two designs (three numbers each)")
-    for point in through:
-        from ftw.robot import symmetric_limits
-
-        symmetric_limits(arm, point, argument="through")
-    report = boundary_changes(arm, through, samples=samples)
+    guard = None
+    if plot is not None:
+        guard = _plot_guard(plot, ["fig4_pareto_segment"], [arm.to_dict(), through, samples], force)
+    report = boundary_changes(arm, through, samples=samples, argument="through")
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:
@@ -330,7 +435,7 @@ def segment(robot, robot_file, through, samples, as_json, plot):
         from ftw.figures import plot_segment, save_figure
 
         artists = plot_segment(report)
-        for path in save_figure(artists["ax"].figure, plot / "fig4_pareto_segment"):
+        for path in save_figure(artists["ax"].figure, plot / "fig4_pareto_segment", guard=guard):
             click.echo(f"wrote {path}", err=as_json)
         plt.close(artists["ax"].figure)
 
@@ -355,17 +460,65 @@ def _progress_bar(label):
     return update
 
 
+def _lattice_options(function):
+    for decorator in reversed(
+        [
+            click.option(
+                "--from",
+                "start",
+                nargs=3,
+                type=float,
+                default=(5, 5, 5),
+                show_default=True,
+                metavar="D1 D2 D3",
+                help="Smallest Δθ of the lattice, degrees.",
+            ),
+            click.option(
+                "--to",
+                "stop",
+                nargs=3,
+                type=float,
+                default=(90, 50, 60),
+                show_default=True,
+                metavar="D1 D2 D3",
+                help="Largest Δθ of the lattice, degrees (included when on a step).",
+            ),
+            click.option("--step", type=float, default=5, show_default=True, help="Lattice step, degrees."),
+        ]
+    ):
+        function = decorator(function)
+    return function
+
+
+def _lattice_or_limits(ctx, start, stop, step, limits_file):
+    """The lattice of --from/--to/--step, or the designs of --limits; refuse a mix of both."""
+    from ftw.sweep import Lattice, read_limits
+
+    if limits_file is None:
+        return Lattice.from_range(start, stop, step), None
+    given = [
+        name
+        for name, key in (("--from", "start"), ("--to", "stop"), ("--step", "step"))
+        if ctx.get_parameter_source(key) is not click.core.ParameterSource.DEFAULT
+    ]
+    if given:
+        raise FtwInputError("limits", f"give --limits or {'/'.join(given)} (a lattice), not both")
+    return None, read_limits(limits_file)
+
+
 @cli.command()
 @_robot_options
+@_lattice_options
 @click.option(
-    "--from", "start", nargs=3, type=float, default=(5, 5, 5), show_default=True, metavar="D1 D2 D3"
+    "--method",
+    type=click.Choice(["grid", "exact"]),
+    default="grid",
+    show_default=True,
+    help="Count grid cells (shared across the lattice) or integrate each design's exact boundary.",
 )
 @click.option(
-    "--to", "stop", nargs=3, type=float, default=(90, 50, 60), show_default=True, metavar="D1 D2 D3"
+    "--resolution", type=int, default=200, show_default=True, help="Grid cells a side (grid method)."
 )
-@click.option("--step", type=float, default=5, show_default=True, help="Lattice step, degrees.")
-@click.option("--method", type=click.Choice(["grid", "exact"]), default="grid", show_default=True)
-@click.option("--resolution", type=int, default=200, show_default=True)
 @click.option("--workers", type=int, default=None, help="Processes (default: every core).")
 @click.option(
     "--scheduler",
@@ -373,31 +526,48 @@ def _progress_bar(label):
     metavar="ADDRESS",
     help='Send the work to a dask.distributed scheduler (tcp://host:8786); needs pip install ".[dask]".',
 )
-@click.option("--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints (1-based).")
+@click.option(
+    "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
+)
 @click.option(
     "--limits",
     "limits_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     default=None,
     help="Sweep these designs instead of a lattice: CSV with lower1..3, upper1..3 in degrees.",
 )
 @click.option(
     "--out",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=Path("sweep.csv"),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
+    default="sweep.csv",
     show_default=True,
     help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.",
 )
+@_force_option
+@click.pass_context
 def sweep(
-    robot, robot_file, start, stop, step, method, resolution, workers, scheduler, fail, out, limits_file
+    ctx,
+    robot,
+    robot_file,
+    start,
+    stop,
+    step,
+    method,
+    resolution,
+    workers,
+    scheduler,
+    fail,
+    out,
+    limits_file,
+    force,
 ):
     """Sweep symmetric limits over a lattice of Δθ, or any listed limits (library: ftw.sweep)."""
-    from ftw.sweep import Lattice, read_limits
     from ftw.sweep import sweep as run
 
     arm = _load_robot(robot, robot_file)
-    limits = read_limits(limits_file) if limits_file is not None else None
-    lattice = Lattice.from_range(start, stop, step) if limits is None else None
+    lattice, limits = _lattice_or_limits(ctx, start, stop, step, limits_file)
     failures = _failures(arm, fail)
     result = run(
         arm,
@@ -406,22 +576,24 @@ def sweep(
         method=method,
         resolution=resolution,
         workers=workers,
-        journal=out.with_name(out.name + ".partial"),
         progress=_progress_bar("sweep"),
         failures=failures,
         scheduler=scheduler,
+        out=out,
+        force=force,
     )
-    paths = result.write(out)
+    unresolved = len(result.meta.get("unresolved", []))
     click.echo(
-        f"{len(result.designs)} designs, {int(result.pareto.sum())} Pareto optimal; "
-        f"A0max = {result.A0max:.6f} m^2"
+        f"{_plural(len(result.designs), 'design')}, {int(result.pareto.sum())} Pareto optimal"
+        + (f", {unresolved} unresolved (NaN)" if unresolved else "")
+        + f"; {_set_text(failures)}; A0max = {result.A0max:.6f} m^2"
     )
-    click.echo("wrote " + ", ".join(map(str, paths)))
+    click.echo("wrote " + ", ".join(map(str, result.paths)))
 
 
 @cli.command()
-@click.argument("sweep_file", type=click.Path(path_type=Path))
-@click.option("--json", "as_json", is_flag=True)
+@click.argument("sweep_file", type=click.Path(), callback=_nonempty)
+@click.option("--json", "as_json", is_flag=True, help="Print the Pareto-optimal rows as a JSON list.")
 def pareto(sweep_file, as_json):
     """List the Pareto-optimal designs of a sweep file (library: ftw.read_sweep(...).pareto_rows())."""
     from ftw.sweep import read_sweep
@@ -439,16 +611,25 @@ def pareto(sweep_file, as_json):
 
 
 @cli.command()
-@click.argument("sweep_file", type=click.Path(path_type=Path))
+@click.argument("sweep_file", type=click.Path(), callback=_nonempty)
 @click.option(
-    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("figures"), show_default=True
+    "--out",
+    type=click.Path(file_okay=False),
+    callback=_nonempty,
+    default="figures",
+    show_default=True,
+    help="Folder for fig2_tradeoff and fig3_tradeoff_normalised (PNG and SVG).",
 )
-def figures(sweep_file, out):
+@_force_option
+def figures(sweep_file, out, force):
     """Draw Figs. 2 and 3 (PNG and SVG) from a sweep file (library: ftw.figures.sweep_figures)."""
     from ftw.figures import sweep_figures
     from ftw.sweep import read_sweep
 
-    for path in sweep_figures(read_sweep(sweep_file), out):
+    result = read_sweep(sweep_file)
+    config = ["figures", result.meta.get("config_key"), result.areas.tolist()]
+    guard = _plot_guard(out, ["fig2_tradeoff", "fig3_tradeoff_normalised"], config, force, argument="out")
+    for path in sweep_figures(result, out, guard=guard):
         click.echo(f"wrote {path}")
 
 
@@ -456,7 +637,8 @@ def figures(sweep_file, out):
 @_robot_options
 @click.option(
     "--task",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     default=None,
     help="CSV of task points x, y in metres.",
 )
@@ -465,7 +647,8 @@ def figures(sweep_file, out):
 )
 @click.option(
     "--polygon",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     default=None,
     help="CSV of a polygonal task region's vertices x, y (m).",
 )
@@ -475,13 +658,7 @@ def figures(sweep_file, out):
     default=None,
     help="Recommend by weight*A0/A0max + (1-weight)*AF/A0 instead of the largest min of the two.",
 )
-@click.option(
-    "--from", "start", nargs=3, type=float, default=(5, 5, 5), show_default=True, metavar="D1 D2 D3"
-)
-@click.option(
-    "--to", "stop", nargs=3, type=float, default=(90, 50, 60), show_default=True, metavar="D1 D2 D3"
-)
-@click.option("--step", type=float, default=5, show_default=True)
+@_lattice_options
 @click.option(
     "--method",
     type=click.Choice(["grid", "exact"]),
@@ -489,17 +666,24 @@ def figures(sweep_file, out):
     show_default=True,
     help="How the designs' areas are computed (coverage is always exact per point).",
 )
-@click.option("--resolution", type=int, default=200, show_default=True)
-@click.option("--fail", "fail", type=int, multiple=True, metavar="J")
+@click.option(
+    "--resolution", type=int, default=200, show_default=True, help="Grid cells a side (grid method)."
+)
+@click.option(
+    "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
+)
 @click.option(
     "--limits",
     "limits_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     default=None,
     help="Consider these designs instead of a lattice: CSV with lower1..3, upper1..3 (degrees).",
 )
-@click.option("--json", "as_json", is_flag=True)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.pass_context
 def design(
+    ctx,
     robot,
     robot_file,
     task,
@@ -516,28 +700,42 @@ def design(
     as_json,
 ):
     """Artificial limits whose WF contains a task, and their trade-offs (library: ftw.design_for_task)."""
-    from ftw.design import design_for_task, disc_points, polygon_points, read_points
-    from ftw.sweep import Lattice, read_limits
+    from ftw.design import check_task_reach, design_for_task, disc_points, polygon_points, read_points
 
     arm = _load_robot(robot, robot_file)
     given = [g for g in (task, disc, polygon) if g is not None]
     if len(given) != 1:
         raise FtwInputError("task", "give exactly one of --task FILE, --disc X Y R, --polygon FILE")
+    failures = _failures(arm, fail)
+    lattice, limits = _lattice_or_limits(ctx, start, stop, step, limits_file)
     if task is not None:
         points = read_points(task)
+        check_task_reach(arm, points, "task")
     elif disc is not None:
+        from ftw._validation import check_finite_array
+
+        check_finite_array(disc, "disc")
+        if disc[2] <= 0:
+            raise FtwInputError("disc", f"the radius R must be > 0 m, got {disc[2]:g}")
+        far = float(np.hypot(*disc[:2])) + disc[2]
+        if far > arm.reach:
+            raise FtwInputError(
+                "disc", f"the disc reaches {far:g} m from the base, beyond the arm's reach of {arm.reach:g} m"
+            )
         points = disc_points(disc[:2], disc[2])
     else:
-        points = polygon_points(read_points(polygon, argument="polygon"))
+        vertices = read_points(polygon, argument="polygon")
+        check_task_reach(arm, vertices, "polygon")
+        points = polygon_points(vertices)
     result = design_for_task(
         arm,
         points,
-        lattice=None if limits_file else Lattice.from_range(start, stop, step),
-        limits=read_limits(limits_file) if limits_file else None,
+        lattice=lattice,
+        limits=limits,
         weight=weight,
         method=method,
         resolution=resolution,
-        failures=_failures(arm, fail),
+        failures=failures,
     )
     if as_json:
         out = result.to_dict()
@@ -545,11 +743,13 @@ def design(
         click.echo(json.dumps(out, indent=2))
         return
     click.echo(
-        f"task: {len(points)} points; {result.covering} of {result.designs} designs keep all of them in WF"
+        f"task: {_plural(len(points), 'point')}; {result.covering} of {_plural(result.designs, 'design')} "
+        f"keep all of them in WF ({_set_text(failures)})"
     )
     if result.recommended is None:
         click.echo(
-            "no design of the lattice covers the task: try a smaller task, another arm, or a finer lattice"
+            result.reason
+            or "no design of the lattice covers the task: try a smaller task, another arm, or a finer lattice"
         )
         return
     best = result.recommended
@@ -578,26 +778,41 @@ def design(
 @_limit_options
 @click.option(
     "--plot",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     default=None,
-    help="Draw the manifolds in joint space with the limit boxes (PNG or SVG by suffix).",
+    help="Draw the manifolds in joint space with the limit boxes (format by suffix: .png, .svg, .pdf...).",
 )
-@click.option("--json", "as_json", is_flag=True)
-def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json):
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@_force_option
+def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json, force):
     """A point's self-motion manifolds and why it is (not) in W0, each Wi, WF (library: ftw.explain_point)."""
+    from ftw._io import OutputGuard, config_key
+    from ftw._validation import check_finite_array
     from ftw.manifolds import self_motion_manifolds
     from ftw.membership import explain_point
 
     arm = _load_robot(robot, robot_file)
+    point = tuple(check_finite_array(point, "point", shape=(2,)).tolist())
     limits = _load_limits(arm, dtheta, lower, upper) if (dtheta or lower or upper) else None
+    failures = _failures(arm, fail)
+    if plot is not None:
+        kind = _check_figure_path(plot)
+        limits_dict = None if limits is None else limits.to_dict()
+        guard = OutputGuard(config_key([arm.to_dict(), point, limits_dict]), force=force, argument="plot")
+        guard.check(plot)
     manifolds = self_motion_manifolds(arm, point)
     out = {"point": list(point), "components": len(manifolds), "branches": [m.branches for m in manifolds]}
     if limits is not None:
-        out["membership"] = explain_point(arm, point, limits, failures=_failures(arm, fail))
+        out["failures"] = list(failures)
+        out["membership"] = explain_point(arm, point, limits, failures=failures)
     if as_json:
         click.echo(json.dumps(out, indent=2))
     else:
-        click.echo(f"x = ({point[0]:g}, {point[1]:g}) m: {len(manifolds)} self-motion manifold(s)")
+        click.echo(
+            f"x = ({point[0]:g}, {point[1]:g}) m: {_plural(len(manifolds), 'self-motion manifold')}"
+            + (f"; failure set {_set_text(failures)}" if limits is not None else "")
+        )
         for name, entry in out.get("membership", {}).items():
             click.echo(f"  {name}: {'yes' if entry['member'] else 'no '}  {entry['why']}")
     if plot is not None:
@@ -607,10 +822,8 @@ def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json
 
         artists = plot_manifolds(arm, point, limits)
         figure = artists["axes"][0].figure
-        from ftw._io import atomic_write
-
-        with atomic_write(plot, "wb") as file:
-            figure.savefig(file, format=(plot.suffix[1:] or "png"), dpi=150)
+        with guard.write(plot, "wb") as file:
+            figure.savefig(file, format=kind, dpi=150)
         plt.close(figure)
         click.echo(f"wrote {plot}", err=as_json)
 
@@ -620,11 +833,17 @@ def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json
 @_limit_options
 @click.option(
     "--points",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     required=True,
-    help="CSV of points x, y in metres.",
+    help="CSV of points in metres: columns x, y (a header naming x and y may give them in any order).",
 )
-@click.option("--json", "as_json", is_flag=True)
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="Print one JSON object: failures, limits and a row per point (x, y, W0, W1-W3, WF).",
+)
 def check(robot, robot_file, dtheta, lower, upper, fail, points, as_json):
     """Membership of each point in W0, W1-W3 and WF (library: ftw.membership)."""
     from ftw.design import read_points
@@ -632,8 +851,9 @@ def check(robot, robot_file, dtheta, lower, upper, fail, points, as_json):
 
     arm = _load_robot(robot, robot_file)
     limits = _load_limits(arm, dtheta, lower, upper)
+    failures = _failures(arm, fail)
     xy = read_points(points, argument="points")
-    result = membership(arm, xy, limits, failures=_failures(arm, fail))
+    result = membership(arm, xy, limits, failures=failures)
     rows = [
         {
             "x": float(p[0]),
@@ -647,47 +867,86 @@ def check(robot, robot_file, dtheta, lower, upper, fail, points, as_json):
         for k, p in enumerate(xy)
     ]
     if as_json:
-        click.echo(json.dumps(rows, indent=2))
+        click.echo(
+            json.dumps({"failures": list(failures), "limits": limits.to_dict(), "points": rows}, indent=2)
+        )
         return
+    click.echo(f"failure set {_set_text(failures)}")
     click.echo(f"{'x':>10}{'y':>10}  W0  W1  W2  W3  WF")
     for row in rows:
         flags = "".join(f"{'yes' if row[k] else 'no':>4}" for k in ("W0", "W1", "W2", "W3", "WF"))
-        click.echo(f"{row['x']:>10.4f}{row['y']:>10.4f}{flags}")
-    click.echo(f"{int(result.wf.sum())} of {len(rows)} points in WF")
+        click.echo(f"{_number(row['x'], 10, 4)}{_number(row['y'], 10, 4)}{flags}")
+    click.echo(f"{int(result.wf.sum())} of {_plural(len(rows), 'point')} in WF")
 
 
 @cli.command()
 @click.option(
-    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("reproduction"), show_default=True
+    "--out",
+    type=click.Path(file_okay=False),
+    callback=_nonempty,
+    default="reproduction",
+    show_default=True,
+    help="Folder for the figures, tables, comparison.md, report.html and the cached sweep.csv.",
 )
 @click.option("--resolution", type=int, default=400, show_default=True, help="Grid of the Figs. 2-3 sweep.")
-def reproduce(out, resolution):
+@_force_option
+def reproduce(out, resolution, force):
     """Regenerate Figs. 1-6, Tables I-III, a comparison and report.html (library: ftw.reproduce)."""
     from ftw.report import reproduce as run
 
-    paths = run(out, resolution=resolution, progress=lambda message: click.echo(f"... {message}", err=True))
+    paths = run(
+        out,
+        resolution=resolution,
+        force=force,
+        progress=lambda message: click.echo(f"... {message}", err=True),
+    )
     click.echo(f"wrote {len(paths)} files to {out}/ (open {out / 'report.html'})")
 
 
 @cli.command()
 @_robot_options
 @click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (6 variables) instead of Δθ (3).")
-@click.option("--population", type=click.IntRange(4, 100_000), default=40, show_default=True)
-@click.option("--generations", type=click.IntRange(1, 100_000), default=30, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--method", type=click.Choice(["exact", "grid"]), default="exact", show_default=True)
+@click.option(
+    "--population",
+    type=click.IntRange(4, 100_000),
+    default=40,
+    show_default=True,
+    help="Designs per NSGA-II generation.",
+)
+@click.option(
+    "--generations",
+    type=click.IntRange(1, 100_000),
+    default=30,
+    show_default=True,
+    help="NSGA-II generations.",
+)
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Random seed (0 to 4294967295); the same seed gives the same front.",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["exact", "grid"]),
+    default="exact",
+    show_default=True,
+    help="How each design's areas are computed.",
+)
 @click.option(
     "--resolution", type=int, default=100, show_default=True, help="Grid cells a side (grid method)."
 )
 @click.option(
     "--compare",
     "compare",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
+    callback=_nonempty,
     default=None,
     help="A sweep file of the same problem: print hypervolume and best min ratio beside it.",
 )
-@click.option("--workers", type=int, default=None)
-@click.option("--json", "as_json", is_flag=True)
+@click.option("--workers", type=int, default=None, help="Processes (default: every core).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object with the front.")
 def optimize(
     robot,
     robot_file,
@@ -706,6 +965,10 @@ def optimize(
     from ftw.sweep import read_sweep
 
     arm = _load_robot(robot, robot_file)
+    if method == "grid":
+        from ftw.measure.grid import make_grid
+
+        make_grid(arm, resolution)
     lattice = read_sweep(compare) if compare is not None else None
     result = optimise_limits(
         arm,
@@ -725,8 +988,8 @@ def optimize(
         return
     kind = "asymmetric [a_i, ā_i]" if asymmetric else "symmetric Δθ"
     click.echo(
-        f"NSGA-II, {kind}, {method} areas, seed {seed}: {result.evaluations} designs evaluated, "
-        f"{len(result.objectives)} on the front"
+        f"NSGA-II, {kind}, {method} areas, seed {seed}, {_set_text(arm.failures)}: "
+        f"{_plural(result.evaluations, 'design')} evaluated, {len(result.objectives)} on the front"
     )
     click.echo(f"hypervolume {result.hypervolume:.5f}; best min(A0/A0max, AF/A0) {result.best_balanced:.5f}")
     if lattice is not None:
@@ -743,40 +1006,59 @@ def optimize(
         )
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    click.echo(f"ftw: warning: {_one_line(message)}", err=True)
+
+
+def _quiet_stdout() -> None:
+    """After stdout failed (a closed pipe, a full disk), send what is left to /dev/null."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv=None):
     """Entry point of the ``ftw`` console script."""
     argv = _fix_fail_argv(list(sys.argv[1:] if argv is None else argv))
-    try:
-        cli.main(args=argv, prog_name="ftw", standalone_mode=False)
-    except FtwInputError as error:
-        _fail(_argument_text(error))
-    except RuntimeError as error:
-        from ftw.boundary import BoundaryError
-
-        if not isinstance(error, BoundaryError):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # numerical noise; real problems are checked
+        warnings.showwarning = _show_warning
+        try:
+            cli.main(args=argv, prog_name="ftw", standalone_mode=False)
+            sys.stdout.flush()
+        except FtwInputError as error:
+            _fail(_argument_text(error))
+        except (KeyboardInterrupt, click.exceptions.Abort):
+            click.echo("ftw: interrupted; rerun the same command to resume", err=True)
+            sys.exit(130)
+        except click.UsageError as error:
+            if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
+                click.echo(error.ctx.get_help() if error.ctx else "", err=True)
+                sys.exit(2)
+            hint = (
+                f" (see `ftw {error.ctx.command.name} --help`)"
+                if error.ctx and error.ctx.command.name != "cli"
+                else ""
+            )
+            _fail(error.format_message() + hint)
+        except click.ClickException as error:
+            _fail(error.format_message())
+        except BrokenPipeError:
+            _quiet_stdout()
+            sys.exit(0)
+        except OSError as error:
+            if error.errno in (errno.ENOSPC, errno.EIO, errno.EBADF, errno.EDQUOT):
+                _quiet_stdout()
+                _fail(f"cannot write to standard output ({error.strerror})")
             raise
-        click.echo(f"ftw: cannot compute exact areas for this design: {error}", err=True)
-        sys.exit(3)
-    except click.UsageError as error:
-        if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
-            click.echo(error.ctx.get_help() if error.ctx else "", err=True)
-            sys.exit(2)
-        hint = (
-            f" (see `ftw {error.ctx.command.name} --help`)"
-            if error.ctx and error.ctx.command.name != "cli"
-            else ""
-        )
-        _fail(error.format_message().replace("\n", " ") + hint)
-    except click.ClickException as error:
-        _fail(error.format_message().replace("\n", " "))
-    except click.exceptions.Abort:
-        click.echo("ftw: interrupted", err=True)
-        sys.exit(130)
-    except KeyboardInterrupt:
-        click.echo("ftw: interrupted; run the same command again to resume", err=True)
-        sys.exit(130)
-    except BrokenPipeError:  # pragma: no cover
-        sys.exit(0)
+        except RuntimeError as error:
+            from ftw.boundary import BoundaryError
+
+            if not isinstance(error, BoundaryError):
+                raise
+            _fail(f"cannot compute exact areas for this design: {error}", status=3)
     return 0
 
 

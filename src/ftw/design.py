@@ -15,34 +15,60 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_finite_array
-from ftw.membership import membership
+from ftw._validation import FtwInputError, check_arm, check_finite_array, check_points
+from ftw.membership import failure_set, in_w0, membership
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm
-from ftw.sweep import Lattice, _grid_chunk, sweep
+from ftw.sweep import Lattice, lattice_counts, sweep
 
-__all__ = ["Design", "DesignResult", "design_for_task", "read_points", "disc_points", "polygon_points"]
+__all__ = [
+    "Design",
+    "DesignResult",
+    "check_task_reach",
+    "design_for_task",
+    "disc_points",
+    "polygon_points",
+    "read_points",
+]
 
 
 def read_points(path, *, argument: str = "task") -> np.ndarray:
-    """(N, 2) points from a CSV of x, y in metres (a header row is allowed)."""
+    """(N, 2) points from a CSV of x, y in metres.
+
+    A first row that is not numbers is a header: its columns must include ``x`` and ``y`` (in
+    any order, any case; other columns are ignored); without a header the first two columns are
+    x and y.  Lines starting with ``#`` and a UTF-8 byte-order mark are ignored.
+    """
     path = Path(path)
     try:
-        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+        rows = list(csv.reader(path.read_text(encoding="utf-8-sig").splitlines()))
     except (OSError, UnicodeDecodeError) as error:
         raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
     points = []
+    columns = (0, 1)
+    first = True
     for number, row in enumerate(rows, start=1):
-        cells = [c.strip() for c in row if c.strip()]
-        if not cells or cells[0].startswith("#"):
+        cells = [c.strip() for c in row]
+        if not any(cells) or cells[0].startswith("#"):
             continue
+        if first:
+            first = False
+            try:
+                [float(c) for c in cells[:2]]
+            except ValueError:
+                names = [c.lower() for c in cells]
+                if "x" not in names or "y" not in names:
+                    raise FtwInputError(
+                        argument,
+                        f"{path}:{number}: a header must name columns x and y, got {', '.join(cells)}",
+                    ) from None
+                columns = (names.index("x"), names.index("y"))
+                continue
         try:
-            values = [float(c) for c in cells[:2]]
-        except ValueError:
-            if number == 1:
-                continue  # a header
+            values = [float(cells[k]) for k in columns]
+        except (ValueError, IndexError):
             raise FtwInputError(argument, f"{path}:{number}: expected two numbers x, y in metres") from None
-        if len(values) != 2 or not np.isfinite(values).all():
+        if not np.isfinite(values).all():
             raise FtwInputError(argument, f"{path}:{number}: expected two finite numbers x, y in metres")
         points.append(values)
     if not points:
@@ -50,10 +76,25 @@ def read_points(path, *, argument: str = "task") -> np.ndarray:
     return np.array(points)
 
 
+def check_task_reach(arm: Arm, points, argument: str = "task") -> None:
+    """Refuse at once a task that reaches beyond the arm (no design could ever cover it)."""
+    distance = float(np.hypot(points[:, 0], points[:, 1]).max())
+    if distance > arm.reach * (1 + 1e-12):
+        raise FtwInputError(
+            argument,
+            f"the task reaches {distance:g} m from the base, beyond the arm's reach of {arm.reach:g} m",
+        )
+
+
 def disc_points(centre, radius, *, spacing: float = 0.01) -> np.ndarray:
     """Points sampling a disc: its rim every ``spacing`` m and a square lattice inside."""
     centre = check_finite_array(centre, "disc", shape=(2,))
     radius = float(check_finite_array(radius, "disc", positive=True))
+    spacing = float(check_finite_array(spacing, "spacing", positive=True))
+    if (2 * radius / spacing) ** 2 > 4e6:
+        raise FtwInputError(
+            "disc", f"a disc of radius {radius:g} m sampled every {spacing:g} m is too many points"
+        )
     count = max(16, int(np.ceil(2 * np.pi * radius / spacing)))
     angle = np.linspace(0, 2 * np.pi, count, endpoint=False)
     rim = centre + radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
@@ -70,6 +111,9 @@ def polygon_points(vertices, *, spacing: float = 0.01) -> np.ndarray:
     vertices = check_finite_array(vertices, "polygon", shape=(-1, 2))
     if len(vertices) < 3:
         raise FtwInputError("polygon", "a polygon needs at least three vertices")
+    extent = vertices.max(axis=0) - vertices.min(axis=0)
+    if np.prod(extent / spacing + 1) > 4e6:
+        raise FtwInputError("polygon", f"a polygon of {extent[0]:g} x {extent[1]:g} m is too many points")
     edges = []
     for a, b in zip(vertices, np.roll(vertices, -1, axis=0), strict=True):
         count = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
@@ -119,6 +163,8 @@ class DesignResult:
     rule: str
     verified: bool  # the recommendation's WF holds every task point, by the direct per-point test
     method: str
+    failures: tuple = ()
+    reason: str | None = None  # why nothing covers, when that is known before any design is tried
 
     def to_dict(self) -> dict:
         """JSON-ready dict; ``recommended`` is None when no design covers the task."""
@@ -130,6 +176,8 @@ class DesignResult:
             "rule": self.rule,
             "verified": self.verified,
             "area_method": self.method,
+            "failures": list(self.failures),
+            "reason": self.reason,
         }
 
 
@@ -176,20 +224,39 @@ def design_for_task(
     >>> result.recommended is not None and result.verified
     True
     """
-    task = check_finite_array(task, "task", shape=(-1, 2))
+    check_arm(arm)
+    task = check_points(task, "task")
     if len(task) == 0:
         raise FtwInputError("task", "no task points")
-    if weight is not None and not 0 <= float(weight) <= 1:
-        raise FtwInputError("weight", f"expected a number from 0 to 1, got {weight!r}")
-    failures = arm.failures if failures is None else tuple(failures)
+    if weight is not None:
+        weight = float(check_finite_array(weight, "weight"))
+        if not 0 <= weight <= 1:
+            raise FtwInputError("weight", f"expected a number from 0 to 1, got {weight!r}")
+    failures = failure_set(arm, failures)
+    if lattice is not None and limits is not None:
+        raise FtwInputError("limits", "give a lattice or a list of limits, not both")
+    check_task_reach(arm, task)
     rule = (
         "largest min(A0/A0max, AF/A0)"
         if weight is None
         else f"largest {weight:g}·A0/A0max + {1 - weight:g}·AF/A0"
     )
+    tried = len(limits) if limits is not None else None
+    outside = int((~in_w0(arm, task, arm.physical)).sum())
+    if outside:
+        tried = (
+            tried
+            if tried is not None
+            else len((Lattice.from_range() if lattice is None else lattice).designs)
+        )
+        reason = (
+            f"{outside} of the {len(task)} task points lie outside the arm's physical workspace "
+            "(W0 with physical limits only): no artificial limits can keep them in WF"
+        )
+        return DesignResult(None, [], 0, tried, rule, False, method, failures, reason)
     if limits is None:
-        lattice = Lattice.from_range() if lattice is None else lattice
-        counts, _ = _grid_chunk(arm, task, [np.radians(a) for a in lattice.axes], failures)
+        lattice = Lattice.from_range() if lattice is None else Lattice.coerce(lattice)
+        counts, _ = lattice_counts(arm, task, [np.radians(a) for a in lattice.axes], failures)
         covers = counts[:, 1] == len(task)
         half = np.radians(lattice.designs)
         candidates = np.degrees(np.stack([arm.nominal - half, arm.nominal + half], axis=2))
@@ -199,7 +266,7 @@ def design_for_task(
             [membership(arm, task, np.radians(c), failures=failures).wf.all() for c in candidates], dtype=bool
         )
     if not covers.any():
-        return DesignResult(None, [], 0, len(candidates), rule, False, method)
+        return DesignResult(None, [], 0, len(candidates), rule, False, method, failures)
     index = np.flatnonzero(covers)
     if limits is None and method == "grid":
         # The lattice sweep shares its per-point work across designs: cheaper for all of them than
@@ -245,4 +312,6 @@ def design_for_task(
         )
     best = max(chosen, key=lambda design: design.score)
     check = membership(arm, task, np.radians(np.stack([best.lower, best.upper], axis=1)), failures=failures)
-    return DesignResult(best, chosen, int(covers.sum()), len(candidates), rule, bool(check.wf.all()), method)
+    return DesignResult(
+        best, chosen, int(covers.sum()), len(candidates), rule, bool(check.wf.all()), method, failures
+    )

@@ -95,21 +95,27 @@ def plot_tradeoff(result, *, normalised: bool = False, ax=None) -> dict:
     return artists
 
 
-def save_figure(figure, stem) -> list[Path]:
-    """Write ``figure`` as ``stem.png`` and ``stem.svg``; returns the paths."""
+def save_figure(figure, stem, *, guard=None) -> list[Path]:
+    """Write ``figure`` as ``stem.png`` and ``stem.svg``, cropped to its drawing; returns the paths.
+
+    The page is cut tight around the artists (a small pad kept), so that a plot of equal aspect,
+    such as Figs. 5 and 6, is not saved with the blank bands its figure size leaves around it.
+    ``guard`` (an :class:`ftw._io.OutputGuard`) refuses to replace files ftw did not write for
+    the same configuration and records the ones it writes.
+    """
     from ftw._io import atomic_write
 
     stem = Path(stem)
     paths = []
     for suffix in (".png", ".svg"):
         path = stem.with_suffix(suffix)
-        with atomic_write(path, "wb") as file:
-            figure.savefig(file, format=suffix[1:], dpi=150)
+        with guard.write(path, "wb") if guard is not None else atomic_write(path, "wb") as file:
+            figure.savefig(file, format=suffix[1:], dpi=150, bbox_inches="tight", pad_inches=0.05)
         paths.append(path)
     return paths
 
 
-def sweep_figures(result, folder) -> list[Path]:
+def sweep_figures(result, folder, *, guard=None) -> list[Path]:
     """Figs. 2 and 3 of the paper from a sweep, as PNG and SVG in ``folder``."""
     import matplotlib.pyplot as plt
 
@@ -118,7 +124,7 @@ def sweep_figures(result, folder) -> list[Path]:
     for name, normalised in (("fig2_tradeoff", False), ("fig3_tradeoff_normalised", True)):
         artists = plot_tradeoff(result, normalised=normalised)
         figure = artists["ax"].figure
-        paths += save_figure(figure, folder / name)
+        paths += save_figure(figure, folder / name, guard=guard)
         plt.close(figure)
     return paths
 

@@ -8,14 +8,15 @@ reproducible.  :func:`compare_fronts` puts a front beside the lattice front of t
 
 from __future__ import annotations
 
-import concurrent.futures
+import contextlib
 import dataclasses
-import os
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_choice
+from ftw._pool import worker_pool
+from ftw._validation import FtwInputError, check_arm, check_choice, check_integer, check_workers
 from ftw.measure import Method
+from ftw.membership import failure_set
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm
 
@@ -47,7 +48,8 @@ def _evaluate(arm, limits_batch, method, resolution, failures):
             result = areas(arm, limits, method=method, resolution=resolution, failures=failures)
         except BoundaryError:
             continue  # unresolved: scored as the worst design
-        out[k] = [result.A0_over_A0max, result.AF_over_A0]
+        # AF/A0 is undefined where A0 = 0: such a design is scored as the worst.
+        out[k] = np.nan_to_num([result.A0_over_A0max, result.AF_over_A0], nan=0.0)
     return out
 
 
@@ -135,11 +137,17 @@ def optimise_limits(
         from pymoo.optimize import minimize
     except ImportError:
         raise FtwInputError("ftw optimize", 'needs pymoo: pip install ".[optimize]"') from None
+    check_arm(arm)
     method = check_choice(method, Method, "method")
-    if population < 4 or generations < 1:
-        raise FtwInputError("population", "use a population of at least 4 and at least 1 generation")
-    failures = arm.failures if failures is None else tuple(failures)
-    workers = os.cpu_count() or 1 if workers is None else int(workers)
+    population = check_integer(population, "population", minimum=4)
+    generations = check_integer(generations, "generations", minimum=1)
+    seed = check_integer(seed, "seed", minimum=0, maximum=2**32 - 1)
+    failures = failure_set(arm, failures)
+    workers = check_workers(workers, work=population)
+    if method == "grid":
+        from ftw.measure.grid import make_grid
+
+        make_grid(arm, resolution)  # refuses a bad resolution here, not in a worker
     physical = arm.physical.array
     nominal = arm.nominal
     if symmetric:
@@ -155,7 +163,8 @@ def optimise_limits(
         a, b = x[:3], x[3:]
         return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
 
-    pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+    stack = contextlib.ExitStack()
+    pool = stack.enter_context(worker_pool(workers)) if workers > 1 else None
     count = {"n": 0}
 
     class LimitsProblem(Problem):
@@ -180,13 +189,10 @@ def optimise_limits(
                 values = np.concatenate(list(parts))
             out["F"] = -values
 
-    try:
+    with stack:
         result = minimize(
             LimitsProblem(), NSGA2(pop_size=population), ("n_gen", generations), seed=seed, verbose=False
         )
-    finally:
-        if pool is not None:
-            pool.shutdown()
     x = np.atleast_2d(result.X)
     objectives = -np.atleast_2d(result.F)
     limits = np.array([to_limits(row) for row in x])

@@ -13,8 +13,10 @@ from collections import Counter
 
 import numpy as np
 
+from ftw._validation import FtwInputError, check_arm, check_finite_array, check_integer
 from ftw.boundary import BoundaryError
 from ftw.measure.exact import exact_a0max, exact_boundaries
+from ftw.membership import failure_set
 from ftw.robot import Arm, symmetric_limits
 
 __all__ = ["PAPER_SEGMENT", "StructureChange", "SegmentReport", "boundary_changes"]
@@ -92,7 +94,14 @@ def _signatures(arm, dtheta, regions, failures):
 
 
 def boundary_changes(
-    arm: Arm, through=PAPER_SEGMENT, *, samples: int = 61, regions=("W0", "WF"), failures=None, tolerance=1e-4
+    arm: Arm,
+    through=PAPER_SEGMENT,
+    *,
+    samples: int = 61,
+    regions=("W0", "WF"),
+    failures=None,
+    tolerance=1e-4,
+    argument: str = "through",
 ) -> SegmentReport:
     """Find where the boundaries of ``regions`` change along the path ``through`` (Δθ, degrees).
 
@@ -104,12 +113,25 @@ def boundary_changes(
         Designs evaluated along the path before bisection.
     tolerance : float, keyword-only
         Bisection stops when the two designs differ by less than this (degrees).
+    argument : str, keyword-only
+        The name errors in ``through`` are reported under.
 
     Returns
     -------
     SegmentReport
     """
-    at = _path(through)
+    check_arm(arm)
+    failures = failure_set(arm, failures)
+    samples = check_integer(samples, "samples", minimum=2)
+    corners = check_finite_array(through, argument, shape=(-1, 3), nonnegative=True)
+    if len(corners) < 2:
+        raise FtwInputError(argument, "give at least two designs (three numbers each)")
+    for corner in corners:
+        symmetric_limits(arm, corner, argument=argument)
+    for k in range(len(corners) - 1):
+        if np.allclose(corners[k], corners[k + 1], rtol=0, atol=1e-12):
+            raise FtwInputError(argument, f"designs {k + 1} and {k + 2} are the same; give distinct corners")
+    at = _path(corners)
     t = np.linspace(0.0, 1.0, samples)
     designs = np.array([at(v) for v in t])
     sig, areas = [], []

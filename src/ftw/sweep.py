@@ -11,27 +11,37 @@ interrupted sweep resumes where it stopped.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import csv
 import dataclasses
-import hashlib
 import itertools
 import json
 import os
-import shutil
+import re
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from ftw._io import atomic_write
-from ftw._validation import FtwInputError, check_choice, check_finite_array
+from ftw._io import OutputGuard, atomic_write, check_output_path, config_key, is_special
+from ftw._pool import worker_pool
+from ftw._validation import FtwInputError, check_arm, check_choice, check_finite_array, check_workers
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
-from ftw.membership import in_w0, membership, w0_distance_table, wi_half_widths
+from ftw.membership import failure_set, in_w0, membership, w0_distance_table, wi_half_widths
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits, symmetric_limits
 
-__all__ = ["COLUMNS", "LIMIT_COLUMNS", "Lattice", "SweepResult", "read_limits", "read_sweep", "sweep"]
+__all__ = [
+    "COLUMNS",
+    "LIMIT_COLUMNS",
+    "Lattice",
+    "SweepResult",
+    "lattice_counts",
+    "read_limits",
+    "read_sweep",
+    "sweep",
+]
 
 LIMIT_COLUMNS = ["lower1", "lower2", "lower3", "upper1", "upper2", "upper3"]
 COLUMNS = ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3", "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
@@ -46,6 +56,25 @@ class Lattice:
     dtheta2: tuple[float, ...]
     dtheta3: tuple[float, ...]
 
+    def __post_init__(self):
+        for name in ("dtheta1", "dtheta2", "dtheta3"):
+            values = check_finite_array(getattr(self, name), name, shape=(-1,), nonnegative=True)
+            if not len(values):
+                raise FtwInputError(name, "give at least one value (degrees)")
+            object.__setattr__(self, name, tuple(float(v) for v in np.unique(values)))
+
+    @classmethod
+    def coerce(cls, value) -> Lattice:
+        """A :class:`Lattice` from itself or from three sequences of Δθ values (degrees)."""
+        if isinstance(value, Lattice):
+            return value
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
+            raise FtwInputError(
+                "lattice", f"expected a Lattice or three lists of Δθ values (degrees), got {value!r}"
+            )
+        axes = [np.atleast_1d(np.asarray(v, dtype=object)).tolist() for v in value]
+        return cls(*axes)
+
     @classmethod
     def from_range(cls, start=(5, 5, 5), stop=(90, 50, 60), step=5) -> Lattice:
         """Values start, start + step, ... up to and including stop, per joint (the paper's default).
@@ -58,8 +87,6 @@ class Lattice:
         start = check_finite_array(start, "from", shape=(3,), nonnegative=True)
         stop = check_finite_array(stop, "to", shape=(3,), nonnegative=True)
         step = np.broadcast_to(check_finite_array(step, "step", positive=True), (3,))
-        if not (np.isfinite(start).all() and np.isfinite(stop).all() and np.isfinite(step).all()):
-            raise FtwInputError("from", "lattice bounds must be finite")
         if (stop < start).any():
             raise FtwInputError("to", f"each upper end must be >= the lower end {start.tolist()}")
         values = []
@@ -113,6 +140,7 @@ class SweepResult:
     meta: dict
     limits: np.ndarray | None = None
     pareto: np.ndarray = dataclasses.field(init=False)
+    paths: list = dataclasses.field(init=False, default_factory=list, repr=False)
 
     def __post_init__(self):
         self.pareto = pareto_mask(self.objectives)
@@ -156,11 +184,27 @@ class SweepResult:
         rows = [row for row in self.rows() if row["pareto"]]
         return sorted(rows, key=lambda row: (row["A0_over_A0max"], -row["AF_over_A0"]))
 
-    def write(self, path) -> list[Path]:
-        """Write ``path`` (CSV, one row per design) and a JSON twin beside it, atomically."""
-        path = Path(path)
+    def write(self, path, *, force: bool = False) -> list[Path]:
+        """Write ``path`` (CSV, one row per design) and a JSON twin beside it, atomically.
+
+        An existing file is replaced only if ftw wrote it for this same sweep configuration
+        (or with ``force``); a device or FIFO is written through, with no twin.
+
+        Returns
+        -------
+        list of Path
+            The files written.
+        """
+        shown = Path(path)
+        real = check_output_path(shown, "out")
+        twin = None if is_special(real) else shown.with_suffix(".json")
+        if twin is not None and Path(os.path.realpath(twin)) == real:
+            raise FtwInputError("out", f"{path} would be both the CSV and its JSON twin; give a .csv name")
+        key = self.meta.get("config_key") or config_key(self.meta)
+        guard = OutputGuard(key, force=force, argument="out")
+        guard.check(*([shown] if twin is None else [shown, twin]))
         rows = self.rows()
-        with atomic_write(path, newline="") as file:
+        with guard.write(shown, newline="") as file:
             writer = csv.DictWriter(
                 file, fieldnames=COLUMNS + (LIMIT_COLUMNS if self.limits is not None else [])
             )
@@ -169,18 +213,36 @@ class SweepResult:
                 writer.writerow(
                     {k: (repr(v) if isinstance(v, float) else str(v).lower()) for k, v in row.items()}
                 )
-        twin = path.with_suffix(".json")
-        with atomic_write(twin) as file:
+        if twin is None:
+            return [shown]
+        with guard.write(twin) as file:
             json.dump({"meta": self.meta, "designs": rows}, file, indent=1)
-        return [path, twin]
+        return [shown, twin]
 
 
 def read_sweep(path) -> SweepResult:
-    """Read a sweep written by :meth:`SweepResult.write` (its CSV, or the JSON twin)."""
+    """Read a sweep written by :meth:`SweepResult.write` (its CSV, or the JSON twin).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV (its JSON twin beside it, if present, supplies the metadata) or the JSON twin.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    FtwInputError
+        If the file cannot be read or is not an ftw sweep, naming the file.
+    """
     path = Path(path)
     argument = str(path)
+    if path.is_dir():
+        raise FtwInputError(argument, "is a folder; give a sweep file (CSV or JSON)")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as error:
         raise FtwInputError(argument, f"cannot read sweep file ({error.__class__.__name__})") from None
     meta = {}
@@ -217,7 +279,7 @@ def read_sweep(path) -> SweepResult:
     return SweepResult(designs, areas, a0max, meta, limits)
 
 
-def _grid_chunk(arm: Arm, points, axes_radians, failures):
+def lattice_counts(arm: Arm, points, axes_radians, failures):
     """Counts of member cells of W0, WF, W1-W3 for every design, and of W0max, over ``points``.
 
     Each point is in W0 for Δθ1 from its distance-table entry up, and in Wi for Δθi up to its
@@ -264,29 +326,85 @@ def _grid_chunk(arm: Arm, points, axes_radians, failures):
     return counts.reshape(-1, 5), full
 
 
-def _config_key(meta: dict) -> str:
-    return hashlib.sha256(json.dumps(meta, sort_keys=True).encode()).hexdigest()[:16]
+_JOURNAL_MARK = "ftw-journal.json"
+_JOURNAL_FILE = re.compile(
+    r"(chunk-\d{5}\.npz|lock|ftw-journal\.json"  # the journal's own files
+    r"|\.(chunk-\d{5}\.npz|ftw-journal\.json)\.[^/]*\.tmp)$"  # and atomic_write's leftovers
+)
 
 
 class _Journal:
-    """Finished chunks of a sweep, kept on disk so that an interrupted sweep can resume."""
+    """Finished chunks of a sweep, kept on disk so that an interrupted sweep can resume.
 
-    def __init__(self, folder, meta):
+    The folder holds ``ftw-journal.json`` (the configuration it belongs to), ``chunk-NNNNN.npz``
+    files (each stamped with that configuration too) and ``lock``, which the sweep that owns
+    the folder holds with ``flock`` while it runs: a second process with the same output is
+    refused.  Only files of these names are ever deleted, and a folder holding anything else is
+    refused rather than touched.
+    """
+
+    def __init__(self, folder, key: str, meta: dict, *, force: bool = False, argument: str = "out"):
         self.folder = Path(folder) if folder is not None else None
+        self.key = key
+        self._lock = None
         if self.folder is None:
             return
-        key = _config_key(meta)
-        stamp = self.folder / "config.json"
-        if self.folder.exists():
-            try:
-                same = json.loads(stamp.read_text())["key"] == key
-            except (OSError, ValueError, KeyError):
-                same = False
-            if not same:
-                shutil.rmtree(self.folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
-        with atomic_write(stamp) as file:
-            json.dump({"key": key, "meta": meta}, file)
+        shown = str(self.folder)
+        if self.folder.exists() and not self.folder.is_dir():
+            raise FtwInputError(argument, f"{shown} exists and is not an ftw journal folder; move it away")
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise FtwInputError(argument, f"cannot create {shown} ({error.strerror})") from None
+        foreign = sorted(name for name in os.listdir(self.folder) if not _JOURNAL_FILE.match(name))
+        if foreign:
+            raise FtwInputError(
+                argument,
+                f"{shown} holds files ftw did not write ({', '.join(foreign[:3])}); move them away "
+                "(ftw only deletes its own journal files)",
+            )
+        self._lock = self._acquire(argument)
+        stamp = self.folder / _JOURNAL_MARK
+        try:
+            found = json.loads(stamp.read_text(encoding="utf-8")).get("key")
+        except FileNotFoundError:
+            found = None
+        except (OSError, ValueError, AttributeError):
+            found = "unreadable"
+        if found not in (None, key):
+            if not force:
+                self.close()
+                raise FtwInputError(
+                    argument,
+                    f"{shown} holds an interrupted sweep with other settings; rerun that sweep to "
+                    "finish it, or use --force to discard it",
+                )
+            self._clear()
+        if found != key:
+            with atomic_write(stamp, argument=argument) as file:
+                json.dump({"written_by": "ftw", "key": key, "meta": meta}, file)
+
+    def _acquire(self, argument):
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover
+            return None
+        handle = open(self.folder / "lock", "a")  # noqa: SIM115 - held until close()
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            raise FtwInputError(
+                argument,
+                f"another ftw process is writing this output ({self.folder} is locked); wait for it "
+                "to finish or choose another --out",
+            ) from None
+        return handle
+
+    def _clear(self) -> None:
+        for path in self.folder.iterdir():
+            if path.name != "lock" and _JOURNAL_FILE.match(path.name):
+                path.unlink(missing_ok=True)
 
     def load(self, chunk: int):
         if self.folder is None:
@@ -296,9 +414,10 @@ class _Journal:
             return None
         try:
             with np.load(path) as data:
-                return data["counts"], int(data["full"]) if data["full"].dtype.kind in "iu" else float(
-                    data["full"]
-                )
+                if str(data["key"]) != self.key:
+                    return None
+                full = data["full"]
+                return data["counts"], int(full) if full.dtype.kind in "iu" else float(full)
         except (OSError, ValueError, KeyError):
             return None
 
@@ -306,11 +425,24 @@ class _Journal:
         if self.folder is None:
             return
         with atomic_write(self.folder / f"chunk-{chunk:05d}.npz", "wb") as file:
-            np.savez(file, counts=result[0], full=result[1])
+            np.savez(file, counts=result[0], full=result[1], key=self.key)
+
+    def close(self) -> None:
+        """Let go of the lock (the journal stays for a later run to resume)."""
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
 
     def remove(self) -> None:
-        if self.folder is not None:
-            shutil.rmtree(self.folder, ignore_errors=True)
+        """Delete the journal's own files and, if then empty, its folder."""
+        if self.folder is None:
+            return
+        self._clear()
+        with contextlib.suppress(OSError):
+            (self.folder / "lock").unlink()
+        self.close()
+        with contextlib.suppress(OSError):
+            self.folder.rmdir()
 
 
 def sweep(
@@ -325,85 +457,147 @@ def sweep(
     failures=None,
     scheduler: str | None = None,
     limits=None,
+    out=None,
+    force: bool = False,
 ) -> SweepResult:
     """Areas of every design of a lattice of symmetric limits (paper Sec. III), or of a list of limits.
 
     Parameters
     ----------
     arm : Arm
-    lattice : Lattice, optional
+    lattice : Lattice or three sequences of Δθ values (degrees), optional
         Default: the paper's [5, 5, 5] to [90, 50, 60] degrees in steps of 5 (2,160 designs).
+        ``[[5, 10], [5], [5]]`` is the lattice of those values.
     method : {"grid", "exact"}, keyword-only
     resolution : int, keyword-only
         Grid cells a side (grid method).
     workers : int, optional, keyword-only
-        Processes to use; default every core.
+        Processes to use; default every core, never more than there are pieces of work.
     journal : path, optional, keyword-only
         Folder where finished work is kept; a sweep given the same folder and settings
-        resumes from it.  Removed when the sweep completes.
+        resumes from it.  Removed when the sweep completes.  Default ``OUT.partial`` when ``out``
+        is given.
     progress : callable(done, total), optional, keyword-only
     failures : sequence of int, optional, keyword-only
         Failure index set F (1-based), default ``arm.failures``.
-    limits : (n, 3, 2) array, optional, keyword-only
-        Instead of a lattice: any artificial limits [lower, upper] per joint, degrees (asymmetric
-        ones too).  Each design is then evaluated on its own.
+    limits : sequence of Limits, or (n, 3, 2) array in DEGREES, optional, keyword-only
+        Instead of a lattice: any artificial limits [lower, upper] per joint (asymmetric ones
+        too), as :class:`~ftw.robot.Limits` objects or in degrees like a ``--limits`` CSV.  Each
+        design is then evaluated on its own.
     scheduler : str, optional, keyword-only
         Address of a ``dask.distributed`` scheduler ("tcp://host:8786"): the work is sent there
         instead of to local processes.  The results are the same to the last digit.
+    out : path, optional, keyword-only
+        Also write the result there (CSV) with a JSON twin beside it, as :meth:`SweepResult.write`
+        does, while holding the journal's lock: two processes never write the same output.
+    force : bool, keyword-only
+        Replace output files (and a journal of other settings) that ftw did not write for this
+        configuration.
 
     Returns
     -------
     SweepResult
     """
+    check_arm(arm)
     method = check_choice(method, Method, "method")
-    failures = arm.failures if failures is None else tuple(sorted(set(failures)))
-    workers = os.cpu_count() or 1 if workers is None else int(workers)
-    if workers < 1:
-        raise FtwInputError("workers", f"expected a whole number >= 1, got {workers}")
+    failures = failure_set(arm, failures)
+    if workers is not None:
+        check_workers(workers)
+    if isinstance(scheduler, str) and not scheduler.strip():
+        raise FtwInputError("scheduler", "expected an address such as tcp://127.0.0.1:8786")
     meta = {"robot": arm.to_dict(), "method": method, "failures": list(failures)}
     if limits is not None:
         if lattice is not None:
             raise FtwInputError("limits", "give a lattice or a list of limits, not both")
-        given = check_finite_array(limits, "limits", shape=(-1, 3, 2))
-        if not len(given):
-            raise FtwInputError("limits", "no designs")
-        checked = [Limits(arm, np.radians(row[:, 0]), np.radians(row[:, 1])) for row in given]
-        limits_rad = np.array([c.array for c in checked])
-        designs = np.array(
-            [np.degrees(c.dtheta) if c.dtheta is not None else np.full(3, np.nan) for c in checked]
-        )
-        meta["limits"] = given.tolist()
+        limits_rad = _limits_radians(arm, limits)
+        dtheta = np.degrees(arm.nominal - limits_rad[:, :, 0])
+        symmetric = np.isclose(limits_rad[:, :, 0] + limits_rad[:, :, 1], 2 * arm.nominal, atol=1e-12, rtol=0)
+        designs = np.where(symmetric.all(axis=1)[:, None], dtheta, np.nan)
+        meta["limits"] = np.degrees(limits_rad).tolist()
     else:
-        lattice = Lattice.from_range() if lattice is None else lattice
+        lattice = Lattice.from_range() if lattice is None else Lattice.coerce(lattice)
         lattice.check(arm)
         designs = lattice.designs
         half = np.radians(designs)
         limits_rad = np.stack([arm.nominal - half, arm.nominal + half], axis=2)
         meta["lattice"] = [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)]
     limits_deg = np.degrees(limits_rad)
-    if method == "exact":
-        from ftw.measure.exact import exact_a0max
+    if method == "grid":
+        grid = make_grid(arm, resolution)
+        meta["resolution"] = grid.resolution
+        meta["cell"] = grid.cell
+    key = config_key(meta)
+    meta["config_key"] = key
+    targets = _Outputs(out, key, force) if out is not None else None
+    if journal is None and targets is not None:
+        journal = targets.journal
+    book = _Journal(journal, key, meta, force=force, argument="out" if out is not None else "journal")
+    try:
+        if method == "exact":
+            from ftw.measure.exact import exact_a0max
 
-        chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
-        tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
-        results = _run(tasks, workers, _Journal(journal, meta), progress, scheduler)
-        areas = np.concatenate([r[0] for r in results])
-        meta["unresolved"] = [limits_deg[k].tolist() for k in np.flatnonzero(np.isnan(areas).any(axis=1))]
-        return SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg)
-    grid = make_grid(arm, resolution)
-    meta["resolution"] = grid.resolution
-    meta["cell"] = grid.cell
-    n_chunks = max(4 * workers, -(-len(grid.points) // 8192))
-    chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
-    if limits is None:
-        axes = [np.radians(axis) for axis in lattice.axes]
-        tasks = [(_grid_chunk, (arm, grid.points[c], axes, failures)) for c in chunks]
-    else:
-        tasks = [(_grid_limits_chunk, (arm, grid.points[c], limits_rad, failures)) for c in chunks]
-    results = _run(tasks, workers, _Journal(journal, meta), progress, scheduler)
-    counts = sum(r[0] for r in results)
-    full = sum(r[1] for r in results)
-    return SweepResult(designs, counts * grid.cell_area, full * grid.cell_area, meta, limits_deg)
+            chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
+            tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
+            results = _run(tasks, workers, book, progress, scheduler)
+            areas = np.concatenate([r[0] for r in results])
+            unresolved = np.flatnonzero(np.isnan(areas).any(axis=1))
+            meta["unresolved"] = [limits_deg[k].tolist() for k in unresolved]
+            result = SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg)
+        else:
+            share = min(check_workers(workers), os.cpu_count() or 1)
+            n_chunks = max(4 * share, -(-len(grid.points) // 8192))
+            chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
+            if limits is None:
+                axes = [np.radians(axis) for axis in lattice.axes]
+                tasks = [(lattice_counts, (arm, grid.points[c], axes, failures)) for c in chunks]
+            else:
+                tasks = [(_grid_limits_chunk, (arm, grid.points[c], limits_rad, failures)) for c in chunks]
+            results = _run(tasks, workers, book, progress, scheduler)
+            counts = sum(r[0] for r in results)
+            full = sum(r[1] for r in results)
+            result = SweepResult(designs, counts * grid.cell_area, full * grid.cell_area, meta, limits_deg)
+        if targets is not None:
+            result.paths = targets.write(result)
+        book.remove()
+        return result
+    finally:
+        book.close()
+
+
+def _limits_radians(arm: Arm, limits) -> np.ndarray:
+    """(n, 3, 2) radians from a sequence of Limits or an (n, 3, 2) array in degrees."""
+    if isinstance(limits, Limits):
+        limits = [limits]
+    if isinstance(limits, (list, tuple)) and limits and all(isinstance(x, Limits) for x in limits):
+        return np.array([x.array for x in limits])
+    given = check_finite_array(limits, "limits", shape=(-1, 3, 2))
+    if not len(given):
+        raise FtwInputError("limits", "no designs")
+    return np.array([Limits.from_degrees(arm, row[:, 0], row[:, 1]).array for row in given])
+
+
+class _Outputs:
+    """A sweep's CSV and its JSON twin: checked before the work, written after it."""
+
+    def __init__(self, out, key: str, force: bool):
+        self.out = check_output_path(out, "out")
+        self.shown = Path(out)
+        self.special = is_special(self.out)
+        self.twin = None if self.special else self.shown.with_suffix(".json")
+        if self.twin is not None and Path(os.path.realpath(self.twin)) == self.out:
+            raise FtwInputError(
+                "out", f"{out} would be both the CSV and its JSON twin; give a name ending in .csv"
+            )
+        self.guard = OutputGuard(key, force=force, argument="out")
+        self.guard.check(*self.paths)
+        self.journal = None if self.special else self.shown.with_name(self.shown.name + ".partial")
+
+    @property
+    def paths(self) -> list[Path]:
+        return [self.shown] + ([] if self.twin is None else [self.twin])
+
+    def write(self, result: SweepResult) -> list[Path]:
+        return result.write(self.shown, force=self.guard.force)
 
 
 def _grid_limits_chunk(arm: Arm, points, limits_rad, failures):
@@ -432,7 +626,9 @@ def _exact_chunk(arm: Arm, limits_rad, failures):
 def _run(tasks, workers, book, progress, scheduler=None):
     """Run (function, arguments) tasks, journalled; results in task order.
 
-    Locally on ``workers`` processes, or on the ``dask.distributed`` cluster at ``scheduler``.
+    Locally on ``workers`` processes (never more than the tasks left), or on the
+    ``dask.distributed`` cluster at ``scheduler``.  On Ctrl-C the workers are stopped at once;
+    what finished stays in the journal.
     """
     n = len(tasks)
     results = {k: book.load(k) for k in range(n)}
@@ -449,18 +645,18 @@ def _run(tasks, workers, book, progress, scheduler=None):
         if progress:
             progress(done, n)
 
+    workers = check_workers(workers, work=len(todo))
     if scheduler is not None:
         _run_on_cluster(tasks, todo, scheduler, finish)
-    elif workers == 1 or len(todo) <= 1:
+    elif workers == 1:
         for k in todo:
             function, arguments = tasks[k]
             finish(k, function(*arguments))
     else:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+        with worker_pool(workers) as pool:
             futures = {pool.submit(tasks[k][0], *tasks[k][1]): k for k in todo}
             for future in concurrent.futures.as_completed(futures):
                 finish(futures[future], future.result())
-    book.remove()
     return [results[k] for k in range(n)]
 
 
@@ -486,17 +682,25 @@ def _run_on_cluster(tasks, todo, scheduler, finish):
             finish(futures[future], future.result())
 
 
-def read_limits(path) -> np.ndarray:
-    """(n, 3, 2) artificial limits (degrees) from a CSV with columns lower1..3, upper1..3."""
+def read_limits(path, *, argument: str = "limits") -> np.ndarray:
+    """(n, 3, 2) artificial limits (degrees) from a CSV with columns lower1..3, upper1..3.
+
+    A UTF-8 byte-order mark and spaces around the column names are accepted.
+    """
     path = Path(path)
     try:
-        rows = list(csv.DictReader(path.read_text(encoding="utf-8").splitlines()))
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as error:
-        raise FtwInputError(str(path), f"cannot read limits file ({error.__class__.__name__})") from None
+        raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
+    rows = [{(k or "").strip(): v for k, v in row.items()} for row in csv.DictReader(text.splitlines())]
     if not rows or any(c not in rows[0] for c in LIMIT_COLUMNS):
-        raise FtwInputError(str(path), f"expected a CSV with columns {', '.join(LIMIT_COLUMNS)} (degrees)")
+        raise FtwInputError(
+            argument, f"{path}: expected a CSV with columns {', '.join(LIMIT_COLUMNS)} (degrees)"
+        )
     try:
         flat = np.array([[float(r[c]) for c in LIMIT_COLUMNS] for r in rows])
     except (TypeError, ValueError):
-        raise FtwInputError(str(path), "every limit must be a number of degrees") from None
+        raise FtwInputError(argument, f"{path}: every limit must be a number of degrees") from None
+    if not np.isfinite(flat).all():
+        raise FtwInputError(argument, f"{path}: every limit must be a finite number of degrees")
     return np.stack([flat[:, :3], flat[:, 3:]], axis=2)

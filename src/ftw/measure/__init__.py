@@ -18,7 +18,7 @@ class Method(enum.Enum):
     EXACT = "exact"
 
 
-def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=None) -> Areas:
+def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=None, progress=None) -> Areas:
     """Areas of W0, W1-W3, WF and A0max for one design (Table I), by ``method``.
 
     Parameters
@@ -35,6 +35,8 @@ def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=
         Grid cells a side (grid method only).
     failures : sequence of int, optional, keyword-only
         The failure index set F (1-based joints); default ``arm.failures``.
+    progress : callable(done, total), optional, keyword-only
+        Progress of a grid computation.
 
     Returns
     -------
@@ -58,7 +60,7 @@ def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=
     check_arm(arm)
     method = check_choice(method, Method, "method")
     if method == "grid":
-        return grid_areas(arm, limits, resolution=resolution, failures=failures)
+        return grid_areas(arm, limits, resolution=resolution, failures=failures, progress=progress)
     from ftw.measure.exact import exact_areas
 
     return exact_areas(arm, limits, failures=failures)

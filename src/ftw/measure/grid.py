@@ -8,7 +8,7 @@ import numpy as np
 
 from ftw._validation import check_arm, check_resolution
 from ftw.measure.result import Areas
-from ftw.membership import failure_set, in_w0, limits_array, membership
+from ftw.membership import Membership, failure_set, in_w0, limits_array, membership
 from ftw.robot import Arm
 
 __all__ = ["Grid", "grid_areas", "make_grid", "boundary_cells"]
@@ -85,7 +85,7 @@ def _error(grid: Grid, mask) -> float:
     return 0.5 * boundary_cells(grid.image(mask)) * grid.cell_area
 
 
-def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None) -> Areas:
+def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progress=None) -> Areas:
     """A0, AF, A1-A3 and A0max by counting grid cells (paper Sec. III).
 
     Parameters
@@ -97,6 +97,8 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None) -> Are
         Cells along each side of the square [-R, R]².
     failures : sequence of int, optional, keyword-only
         Failure index set F (1-based), default ``arm.failures``.
+    progress : callable(done, total), optional, keyword-only
+        Called as blocks of grid points finish (a fine grid takes many seconds).
 
     Returns
     -------
@@ -116,8 +118,21 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None) -> Are
     limits = limits_array(limits)
     failures = failure_set(arm, failures)
     grid = make_grid(arm, resolution)
-    member = membership(arm, grid.points, limits, failures=failures)
-    full = in_w0(arm, grid.points, arm.physical)
+    blocks = np.array_split(np.arange(len(grid.points)), max(1, -(-len(grid.points) // 65536)))
+    parts, full_parts = [], []
+    for k, block in enumerate(blocks):
+        if progress:
+            progress(k, len(blocks))
+        parts.append(membership(arm, grid.points[block], limits, failures=failures))
+        full_parts.append(in_w0(arm, grid.points[block], arm.physical))
+    if progress:
+        progress(len(blocks), len(blocks))
+    member = Membership(
+        np.concatenate([p.w0 for p in parts]),
+        np.concatenate([p.wi for p in parts], axis=1),
+        np.concatenate([p.wf for p in parts]),
+    )
+    full = np.concatenate(full_parts)
     cell_area = grid.cell_area
     masks = {"A0": member.w0, "AF": member.wf, "A0max": full}
     masks.update({f"A{j + 1}": member.wi[j] for j in range(3)})

@@ -10,7 +10,12 @@ __all__ = ["Areas"]
 
 
 def _ratio(numerator: float, denominator: float) -> float:
-    return float(numerator / denominator) if denominator > 0 else 0.0
+    return float(numerator / denominator) if denominator > 0 else float("nan")
+
+
+def _or_none(value: float):
+    """JSON has no NaN: an undefined ratio is null."""
+    return None if value != value else value
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,7 +51,7 @@ class Areas:
 
     @property
     def AF_over_A0(self) -> float:
-        """Normalised failure-tolerant area AF/A0 (the second objective); 0 where A0 = 0."""
+        """Normalised failure-tolerant area AF/A0 (the second objective); NaN (undefined) where A0 = 0."""
         return _ratio(self.AF, self.A0)
 
     def to_dict(self) -> dict:
@@ -58,8 +63,8 @@ class Areas:
             "A1": self.Ai[0],
             "A2": self.Ai[1],
             "A3": self.Ai[2],
-            "A0_over_A0max": self.A0_over_A0max,
-            "AF_over_A0": self.AF_over_A0,
+            "A0_over_A0max": _or_none(self.A0_over_A0max),
+            "AF_over_A0": _or_none(self.AF_over_A0),
             "method": self.method,
         }
         if self.errors:
