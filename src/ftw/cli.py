@@ -595,7 +595,7 @@ def sweep(
 @click.argument("sweep_file", type=click.Path(), callback=_nonempty)
 @click.option("--json", "as_json", is_flag=True, help="Print the Pareto-optimal rows as a JSON list.")
 def pareto(sweep_file, as_json):
-    """List the Pareto-optimal designs of a sweep file (library: ftw.read_sweep(...).pareto_rows())."""
+    """List the Pareto-optimal designs of a sweep file (library: ftw.read_sweep, SweepResult.pareto_rows)."""
     from ftw.sweep import read_sweep
 
     rows = read_sweep(sweep_file).pareto_rows()
@@ -1006,6 +1006,21 @@ def optimize(
         )
 
 
+def _short_helps() -> None:
+    """``ftw --help`` lists each command by its first line, whole, without the library pointer.
+
+    (click would cut "Draw Figs. 2 and 3 ..." at the first full stop, "Draw Figs.")
+    """
+    import re
+
+    for command in cli.commands.values():
+        first = (command.help or "").strip().splitlines()[0]
+        command.short_help = re.sub(r"\s*\(library: [^)]*\)", "", first).rstrip(".") + "."
+
+
+_short_helps()
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     click.echo(f"ftw: warning: {_one_line(message)}", err=True)
 
@@ -1019,9 +1034,44 @@ def _quiet_stdout() -> None:
         pass
 
 
+class _Stopped(BaseException):
+    """SIGINT or SIGTERM arrived (raised by our handler, so click does not intercept it)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _stop(signum, frame):
+    raise _Stopped(signum)
+
+
+def _install_signal_handlers():
+    import signal
+
+    previous = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        try:
+            previous[signum] = signal.signal(signum, _stop)
+        except ValueError:  # not the main thread (an embedding program): leave signals alone
+            return {}
+    return previous
+
+
 def main(argv=None):
     """Entry point of the ``ftw`` console script."""
+    import signal
+
     argv = _fix_fail_argv(list(sys.argv[1:] if argv is None else argv))
+    previous = _install_signal_handlers()
+    try:
+        return _main(argv)
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def _main(argv):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # numerical noise; real problems are checked
         warnings.showwarning = _show_warning
@@ -1030,9 +1080,13 @@ def main(argv=None):
             sys.stdout.flush()
         except FtwInputError as error:
             _fail(_argument_text(error))
-        except (KeyboardInterrupt, click.exceptions.Abort):
-            click.echo("ftw: interrupted; rerun the same command to resume", err=True)
-            sys.exit(130)
+        except (_Stopped, KeyboardInterrupt, click.exceptions.Abort) as error:
+            import signal
+
+            terminated = isinstance(error, _Stopped) and error.signum == signal.SIGTERM
+            word = "terminated" if terminated else "interrupted"
+            click.echo(f"ftw: {word}; rerun the same command to resume", err=True)
+            sys.exit(143 if terminated else 130)
         except click.UsageError as error:
             if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
                 click.echo(error.ctx.get_help() if error.ctx else "", err=True)
