@@ -1076,7 +1076,15 @@ def _main(argv):
         warnings.simplefilter("ignore", RuntimeWarning)  # numerical noise; real problems are checked
         warnings.showwarning = _show_warning
         try:
-            cli.main(args=argv, prog_name="ftw", standalone_mode=False)
+            try:
+                cli.main(args=argv, prog_name="ftw", standalone_mode=False)
+            except SystemExit as error:
+                # click's only sys.exit in this mode: stdout is a closed pipe (`ftw pareto | head`).
+                # The reader had what it wanted, so that is a success, not an error.
+                if error.code == 1:
+                    _quiet_stdout()
+                    sys.exit(0)
+                raise
             sys.stdout.flush()
         except FtwInputError as error:
             _fail(_argument_text(error))

@@ -26,6 +26,11 @@ PLAUSIBLE_REACH = 100.0  # m: a longer arm is more likely given in millimetres t
 SHORTEST_LINK = 1e-6  # of the reach: shorter links make the geometry numerically degenerate
 
 
+def _degrees(radians) -> list[float]:
+    """Radians as degrees for people: rounded to 1e-10 deg, so 60° does not print as 59.99999999999999."""
+    return [float(v) for v in np.round(np.degrees(radians), 10)]
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Arm:
     """A planar revolute arm with three joints.
@@ -130,9 +135,9 @@ class Arm:
         return {
             "name": self.name,
             "links": self.links.tolist(),
-            "lower": np.degrees(self.lower).tolist(),
-            "upper": np.degrees(self.upper).tolist(),
-            "nominal": np.degrees(self.nominal).tolist(),
+            "lower": _degrees(self.lower),
+            "upper": _degrees(self.upper),
+            "nominal": _degrees(self.nominal),
             "failures": list(self.failures),
         }
 
@@ -218,9 +223,9 @@ class Limits:
 
     def to_dict(self) -> dict:
         """Limits in degrees, with ``dtheta`` where symmetric."""
-        out = {"lower": np.degrees(self.lower).tolist(), "upper": np.degrees(self.upper).tolist()}
+        out = {"lower": _degrees(self.lower), "upper": _degrees(self.upper)}
         dtheta = self.dtheta
-        out["dtheta"] = None if dtheta is None else np.degrees(dtheta).tolist()
+        out["dtheta"] = None if dtheta is None else _degrees(dtheta)
         return out
 
 
