@@ -77,6 +77,15 @@ def test_free_first_joint_exact_annulus():
     assert result.A0 == pytest.approx(free_first_joint_annulus(arm, (30, 60), (20, 50)), abs=1e-12)
 
 
+def _shoelace(boundary, count):
+    """Area enclosed by a boundary's loops, as polygons through ``count`` points of each curve."""
+    total = 0.0
+    for loop in boundary.loops:
+        z = np.concatenate([p[:, 0] + 1j * p[:, 1] for p in (arc.points(count) for arc in loop)])
+        total += 0.5 * float(np.sum((np.conj(z) * np.roll(z, -1)).imag))
+    return total
+
+
 def test_loops_are_closed_chains_of_arcs():
     parts = exact_boundaries(PA10, symmetric_limits(PA10, TABLE_I["P2"][0]))
     for name, part in parts.items():
@@ -85,7 +94,9 @@ def test_loops_are_closed_chains_of_arcs():
             ends = [arc.points(2) for arc in loop]
             for previous, following in zip(ends, ends[1:] + ends[:1], strict=True):
                 assert np.allclose(previous[-1], following[0], atol=1e-7), name
-        assert part.area == pytest.approx(sum(a.area for a in part.arcs))
+        # The Green's terms summed in closed form against the shoelace area of the loops traced
+        # densely (4,000 points a curve; the inscribed polygons lose ~1e-7 m² in all).
+        assert part.area == pytest.approx(_shoelace(part, 4000), abs=3e-7), name
     # The circular arcs are images of configurations with the stated joints fixed.
     for arc in parts["W0"].arcs:
         q = np.array([arc.fixed.get(j, arc.start) for j in (1, 2, 3)])

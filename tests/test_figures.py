@@ -18,3 +18,27 @@ def test_tradeoff_artists_show_designs_and_pareto_front():
     assert "m$^2$" in left.get_xlabel() and "A_{0max}" in right.get_xlabel()
     assert fig3["interest"].get_edgecolor()[:3] == (0.0, 0.0, 1.0)
     plt.close(figure)
+
+
+def _blank_margins(path):
+    """Share of the image's width and height left blank (white) around the drawing."""
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(path)[..., :3]
+    ink = (pixels < 0.98).any(axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    height, width = ink.shape
+    return 1 - (cols[-1] - cols[0] + 1) / width, 1 - (rows[-1] - rows[0] + 1) / height
+
+
+def test_boundary_figures_are_saved_tight_around_the_drawing(tmp_path):
+    from common import TABLE_I
+    from ftw.figures import paper_boundary_figures
+
+    paths = paper_boundary_figures(PA10, TABLE_I["P2"][0], tmp_path)
+    assert [p.name for p in paths] == ["fig5_w0.png", "fig5_w0.svg", "fig6_wf.png", "fig6_wf.svg"]
+    for path in paths[::2]:
+        blank_x, blank_y = _blank_margins(path)
+        # Untrimmed, W_F's wide equal-aspect plot left a third of the page's height blank.
+        assert blank_x < 0.06 and blank_y < 0.06, (path.name, blank_x, blank_y)
+    assert (tmp_path / "fig6_wf.svg").read_text().startswith("<?xml")

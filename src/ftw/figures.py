@@ -266,7 +266,7 @@ def plot_segment(report, *, ax=None, sweep=None) -> dict:
     return artists
 
 
-def paper_boundary_figures(arm, dtheta, folder, *, report=None, sweep=None) -> list[Path]:
+def paper_boundary_figures(arm, dtheta, folder, *, report=None, sweep=None, guard=None) -> list[Path]:
     """Figs. 4, 5 and 6 of the paper (PNG and SVG) in ``folder``."""
     import matplotlib.pyplot as plt
 
@@ -284,11 +284,11 @@ def paper_boundary_figures(arm, dtheta, folder, *, report=None, sweep=None) -> l
         )
         figure = artists["ax"].figure
         figure.set_size_inches(9, 5.5)
-        paths += save_figure(figure, folder / name)
+        paths += save_figure(figure, folder / name, guard=guard)
         plt.close(figure)
     if report is not None:
         artists = plot_segment(report, sweep=sweep)
-        paths += save_figure(artists["ax"].figure, folder / "fig4_pareto_segment")
+        paths += save_figure(artists["ax"].figure, folder / "fig4_pareto_segment", guard=guard)
         plt.close(artists["ax"].figure)
     return paths
 

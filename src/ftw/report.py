@@ -13,11 +13,13 @@ import base64
 import csv
 import html
 import io
+import math
 from pathlib import Path
 
 import numpy as np
 
-from ftw._io import atomic_write
+from ftw._io import OutputGuard, check_output_folder, config_key
+from ftw._validation import FtwInputError, check_arm
 from ftw.measure.exact import exact_areas, exact_boundaries
 from ftw.measure.grid import grid_areas
 from ftw.robot import Arm, symmetric_limits
@@ -34,8 +36,8 @@ PAPER_TABLE_I = {
 
 _EXPLAIN = {
     "A0": "agrees to every printed digit",
-    "AF": "P2 agrees to every printed digit; P1 and P3 differ in the last digit because the curves "
-    "bounding WF change between P1 and P3 (see the Sec. IV check), while the paper used Table III's",
+    "AF": "differs in the last digit: the curves bounding WF change between P1 and P3 (see the "
+    "Sec. IV check), while the paper used Table III's curves, found at P2, for all three points",
     "A0/A0max": "ftw's exact A0max is {a0max:.6f} m²; Table I implies about 5.44 m²",
     "AF/A0": "follows from A0 and AF",
 }
@@ -47,10 +49,37 @@ def _markdown(header, rows) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_table(folder: Path, stem: str, title: str, header, rows) -> list[Path]:
-    with atomic_write(folder / f"{stem}.md") as file:
+def _sections_markdown(sections) -> str:
+    """Markdown of ``(level, heading, paragraphs, table)`` sections; ``table`` is (header, rows) or None."""
+    parts = []
+    for level, heading, paragraphs, table in sections:
+        parts.append("#" * level + f" {heading}\n")
+        parts += [f"{paragraph}\n" for paragraph in paragraphs]
+        if table is not None:
+            parts.append(_markdown(*table))
+    return "\n".join(parts)
+
+
+def _sections_html(sections) -> str:
+    """The same sections as :func:`_sections_markdown`, as HTML (headings one level down)."""
+    parts = []
+    for level, heading, paragraphs, table in sections:
+        tag = f"h{min(level + 1, 6)}"
+        parts.append(f"<{tag}>{html.escape(heading)}</{tag}>")
+        parts += [f"<p>{html.escape(paragraph)}</p>" for paragraph in paragraphs]
+        if table is not None:
+            header, rows = table
+            parts.append("<table><tr>" + "".join(f"<th>{html.escape(str(c))}</th>" for c in header) + "</tr>")
+            for row in rows:
+                parts.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>")
+            parts.append("</table>")
+    return "".join(parts)
+
+
+def _write_table(folder: Path, stem: str, title: str, header, rows, guard) -> list[Path]:
+    with guard.write(folder / f"{stem}.md") as file:
         file.write(f"# {title}\n\n" + _markdown(header, rows))
-    with atomic_write(folder / f"{stem}.csv", newline="") as file:
+    with guard.write(folder / f"{stem}.csv", newline="") as file:
         writer = csv.writer(file)
         writer.writerow(header)
         writer.writerows(rows)
@@ -70,11 +99,37 @@ def _curve_rows(boundary):
     return rows
 
 
+def _nice_ticks(high: float, most: int = 8) -> tuple[np.ndarray, int]:
+    """Round ticks 0, s, 2s, ... up to ``high`` with s = 1, 2 or 5 × 10^k (at most ``most`` of them).
+
+    Returns the ticks and the decimals that print them exactly.
+
+    Examples
+    --------
+    >>> _nice_ticks(0.2975)
+    (array([0.  , 0.05, 0.1 , 0.15, 0.2 , 0.25]), 2)
+    """
+    if not high > 0 or not np.isfinite(high):
+        return np.array([0.0]), 0
+    raw = high / (most - 1)
+    exponent = math.floor(math.log10(raw))
+    for multiple in (1, 2, 5, 10):
+        if multiple * 10.0**exponent >= raw * (1 - 1e-12):
+            break
+    if multiple == 10:
+        multiple, exponent = 1, exponent + 1
+    step = multiple * 10.0**exponent
+    decimals = max(0, -exponent)
+    count = math.floor(high / step * (1 + 1e-12)) + 1
+    return np.round(np.arange(count) * step, decimals), decimals
+
+
 def _pareto_svg(result) -> str:
     """An SVG scatter of Fig. 3 whose points carry <title> tooltips: hover shows Δθ and areas."""
     width, height, pad = 640, 440, 50
     x, y = result.objectives[:, 0], result.objectives[:, 1]
-    sx = lambda v: pad + (v - 0) / (max(x.max(), 1e-9) * 1.05) * (width - 2 * pad)  # noqa: E731
+    right = max(x.max(), 1e-9) * 1.05  # the x axis runs from 0 to here
+    sx = lambda v: pad + (v - 0) / right * (width - 2 * pad)  # noqa: E731
     sy = lambda v: height - pad - v / 1.05 * (height - 2 * pad)  # noqa: E731
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-size="12">',
@@ -87,9 +142,11 @@ def _pareto_svg(result) -> str:
     ]
     for tick in np.linspace(0, 1, 6):
         parts.append(f'<text x="{pad - 6}" y="{sy(tick) + 4:.1f}" text-anchor="end">{tick:.1f}</text>')
-    for tick in np.linspace(0, x.max(), 6):
+    ticks, decimals = _nice_ticks(right)
+    for tick in ticks:
         parts.append(
-            f'<text x="{sx(tick):.1f}" y="{height - pad + 16}" text-anchor="middle">{tick:.2f}</text>'
+            f'<text class="xtick" x="{sx(tick):.1f}" y="{height - pad + 16}" '
+            f'text-anchor="middle">{tick:.{decimals}f}</text>'
         )
     order = np.argsort(result.pareto)  # Pareto points last, on top
     for k in order:
@@ -111,21 +168,74 @@ def _png_base64(path: Path) -> str:
     return base64.b64encode(path.read_bytes()).decode("ascii")
 
 
+_FIGURES = [
+    "fig1_arm",
+    "fig2_tradeoff",
+    "fig3_tradeoff_normalised",
+    "fig4_pareto_segment",
+    "fig5_w0",
+    "fig6_wf",
+]
+_OUTPUTS = [
+    *[f"{stem}{suffix}" for stem in _FIGURES for suffix in (".png", ".svg")],
+    *[f"table{k}{suffix}" for k in (1, 2, 3) for suffix in (".md", ".csv")],
+    "comparison.md",
+    "report.html",
+]
+
+
 def reproduce(
-    folder, *, arm: Arm | None = None, resolution: int = 400, samples: int = 41, progress=None
+    folder,
+    *,
+    arm: Arm | None = None,
+    resolution: int = 400,
+    samples: int = 41,
+    progress=None,
+    force: bool = False,
 ) -> list[Path]:
     """Regenerate every figure and table of the paper into ``folder`` (see the module docstring).
 
-    Returns the paths written.
+    Parameters
+    ----------
+    folder : str or Path
+        Where to write; created if missing.
+    arm : Arm, optional, keyword-only
+        Default the paper's ``pa10``.
+    resolution : int, keyword-only
+        Grid of the Figs. 2-3 sweep (cached as ``folder/sweep.csv`` and reused by a later run
+        with the same settings).
+    samples : int, keyword-only
+        Designs sampled along the Sec. IV path.
+    progress : callable(str), optional, keyword-only
+    force : bool, keyword-only
+        Replace files in ``folder`` that ftw did not write with these settings (otherwise such
+        a file stops the run before any work, with a message naming it).
+
+    Returns
+    -------
+    list of Path
+        The paths written.
     """
     import matplotlib.pyplot as plt
 
     from ftw import figures
     from ftw.robot import preset
+    from ftw.sweep import sweep_key
 
-    arm = preset("pa10") if arm is None else arm
+    arm = preset("pa10") if arm is None else check_arm(arm)
+    check_output_folder(folder, "out")
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
+    guard = OutputGuard(config_key(["reproduce", arm.to_dict(), resolution, samples]), force=force)
+    guard.check(*[folder / name for name in _OUTPUTS])
+    cache = folder / "sweep.csv"
+    cached = OutputGuard(sweep_key(arm, resolution=resolution), force=force)
+    reuse = cached.owned(cache) and cached.owned(cache.with_suffix(".json"))
+    if not reuse:
+        cached.check(cache, cache.with_suffix(".json"))
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise FtwInputError("out", f"cannot create {folder} ({error.strerror})") from None
     written = []
 
     def step(message):
@@ -134,41 +244,39 @@ def reproduce(
 
     step("Fig. 1")
     artists = figures.plot_arm(arm)
-    written += figures.save_figure(artists["ax"].figure, folder / "fig1_arm")
+    written += figures.save_figure(artists["ax"].figure, folder / "fig1_arm", guard=guard)
     plt.close(artists["ax"].figure)
 
-    cache = folder / "sweep.csv"
-    result = None
-    if cache.exists():
-        try:
-            result = read_sweep(cache)
-            if result.meta.get("resolution") != resolution or result.meta.get("robot") != arm.to_dict():
-                result = None
-        except ValueError:
-            result = None
-    if result is None:
+    if reuse:
+        result = read_sweep(cache)
+    else:
         step(f"sweep of {2160} designs at resolution {resolution}")
-        result = sweep(arm, resolution=resolution, journal=folder / "sweep.csv.partial")
-        written += result.write(cache)
+        result = sweep(arm, resolution=resolution, out=cache, force=force)
+        written += result.paths
     step("Figs. 2-3")
-    written += figures.sweep_figures(result, folder)
+    written += figures.sweep_figures(result, folder, guard=guard)
 
     step("Sec. IV check and Fig. 4")
     report = boundary_changes(arm, PAPER_SEGMENT, samples=samples)
     artists = figures.plot_segment(report, sweep=result)
-    written += figures.save_figure(artists["ax"].figure, folder / "fig4_pareto_segment")
+    written += figures.save_figure(artists["ax"].figure, folder / "fig4_pareto_segment", guard=guard)
     plt.close(artists["ax"].figure)
 
     step("Figs. 5-6, Tables I-III")
     p2 = PAPER_TABLE_I["P2"][0]
-    written += figures.paper_boundary_figures(arm, p2, folder)
+    written += figures.paper_boundary_figures(arm, p2, folder, guard=guard)
     parts = exact_boundaries(arm, symmetric_limits(arm, p2))
     header = ["curve", "θ1 (deg)", "θ2 (deg)", "θ3 (deg)", "condition satisfied", "Green's term (m²)"]
     written += _write_table(
-        folder, "table2", f"Table II: boundaries of W0 for Δθ = {p2}", header, _curve_rows(parts["W0"])
+        folder, "table2", f"Table II: boundaries of W0 for Δθ = {p2}", header, _curve_rows(parts["W0"]), guard
     )
     written += _write_table(
-        folder, "table3", f"Table III: boundaries of WF for Δθ = {p2}", header, _curve_rows(parts["WF"])
+        folder,
+        "table3",
+        f"Table III: boundaries of WF for Δθ = {p2}",
+        header,
+        _curve_rows(parts["WF"]),
+        guard,
     )
 
     rows, comparison = [], []
@@ -211,6 +319,7 @@ def reproduce(
             f"AF grid {resolution}²",
         ],
         rows,
+        guard,
     )
     changes = [
         [
@@ -221,17 +330,35 @@ def reproduce(
         ]
         for c in report.changes
     ]
-    text = (
-        "# The paper's numbers beside ftw's\n\n"
-        + _markdown(["point", "quantity", "paper", "ftw (exact)", "difference", "why"], comparison)
-        + "\n## Sec. IV: do the boundary curves hold from P1 to P3?\n\n"
-        + f"W0 has {sorted(set(report.signatures['W0']))} curves along the path (the claim holds for W0); "
-        + f"WF has {sorted(set(report.signatures['WF']))}.\n\n"
-        + _markdown(["region", "changes at Δθ (deg)", "appears", "vanishes"], changes)
-        + "\n## Eq. (16)\n\nAs printed, Eq. (16) replaces the range 2Δθ2 of θ2 by π; ftw integrates "
-        "curve a as Δθ2 (l2² + l3² + 2 l2 l3 sin Δθ3) − l1 l3 sin Δθ2 cos Δθ3 (docs/paper-differences.md).\n"
-    )
-    with atomic_write(folder / "comparison.md") as file:
+    # One structured source for comparison.md and report.html, so that the two cannot drift apart.
+    sections = [
+        (
+            1,
+            "The paper's numbers beside ftw's",
+            [],
+            (["point", "quantity", "paper", "ftw (exact)", "difference", "why"], comparison),
+        ),
+        (
+            2,
+            "Sec. IV: do the boundary curves hold from P1 to P3?",
+            [
+                f"W0 has {sorted(set(report.signatures['W0']))} curves along the path (the claim holds "
+                f"for W0); WF has {sorted(set(report.signatures['WF']))}."
+            ],
+            (["region", "changes at Δθ (deg)", "appears", "vanishes"], changes),
+        ),
+        (
+            2,
+            "Eq. (16)",
+            [
+                "As printed, Eq. (16) replaces the range 2Δθ2 of θ2 by π; ftw integrates curve a as "
+                "Δθ2 (l2² + l3² + 2 l2 l3 sin Δθ3) − l1 l3 sin Δθ2 cos Δθ3 (docs/paper-differences.md)."
+            ],
+            None,
+        ),
+    ]
+    text = _sections_markdown(sections)
+    with guard.write(folder / "comparison.md") as file:
         file.write(text)
     written.append(folder / "comparison.md")
 
@@ -264,15 +391,9 @@ def reproduce(
         for row in table[1:]:
             buffer.write("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>")
         buffer.write("</table>")
-    buffer.write(
-        "<h2>The paper's numbers beside ftw's</h2><table><tr>"
-        + "".join(f"<th>{h}</th>" for h in ["point", "quantity", "paper", "ftw", "difference", "why"])
-        + "</tr>"
-    )
-    for row in comparison:
-        buffer.write("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>")
-    buffer.write("</table></body></html>")
-    with atomic_write(folder / "report.html") as file:
+    buffer.write(_sections_html(sections))
+    buffer.write("</body></html>")
+    with guard.write(folder / "report.html") as file:
         file.write(buffer.getvalue())
     written.append(folder / "report.html")
     return written

@@ -505,29 +505,11 @@ def sweep(
         check_workers(workers)
     if isinstance(scheduler, str) and not scheduler.strip():
         raise FtwInputError("scheduler", "expected an address such as tcp://127.0.0.1:8786")
-    meta = {"robot": arm.to_dict(), "method": method, "failures": list(failures)}
-    if limits is not None:
-        if lattice is not None:
-            raise FtwInputError("limits", "give a lattice or a list of limits, not both")
-        limits_rad = _limits_radians(arm, limits)
-        dtheta = np.degrees(arm.nominal - limits_rad[:, :, 0])
-        symmetric = np.isclose(limits_rad[:, :, 0] + limits_rad[:, :, 1], 2 * arm.nominal, atol=1e-12, rtol=0)
-        designs = np.where(symmetric.all(axis=1)[:, None], dtheta, np.nan)
-        meta["limits"] = np.degrees(limits_rad).tolist()
-    else:
-        lattice = Lattice.from_range() if lattice is None else Lattice.coerce(lattice)
-        lattice.check(arm)
-        designs = lattice.designs
-        half = np.radians(designs)
-        limits_rad = np.stack([arm.nominal - half, arm.nominal + half], axis=2)
-        meta["lattice"] = [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)]
+    meta, lattice, designs, limits_rad, grid = _configuration(
+        arm, lattice, limits, method, resolution, failures
+    )
     limits_deg = np.degrees(limits_rad)
-    if method == "grid":
-        grid = make_grid(arm, resolution)
-        meta["resolution"] = grid.resolution
-        meta["cell"] = grid.cell
-    key = config_key(meta)
-    meta["config_key"] = key
+    key = meta["config_key"]
     targets = _Outputs(out, key, force) if out is not None else None
     if journal is None and targets is not None:
         journal = targets.journal
@@ -562,6 +544,41 @@ def sweep(
         return result
     finally:
         book.close()
+
+
+def _configuration(arm, lattice, limits, method, resolution, failures):
+    """The sweep's metadata (with its configuration key), designs, limits (radians) and grid."""
+    meta = {"robot": arm.to_dict(), "method": method, "failures": list(failures)}
+    if limits is not None:
+        if lattice is not None:
+            raise FtwInputError("limits", "give a lattice or a list of limits, not both")
+        limits_rad = _limits_radians(arm, limits)
+        dtheta = np.degrees(arm.nominal - limits_rad[:, :, 0])
+        symmetric = np.isclose(limits_rad[:, :, 0] + limits_rad[:, :, 1], 2 * arm.nominal, atol=1e-12, rtol=0)
+        designs = np.where(symmetric.all(axis=1)[:, None], dtheta, np.nan)
+        meta["limits"] = np.degrees(limits_rad).tolist()
+    else:
+        lattice = Lattice.from_range() if lattice is None else Lattice.coerce(lattice)
+        lattice.check(arm)
+        designs = lattice.designs
+        half = np.radians(designs)
+        limits_rad = np.stack([arm.nominal - half, arm.nominal + half], axis=2)
+        meta["lattice"] = [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)]
+    grid = None
+    if method == "grid":
+        grid = make_grid(arm, resolution)
+        meta["resolution"] = grid.resolution
+        meta["cell"] = grid.cell
+    meta["config_key"] = config_key(meta)
+    return meta, lattice, designs, limits_rad, grid
+
+
+def sweep_key(arm: Arm, lattice=None, *, limits=None, method="grid", resolution=200, failures=None) -> str:
+    """The configuration key a :func:`sweep` with these settings stamps on its journal and output."""
+    failures = failure_set(arm, failures)
+    return _configuration(arm, lattice, limits, check_choice(method, Method, "method"), resolution, failures)[
+        0
+    ]["config_key"]
 
 
 def _limits_radians(arm: Arm, limits) -> np.ndarray:

@@ -1,0 +1,126 @@
+"""Signals during a sweep, with real processes: Ctrl-C resumes, a killed parent takes its workers along."""
+
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from hostile_helpers import FTW, alive, descendants, ftw_env, kill_group, wait_for
+
+EXACT_SWEEP = ["sweep", "--method", "exact", "--workers", "2"]
+INTERRUPTED = "ftw: interrupted; rerun the same command to resume"
+
+
+class Sweep:
+    """``ftw sweep`` started in its own process group, stdout and stderr to files."""
+
+    def __init__(self, folder, *argv):
+        self.folder = folder
+        self.argv = [*FTW, *argv]
+        self.out = open(folder / "sweep.out", "w+")
+        self.err = open(folder / "sweep.err", "w+")
+        self.proc = subprocess.Popen(
+            self.argv,
+            cwd=folder,
+            stdin=subprocess.DEVNULL,
+            stdout=self.out,
+            stderr=self.err,
+            env=ftw_env(),
+            start_new_session=True,
+        )
+
+    @property
+    def pid(self):
+        return self.proc.pid
+
+    def stderr(self):
+        self.err.flush()
+        return (self.folder / "sweep.err").read_text()
+
+    def close(self):
+        kill_group(self.proc.pid)
+        self.proc.wait()
+        self.out.close()
+        self.err.close()
+
+
+@pytest.fixture
+def start(tmp_path):
+    started = []
+
+    def run(*argv):
+        sweep = Sweep(tmp_path, *argv)
+        started.append(sweep)
+        return sweep
+
+    yield run
+    for sweep in started:
+        sweep.close()
+
+
+def chunks(partial):
+    return sorted(partial.glob("chunk-*.npz")) if partial.is_dir() else []
+
+
+def wait_for_chunk(sweep, partial, timeout=90):
+    found = wait_for(lambda: chunks(partial) or sweep.proc.poll() is not None, timeout)
+    assert found and sweep.proc.poll() is None, f"no chunk while running: {sweep.stderr()[-2000:]}"
+
+
+def interrupt(sweep):
+    """SIGINT to the ftw process only; returns the seconds until it exited."""
+    sent = time.monotonic()
+    os.kill(sweep.pid, signal.SIGINT)
+    try:
+        sweep.proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        pytest.fail("ftw still running 30 s after SIGINT")
+    return time.monotonic() - sent
+
+
+def test_sigint_exits_130_and_keeps_the_finished_chunks(tmp_path, start):
+    (tmp_path / "tmp").mkdir()
+    partial = tmp_path / "tmp" / "x.csv.partial"
+    sweep = start(*EXACT_SWEEP, "--out", "tmp/x.csv")
+    wait_for_chunk(sweep, partial)
+    seconds = interrupt(sweep)
+    err = sweep.stderr()
+    assert "Traceback" not in err, err
+    assert sweep.proc.returncode == 130, err
+    assert seconds <= 2, f"took {seconds:.1f} s to stop"
+    assert err.strip().splitlines()[-1] == INTERRUPTED, err
+    assert chunks(partial), "the finished chunks were thrown away"
+
+
+def test_rerun_after_sigint_completes(tmp_path, start):
+    argv = [*EXACT_SWEEP, "--to", "90", "50", "30", "--out", "y.csv"]  # 1,080 designs
+    partial = tmp_path / "y.csv.partial"
+    first = start(*argv)
+    wait_for_chunk(first, partial)
+    interrupt(first)
+    assert first.proc.returncode == 130, first.stderr()
+    kept = len(chunks(partial))
+    assert kept
+    rerun = subprocess.run(
+        [*FTW, *argv], cwd=tmp_path, capture_output=True, text=True, env=ftw_env(), timeout=300
+    )
+    assert "Traceback" not in rerun.stderr, rerun.stderr
+    assert rerun.returncode == 0, rerun.stderr
+    lines = (tmp_path / "y.csv").read_text().splitlines()
+    assert lines[0].startswith("d1,") and len(lines) == 1 + 18 * 10 * 6
+
+
+@pytest.mark.parametrize("signum", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
+def test_killed_parent_takes_its_workers_along(tmp_path, start, signum):
+    sweep = start(*EXACT_SWEEP, "--out", "k.csv")
+    assert wait_for(lambda: len(descendants(sweep.pid)) >= 2 or sweep.proc.poll() is not None, 60)
+    time.sleep(0.5)
+    workers = descendants(sweep.pid)
+    assert sweep.proc.poll() is None and workers, f"no worker processes seen: {sweep.stderr()[-2000:]}"
+    os.kill(sweep.pid, signum)
+    time.sleep(5)
+    left = sorted(pid for pid in workers if alive(pid))
+    assert not left, f"workers {left} outlived their parent (killed with {signal.Signals(signum).name})"
+    assert sweep.proc.poll() is not None, "the parent is still running 5 s after SIGTERM"
