@@ -30,7 +30,7 @@ def test_robot_file_round_trip(tmp_path):
 @pytest.mark.parametrize(
     "text, message",
     [
-        ("links = [1, 2]\nlower=[0,0]\nupper=[1,1]\nnominal=[0,0]\n", "3 numbers"),
+        ("links = [1]\nlower=[0]\nupper=[1]\nnominal=[0]\n", "2 to 8 joints"),
         ("links = [1, 2, 3]\n", "missing key"),
         ('links = [1, "a", 3]\nlower=[-1,-1,-1]\nupper=[1,1,1]\nnominal=[0,0,0]\n', "numbers"),
         ("links = [1, 0, 3]\nlower=[-1,-1,-1]\nupper=[1,1,1]\nnominal=[0,0,0]\n", "> 0"),

@@ -346,7 +346,7 @@ def plot_manifolds(arm, point, limits=None, *, axes=None) -> dict:
         _axes(None)
         figure, axes = plt.subplots(1, 3, figsize=(13, 4.3), layout="constrained")
     physical = arm.physical.array
-    box = None if limits is None else limits_array(limits)
+    box = None if limits is None else limits_array(limits, arm)
     manifolds = self_motion_manifolds(arm, point)
     pairs = [(0, 1), (0, 2), (1, 2)]
     curves, boxes = [], []

@@ -6,6 +6,8 @@ two-link sub-problems short; the public functions take and return real arrays.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from ftw.robot import Arm
@@ -17,6 +19,10 @@ __all__ = [
     "locked_joint_solutions",
     "locked_joint_singular_angles",
     "wrap_angle",
+    "chain_strata",
+    "chain_breakpoints",
+    "held_chain",
+    "two_link_chain_angles",
 ]
 
 
@@ -264,3 +270,125 @@ def locked_joint_singular_angles(arm: Arm, points, joint: int) -> np.ndarray:
         Angles in radians, NaN where there is none.
     """
     return _singular_angles_complex(arm.links, _as_complex(points), joint)
+
+
+# --- Chains of any length -----------------------------------------------------------------
+#
+# A chain is given by complex link vectors L_0 ... L_{m-1} (one row per point, shape (N, m)):
+# f(q) = Σ_t L_t e^{i(q_0 + ... + q_t)}.  Real link lengths are the arm itself; holding a joint
+# merges two links into one complex link, which keeps the sub-problems in this same form.
+
+
+def _chain_sum(links, held: dict, start: int, stop: int):
+    """Σ_{t=start}^{stop-1} L_t e^{i(q_{start+1} + ... + q_t)} and that angle sum, in joint start's frame."""
+    vector = np.zeros(links.shape[0], dtype=complex)
+    angle = 0.0
+    for t in range(start, stop):
+        if t > start:
+            angle = angle + held[t]
+        vector = vector + links[:, t] * np.exp(1j * angle)
+    return vector, angle
+
+
+def chain_strata(links, box, joint: int):
+    """Critical strata of a chain with ``joint`` held, as the closed forms of their θ_joint.
+
+    The reachable set of the chain with joint j held at θ is bounded by arcs on which a set F of
+    the other joints is free with the end effector and every free joint on one line (a singular
+    sub-chain), and the remaining joints sit at limits (paper Sec. IV, generalised).  A point x
+    enters or leaves that set only at θ where it lies on such an arc: a two-link problem in
+    (θ, q_{min F}), solved in closed form.  Each stratum is returned as ``(kind, ...)`` arrays
+    that :func:`chain_breakpoints` turns into angles.  Joints with a full turn of range are
+    always free.  Extra strata only add breakpoints, so limits are not checked here.
+    """
+    count, m = links.shape
+    others = [k for k in range(m) if k != joint]
+    unlimited = [k for k in others if box[k, 1] - box[k, 0] >= 2 * np.pi]
+    out = []
+    for size in range(1, m):
+        for free in itertools.combinations(others, size):
+            if any(k not in free for k in unlimited):
+                continue
+            fixed = [k for k in others if k not in free]
+            ends = [*free, m]
+            for values in itertools.product(*[box[k] for k in fixed]):
+                held = dict(zip(fixed, values, strict=True))
+                first = free[0]
+                if joint < first:
+                    # Case A: the first free joint moves on a circle about joint `joint`.
+                    base, angle = _chain_sum(links, held, 0, joint)
+                    if joint > 0:
+                        angle = angle + held[0]
+                        base = base * np.exp(1j * held[0])
+                    arm, _ = _chain_sum(links, held, joint, first)
+                    segments = [np.abs(_chain_sum(links, held, ends[a], ends[a + 1])[0]) for a in range(size)]
+                    for signs in itertools.product((1.0, -1.0), repeat=size - 1):
+                        radius = np.abs(
+                            segments[0] + sum(s * r for s, r in zip(signs, segments[1:], strict=True))
+                        )
+                        out.append(("circle", base, angle, arm, radius))
+                else:
+                    # Case B: the held joint is inside one straight segment, whose length it sets.
+                    base, _ = _chain_sum(links, held, 0, first)
+                    if first > 0:
+                        base = base * np.exp(1j * held[0])
+                    a = max(k for k in range(size) if free[k] < joint)
+                    segments = [
+                        np.abs(_chain_sum(links, held, ends[b], ends[b + 1])[0])
+                        for b in range(size)
+                        if b != a
+                    ]
+                    near, turn = _chain_sum(links, held, free[a], joint)
+                    far, _ = _chain_sum(links, held, joint, ends[a + 1])
+                    far = far * np.exp(1j * turn)
+                    for signs in itertools.product((1.0, -1.0), repeat=size - 1):
+                        rest = sum((s * r for s, r in zip(signs, segments, strict=True)), np.zeros(count))
+                        out.append(("segment", base, near, far, rest))
+    return out
+
+
+def chain_breakpoints(strata, target) -> np.ndarray:
+    """(N, K) angles of the held joint at which ``target`` lies on a stratum (NaN where none)."""
+    out = []
+    for kind, base, *rest in strata:
+        if kind == "circle":
+            angle, arm, radius = rest
+            d = target - base
+            cosine = (np.abs(d) ** 2 + np.abs(arm) ** 2 - radius**2) / (2 * np.abs(d) * np.abs(arm))
+            centre = np.angle(d) - angle - np.angle(arm)
+        else:
+            near, far, others = rest
+            length = np.abs(target - base) + others
+            product = near * np.conj(far)
+            cosine = (length**2 - np.abs(near) ** 2 - np.abs(far) ** 2) / (2 * np.abs(product))
+            centre = np.angle(product)
+        spread = np.arccos(np.where(np.abs(cosine) <= 1, cosine, np.nan))
+        out += [centre + spread, centre - spread]
+    return np.stack(out, axis=1)
+
+
+def held_chain(links, target, joint: int, theta):
+    """The chain left when ``joint`` is held at ``theta`` (one angle per row): (links, target)."""
+    turn = np.exp(1j * np.asarray(theta, dtype=float))
+    if joint == 0:
+        return links[:, 1:] * turn[:, None], target - links[:, 0] * turn
+    merged = links.copy()
+    merged[:, joint - 1] = links[:, joint - 1] + links[:, joint] * turn
+    merged[:, joint + 1 :] = links[:, joint + 1 :] * turn[:, None]
+    return np.delete(merged, joint, axis=1), target
+
+
+def two_link_chain_angles(first, second, target):
+    """Both solutions (q_a, q_b) of target = e^{iq_a}(first + second e^{iq_b}); NaN where unreachable.
+
+    Returns two (q_a, q_b) pairs of arrays.
+    """
+    product = first * np.conj(second)
+    cosine = (np.abs(target) ** 2 - np.abs(first) ** 2 - np.abs(second) ** 2) / (2 * np.abs(product))
+    spread = np.arccos(np.where(np.abs(cosine) <= _REACH, np.clip(cosine, -1.0, 1.0), np.nan))
+    out = []
+    for sign in (1.0, -1.0):
+        qb = np.angle(product) - sign * spread
+        qa = np.angle(target) - np.angle(first + second * np.exp(1j * qb))
+        out.append((qa, qb))
+    return out

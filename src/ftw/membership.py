@@ -21,13 +21,24 @@ import dataclasses
 
 import numpy as np
 
-from ftw._validation import check_arm, check_failures, check_finite_array, check_joint, check_points
+from ftw._validation import (
+    FtwInputError,
+    check_arm,
+    check_failures,
+    check_finite_array,
+    check_joint,
+    check_points,
+)
 from ftw.kinematics import (
     _REACH,
     _as_complex,
     _locked_branch_angles,
     _locked_joint_angles,
     _singular_angles_complex,
+    chain_breakpoints,
+    chain_strata,
+    held_chain,
+    two_link_chain_angles,
 )
 from ftw.robot import TWO_PI, Arm, Limits
 
@@ -50,15 +61,17 @@ _TOL = 1e-10
 _CHUNK = 16384
 
 
-def limits_array(limits) -> np.ndarray:
-    """(3, 2) radian array from a :class:`~ftw.robot.Limits` or an array of the same.
+def limits_array(limits, arm=None) -> np.ndarray:
+    """(n, 2) radian array from a :class:`~ftw.robot.Limits` or an array of the same.
 
     A bare array is in radians, like :class:`~ftw.robot.Limits`; use
     :meth:`Limits.from_degrees <ftw.robot.Limits.from_degrees>` for degrees.
     """
     if isinstance(limits, Limits):
+        if arm is not None and limits.arm.n != arm.n:
+            raise FtwInputError("limits", f"limits for {limits.arm.n} joints given for a {arm.n}-joint arm")
         return limits.array
-    array = check_finite_array(limits, "limits", shape=(3, 2))
+    array = check_finite_array(limits, "limits", shape=(-1 if arm is None else arm.n, 2))
     if (np.abs(array) > 2 * TWO_PI).any():
         from ftw._validation import warn
 
@@ -186,6 +199,50 @@ def _feasible_chunk(links, z, joint, limits, window):
     return breaks, feasible, known
 
 
+def _chain_reach(links, target, box) -> np.ndarray:
+    """(N,) bool: some q inside ``box`` puts the chain's end at ``target`` (one chain per row).
+
+    Two links: closed form.  More: the feasible set of the first joint's angle is cut at its
+    closed-form breakpoints (:func:`~ftw.kinematics.chain_strata`); one angle inside each piece
+    is held and the shorter chain left is tested the same way.  Exact: no sampling.
+    """
+    count, m = links.shape
+    if m == 2:
+        out = np.zeros(count, dtype=bool)
+        for qa, qb in two_link_chain_angles(links[:, 0], links[:, 1], target):
+            out |= np.isfinite(qb) & _inside(qa, *box[0]) & _inside(qb, *box[1])
+        return out
+    breaks, feasible, known = _chain_pieces(links, target, box, 0, box[0])
+    return (feasible & known).any(axis=1)
+
+
+def _chain_pieces(links, target, box, joint, window):
+    """Breakpoints of θ_joint in ``window`` and, per piece, whether the others (in ``box``) reach."""
+    count = links.shape[0]
+    lo, hi = float(window[0]), float(window[1])
+    if hi - lo > TWO_PI:
+        hi = lo + TWO_PI
+    if hi - lo <= 0:
+        breaks = np.full((count, 2), lo)
+        mids = breaks[:, :1]
+    else:
+        candidates = chain_breakpoints(chain_strata(links, box, joint), target)
+        breaks = _sorted_breaks([candidates], lo, hi)
+        breaks = breaks[:, np.isfinite(breaks).any(axis=0)]
+        mids = 0.5 * (breaks[:, :-1] + breaks[:, 1:])
+    known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
+    rows, cols = np.nonzero(known)
+    rest, moved = held_chain(links[rows], target[rows], joint, mids[rows, cols])
+    feasible = np.zeros(mids.shape, dtype=bool)
+    feasible[rows, cols] = _chain_reach(rest, moved, np.delete(box, joint, axis=0))
+    return breaks, feasible, known
+
+
+def _generic_chunk(links, z, joint, limits, window):
+    chain = np.broadcast_to(np.asarray(links, dtype=complex), (z.shape[0], len(links))).copy()
+    return _chain_pieces(chain, z, limits, joint, window)
+
+
 def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> JointIntervals:
     """Angles at which ``joint`` can be held while the others, within ``limits``, reach each point.
 
@@ -205,15 +262,17 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
     -------
     JointIntervals
     """
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     window = limits[joint] if window is None else check_finite_array(window, "window", shape=(2,))
     if window[1] - window[0] > TWO_PI:
         window = np.array([window[0], window[0] + TWO_PI])
     points = check_points(points)
     z = _as_complex(points)
+    # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
+    kernel = _feasible_chunk if arm.n == 3 else _generic_chunk
+    chunk = _CHUNK if arm.n == 3 else max(256, _CHUNK >> (2 * (arm.n - 3)))
     parts = [
-        _feasible_chunk(arm.links, z[s : s + _CHUNK], joint, limits, window)
-        for s in range(0, max(len(z), 1), _CHUNK)
+        kernel(arm.links, z[s : s + chunk], joint, limits, window) for s in range(0, max(len(z), 1), chunk)
     ]
     if len(z) == 0:
         parts = [(np.zeros((0, 2)), np.zeros((0, 1), bool), np.zeros((0, 1), bool))]
@@ -249,7 +308,7 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
     [True, False]
     """
     check_arm(arm)
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     return feasible_intervals(arm, points, 0, limits).meets(limits[0, 0], limits[0, 1])
 
 
@@ -273,7 +332,7 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
         inside their physical limits.
     """
     check_arm(arm)
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     index = check_joint(joint, arm.n) - 1
     intervals = feasible_intervals(arm, points, index, _wi_limits(arm, limits, index))
     return intervals.covers(limits[index, 0], limits[index, 1])
@@ -281,7 +340,7 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class Membership:
-    """Membership of N points: ``w0`` (N,), ``wi`` (3, N) for W1..W3, ``wf`` (N,)."""
+    """Membership of N points: ``w0`` (N,), ``wi`` (n, N) for W1..Wn, ``wf`` (N,)."""
 
     w0: np.ndarray
     wi: np.ndarray
@@ -315,11 +374,12 @@ def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
     (True, True)
     """
     check_arm(arm)
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     points = check_points(points)
+    arm.check_tolerate()
     w0 = in_w0(arm, points, limits)
-    wi = np.stack([in_wi(arm, points, limits, j) for j in (1, 2, 3)])
+    wi = np.stack([in_wi(arm, points, limits, j) for j in range(1, arm.n + 1)])
     wf = w0 & wi[[f - 1 for f in failures]].all(axis=0)
     return Membership(w0, wi, wf)
 
@@ -422,7 +482,7 @@ def wi_half_widths(arm: Arm, points) -> np.ndarray:
     """
     physical = arm.physical.array
     return np.stack(
-        [feasible_intervals(arm, points, j, physical).half_width(arm.nominal[j]) for j in range(3)]
+        [feasible_intervals(arm, points, j, physical).half_width(arm.nominal[j]) for j in range(arm.n)]
     )
 
 
@@ -437,7 +497,7 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
         cannot be reached with the other joints inside their physical limits.
     """
     check_arm(arm)
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     point = check_finite_array(point, "point", shape=(2,)).reshape(1, 2)
     out = {}
@@ -448,7 +508,7 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
         if w0
         else "no configuration inside the artificial limits reaches it",
     }
-    for j in range(3):
+    for j in range(arm.n):
         intervals = feasible_intervals(arm, point, j, _wi_limits(arm, limits, j))
         lo, hi = limits[j]
         member = bool(intervals.covers(lo, hi)[0])

@@ -1,4 +1,4 @@
-"""Robot model: a planar 3R arm, its physical limits, nominal configuration and failure set.
+"""Robot model: a planar nR arm, its physical limits, nominal configuration and failure sets.
 
 Paper Sec. II.  Interfaces take degrees and metres; everything stored here is in radians.
 Joint numbers are 1-based wherever a user sees them (``failures``, TOML files, the CLI) and
@@ -8,6 +8,7 @@ Joint numbers are 1-based wherever a user sees them (``failures``, TOML files, t
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import tomllib
 from importlib import resources
@@ -15,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_failures, check_finite_array, warn
+from ftw._validation import FtwInputError, check_failures, check_finite_array, check_integer, warn
 
 __all__ = ["Arm", "Limits", "load_arm", "preset", "preset_names", "symmetric_limits"]
 
 TWO_PI = 2.0 * math.pi
-JOINTS = 3  # ftw models planar 3R arms
+MIN_JOINTS, MAX_JOINTS = 2, 8  # planar arms of 2 to 8 revolute joints
 MAX_REACH = 1e6  # m: beyond this, areas of order reach² lose the digits ftw prints
 PLAUSIBLE_REACH = 100.0  # m: a longer arm is more likely given in millimetres than in metres
 SHORTEST_LINK = 1e-6  # of the reach: shorter links make the geometry numerically degenerate
@@ -33,19 +34,23 @@ def _degrees(radians) -> list[float]:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Arm:
-    """A planar revolute arm with three joints.
+    """A planar serial arm of n revolute joints (2 ≤ n ≤ 8).
 
     Attributes
     ----------
     name : str
-    links : (3,) float array
-        Link lengths l1, l2, l3 in metres.
-    lower, upper : (3,) float array
+    links : (n,) float array
+        Link lengths l1 ... ln in metres.
+    lower, upper : (n,) float array
         Physical limits b_i and b̄_i in radians; ``-inf``/``inf`` for a joint without limits.
-    nominal : (3,) float array
+    nominal : (n,) float array
         The configuration θ* around which symmetric artificial limits are placed (radians).
-    failures : tuple of int
-        The failure index set F, 1-based (paper Eq. 7).
+    failures : tuple of int, optional
+        The failure-prone joints F, 1-based (paper Eq. 7); default every joint.
+    tolerate : int
+        How many joints may lock at once, k (default 1): WF is W0 ∩ W_S over every S ⊆ F with
+        |S| = k.  An arm can tolerate at most n − 2 (the other joints must still position the
+        end effector in the plane).
     """
 
     name: str
@@ -53,12 +58,16 @@ class Arm:
     lower: np.ndarray
     upper: np.ndarray
     nominal: np.ndarray
-    failures: tuple[int, ...] = (1, 2, 3)
+    failures: tuple[int, ...] | None = None
+    tolerate: int = 1
 
     def __post_init__(self):
         links = check_finite_array(self.links, "links", shape=(-1,))
-        if links.shape != (JOINTS,):
-            raise FtwInputError("links", f"ftw models planar 3R arms: give 3 lengths, got {len(links)}")
+        if not MIN_JOINTS <= len(links) <= MAX_JOINTS:
+            raise FtwInputError(
+                "links", f"ftw models arms of {MIN_JOINTS} to {MAX_JOINTS} joints: got {len(links)} lengths"
+            )
+        joints = len(links)
         if not (links > 0).all():
             raise FtwInputError("links", f"link lengths must be > 0 m, got {links.tolist()}")
         reach = float(links.sum())
@@ -72,8 +81,14 @@ class Arm:
             warn(
                 f"links: the arm reaches {reach:g} m; lengths are in metres (were they given in millimetres?)"
             )
-        lower = check_finite_array(self.lower, "lower", shape=(JOINTS,), allow_inf=True)
-        upper = check_finite_array(self.upper, "upper", shape=(JOINTS,), allow_inf=True)
+        for key in ("lower", "upper", "nominal"):
+            given = np.shape(getattr(self, key))
+            if given != (joints,):
+                raise FtwInputError(
+                    key, f"expected {joints} numbers, one per joint (links has {joints}), got shape {given}"
+                )
+        lower = check_finite_array(self.lower, "lower", shape=(joints,), allow_inf=True)
+        upper = check_finite_array(self.upper, "upper", shape=(joints,), allow_inf=True)
         if not (lower < upper).all():
             raise FtwInputError("lower", "each physical lower limit must be below its upper limit")
         finite = np.concatenate([lower[np.isfinite(lower)], upper[np.isfinite(upper)]])
@@ -82,17 +97,23 @@ class Arm:
                 "lower/upper: physical limits beyond ±2π rad (±360°): Arm takes radians; were they "
                 "given in degrees? Use Arm.from_degrees(...)"
             )
-        nominal = check_finite_array(self.nominal, "nominal", shape=(JOINTS,))
+        nominal = check_finite_array(self.nominal, "nominal", shape=(joints,))
         if not ((lower <= nominal) & (nominal <= upper)).all():
             raise FtwInputError("nominal", "the nominal configuration must lie within the physical limits")
-        failures = check_failures(self.failures, JOINTS)
+        failures = (
+            tuple(range(1, joints + 1)) if self.failures is None else check_failures(self.failures, joints)
+        )
+        tolerate = check_integer(self.tolerate, "tolerate", minimum=1)
         for field, value in [("links", links), ("lower", lower), ("upper", upper), ("nominal", nominal)]:
             value.setflags(write=False)
             object.__setattr__(self, field, value)
         object.__setattr__(self, "failures", failures)
+        object.__setattr__(self, "tolerate", tolerate)
+        if tolerate != 1:
+            self.failure_sets()  # refuses a tolerance the arm or its failure set cannot have
 
     @classmethod
-    def from_degrees(cls, name: str, links, lower, upper, nominal, failures=(1, 2, 3)) -> Arm:
+    def from_degrees(cls, name: str, links, lower, upper, nominal, failures=None, tolerate: int = 1) -> Arm:
         """An arm from metres and degrees, the units of robot files and the command line.
 
         Examples
@@ -104,13 +125,41 @@ class Arm:
         degrees = {}
         for key, value in (("lower", lower), ("upper", upper), ("nominal", nominal)):
             allow_inf = key != "nominal"
-            degrees[key] = np.radians(check_finite_array(value, key, shape=(JOINTS,), allow_inf=allow_inf))
-        return cls(name, links, failures=failures, **degrees)
+            degrees[key] = np.radians(check_finite_array(value, key, shape=(-1,), allow_inf=allow_inf))
+        return cls(name, links, failures=failures, tolerate=tolerate, **degrees)
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return len(self.links)
+
+    def failure_sets(self, failures=None, tolerate=None) -> list[tuple[int, ...]]:
+        """Every set S of joints that may lock together: S ⊆ F with |S| = k (1-based, sorted).
+
+        Sets smaller than k need no term of their own: locking fewer joints leaves more freedom,
+        so W_S ⊇ W_T for S ⊂ T (docs/planar-nr.md).
+        """
+        failures = self.failures if failures is None else check_failures(failures, self.n)
+        k = self.check_tolerate(tolerate)
+        if k > len(failures):
+            raise FtwInputError(
+                "tolerate", f"cannot lock {k} joints at once from a failure set of {len(failures)}"
+            )
+        return list(itertools.combinations(failures, k))
+
+    def check_tolerate(self, tolerate=None) -> int:
+        """The tolerance k to use, refused unless 1 <= k <= n - 2."""
+        k = self.tolerate if tolerate is None else check_integer(tolerate, "tolerate", minimum=1)
+        if k > self.n - 2:
+            most = self.n - 2
+            raise FtwInputError(
+                "tolerate",
+                f"a {self.n}-joint arm can tolerate at most {most} locked joint(s) (n - 2: the other "
+                f"joints must still reach points of the plane); got {k}"
+                if most >= 1
+                else f"a {self.n}-joint arm has no redundancy: no failure leaves it a workspace with area",
+            )
+        return k
 
     @property
     def reach(self) -> float:
@@ -130,6 +179,10 @@ class Arm:
         """A copy of this arm with another failure index set (1-based)."""
         return dataclasses.replace(self, failures=check_failures(failures, self.n))
 
+    def with_tolerance(self, tolerate: int) -> Arm:
+        """A copy of this arm tolerating ``tolerate`` simultaneous locked joints."""
+        return dataclasses.replace(self, tolerate=tolerate)
+
     def to_dict(self) -> dict:
         """The arm in the units of its robot file (metres and degrees)."""
         return {
@@ -139,13 +192,15 @@ class Arm:
             "upper": _degrees(self.upper),
             "nominal": _degrees(self.nominal),
             "failures": list(self.failures),
+            "tolerate": self.tolerate,
         }
 
     def __repr__(self) -> str:
         d = self.to_dict()
         return (
             f"Arm.from_degrees(name={d['name']!r}, links={d['links']}, lower={d['lower']}, "
-            f"upper={d['upper']}, nominal={d['nominal']}, failures={tuple(d['failures'])})"
+            f"upper={d['upper']}, nominal={d['nominal']}, failures={tuple(d['failures'])}"
+            + (f", tolerate={self.tolerate})" if self.tolerate != 1 else ")")
         )
 
 
@@ -169,12 +224,12 @@ class Limits:
             from ftw._validation import check_arm
 
             check_arm(self.arm)
-            lower = check_finite_array(lower, "lower", shape=(JOINTS,))
-            upper = check_finite_array(upper, "upper", shape=(JOINTS,))
+            lower = check_finite_array(lower, "lower", shape=(self.arm.n,))
+            upper = check_finite_array(upper, "upper", shape=(self.arm.n,))
             if not (lower <= upper).all():
                 raise FtwInputError("limits", "each artificial lower limit must not exceed its upper limit")
             tol = 1e-9
-            for j in range(3):
+            for j in range(self.arm.n):
                 if lower[j] < self.arm.lower[j] - tol or upper[j] > self.arm.upper[j] + tol:
                     raise FtwInputError(
                         "limits",
@@ -186,7 +241,7 @@ class Limits:
                     raise FtwInputError("limits", f"joint {j + 1}: an artificial range is at most 360 deg")
         else:
             # Physical limits of an unlimited joint: one full turn centred on θ*.
-            for j in range(3):
+            for j in range(self.arm.n):
                 if upper[j] - lower[j] >= TWO_PI:
                     lower[j] = self.arm.nominal[j] - math.pi
                     upper[j] = self.arm.nominal[j] + math.pi
@@ -205,18 +260,18 @@ class Limits:
         >>> limits.to_dict()["dtheta"] is None
         True
         """
-        lower = check_finite_array(lower, "lower", shape=(JOINTS,))
-        upper = check_finite_array(upper, "upper", shape=(JOINTS,))
+        lower = check_finite_array(lower, "lower", shape=(arm.n,))
+        upper = check_finite_array(upper, "upper", shape=(arm.n,))
         return cls(arm, np.radians(lower), np.radians(upper))
 
     @property
     def array(self) -> np.ndarray:
-        """(3, 2) array of [lower, upper] per joint, radians."""
+        """(n, 2) array of [lower, upper] per joint, radians."""
         return np.stack([self.lower, self.upper], axis=1)
 
     @property
     def dtheta(self) -> np.ndarray | None:
-        """(3,) half-widths Δθ (radians) when the limits are symmetric about θ*, else None."""
+        """(n,) half-widths Δθ (radians) when the limits are symmetric about θ*, else None."""
         below = self.arm.nominal - self.lower
         above = self.upper - self.arm.nominal
         return below if np.allclose(below, above, atol=1e-12) else None
@@ -241,11 +296,15 @@ def symmetric_limits(arm: Arm, dtheta_degrees, *, argument: str = "dtheta") -> L
     from ftw._validation import check_arm
 
     check_arm(arm)
-    dtheta = check_finite_array(dtheta_degrees, argument, shape=(JOINTS,), nonnegative=True)
+    dtheta = check_finite_array(dtheta_degrees, argument, shape=(-1,), nonnegative=True)
+    if dtheta.shape != (arm.n,):
+        raise FtwInputError(
+            argument, f"give {arm.n} half-widths (degrees) for a {arm.n}-joint arm, got {len(dtheta)}"
+        )
     half = np.radians(dtheta)
     lower, upper = arm.nominal - half, arm.nominal + half
     tol = 1e-9
-    for j in range(3):
+    for j in range(arm.n):
         if lower[j] < arm.lower[j] - tol or upper[j] > arm.upper[j] + tol:
             lo, hi = math.degrees(arm.lower[j]), math.degrees(arm.upper[j])
             nom = math.degrees(arm.nominal[j])
@@ -264,7 +323,7 @@ def _arm_from_mapping(data, source: str) -> Arm:
     missing = [key for key in ("links", "lower", "upper", "nominal") if key not in data]
     if missing:
         raise FtwInputError(source, f"missing key(s) {', '.join(missing)}; need links, lower, upper, nominal")
-    unknown = set(data) - {"name", "links", "lower", "upper", "nominal", "failures"}
+    unknown = set(data) - {"name", "links", "lower", "upper", "nominal", "failures", "tolerate"}
     if unknown:
         raise FtwInputError(source, f"unknown key(s) {', '.join(sorted(unknown))}")
     name = data.get("name", Path(source).stem)
@@ -277,7 +336,8 @@ def _arm_from_mapping(data, source: str) -> Arm:
             lower=data["lower"],
             upper=data["upper"],
             nominal=data["nominal"],
-            failures=data.get("failures", (1, 2, 3)),
+            failures=data.get("failures"),
+            tolerate=data.get("tolerate", 1),
         )
     except FtwInputError as error:
         raise FtwInputError(source, str(error)) from None

@@ -107,7 +107,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
     BoundaryError
         When the boundary pieces do not close into loops.
     """
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     if region not in REGIONS:
         from ftw._validation import FtwInputError
 

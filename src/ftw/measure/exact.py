@@ -69,7 +69,7 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
         When a region's boundary cannot be resolved into closed loops.
     """
     check_arm(arm)
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     parts = {"W0": region_boundary(arm, limits, "W0")}
     parts.update({f"W{j}": _wi_boundary(arm, limits, j) for j in (1, 2, 3)})

@@ -115,7 +115,7 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
     (0.99, 0.22)
     """
     check_arm(arm)
-    limits = limits_array(limits)
+    limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     grid = make_grid(arm, resolution)
     blocks = np.array_split(np.arange(len(grid.points)), max(1, -(-len(grid.points) // 65536)))
