@@ -109,38 +109,58 @@ def _limit_options(function):
         help="Failure-prone joints F (1-based), listed or repeated: --fail 2 3. Default: the robot's.",
     )(function)
     function = click.option(
-        "--upper",
-        nargs=3,
-        type=float,
+        "--tolerate",
+        type=int,
         default=None,
-        metavar="U1 U2 U3",
-        help="Artificial upper limits in degrees (with --lower, instead of --dtheta).",
+        metavar="K",
+        help="Joints that may lock at once (default the robot's, 1); at most n - 2.",
+    )(function)
+    function = click.option(
+        "--upper",
+        callback=_numbers,
+        default=None,
+        metavar="U1 .. Un",
+        help="Artificial upper limits in degrees, one per joint (with --lower, instead of --dtheta).",
     )(function)
     function = click.option(
         "--lower",
-        nargs=3,
-        type=float,
+        callback=_numbers,
         default=None,
-        metavar="L1 L2 L3",
-        help="Artificial lower limits in degrees (with --upper).",
+        metavar="L1 .. Ln",
+        help="Artificial lower limits in degrees, one per joint (with --upper).",
     )(function)
     function = click.option(
         "--dtheta",
-        nargs=3,
-        type=float,
+        callback=_numbers,
         default=None,
-        metavar="D1 D2 D3",
-        help="Symmetric artificial limits θ* ± Δθ, degrees.",
+        metavar="D1 .. Dn",
+        help="Symmetric artificial limits θ* ± Δθ, degrees, one per joint.",
     )(function)
     return function
 
 
-def _load_robot(robot, robot_file):
+def _numbers(ctx, param, value):
+    """A list of numbers given after one option (``--dtheta 24.4 45.1 40.9``; see _gather_argv)."""
+    if value is None:
+        return None
+    if isinstance(value, tuple):  # multiple=True
+        return tuple(_numbers(ctx, param, v) for v in value) or None
+    tokens = [t for t in value.replace(",", " ").split() if t]
+    try:
+        return tuple(float(t) for t in tokens)
+    except ValueError:
+        raise FtwInputError(param.name, f"expected numbers, got {value!r}") from None
+
+
+def _load_robot(robot, robot_file, tolerate=None):
     from ftw.robot import load_arm, preset
 
     if robot and robot_file:
         raise FtwInputError("robot", "give --robot or --robot-file, not both")
-    return load_arm(robot_file) if robot_file else preset(robot or "pa10")
+    arm = load_arm(robot_file) if robot_file else preset(robot or "pa10")
+    if tolerate is not None:
+        arm = arm.with_tolerance(tolerate)
+    return arm
 
 
 def _load_limits(arm, dtheta, lower, upper):
@@ -164,22 +184,41 @@ def _failures(arm, fail):
     return failure_set(arm, list(fail) if fail else None)
 
 
-def _fix_fail_argv(argv):
-    """Let ``--fail 2 3`` mean ``--fail 2 --fail 3`` (click takes one value per option)."""
+_NUMBER_LISTS = ("--dtheta", "--lower", "--upper", "--from", "--to", "--through")
+
+
+def _is_number(token: str) -> bool:
+    try:
+        float(token.replace(",", " ").split()[0] if token.strip() else "x")
+    except ValueError:
+        return False
+    return True
+
+
+def _gather_argv(argv):
+    """Let an option take as many numbers as the arm has joints (click gives options fixed counts).
+
+    ``--dtheta 1 2 3 4`` becomes ``--dtheta "1 2 3 4"``; ``--fail 2 3`` becomes ``--fail 2 --fail 3``.
+    Numbers run until the next token that starts with "-" and is not a number.
+    """
     out, k = [], 0
     while k < len(argv):
-        out.append(argv[k])
-        if argv[k] == "--fail":
-            k += 1
-            first = True
-            while k < len(argv) and (argv[k].lstrip("-").isdigit() and not argv[k].startswith("--")):
-                if not first:
-                    out.append("--fail")
-                out.append(argv[k])
-                first = False
-                k += 1
-            continue
+        token = argv[k]
+        out.append(token)
         k += 1
+        if token == "--":
+            out.extend(argv[k:])
+            break
+        if token in _NUMBER_LISTS or token == "--fail":
+            values = []
+            while k < len(argv) and (not argv[k].startswith("-") or _is_number(argv[k])):
+                values.append(argv[k])
+                k += 1
+            if token == "--fail":
+                for n, value in enumerate(values):
+                    out.extend([value] if n == 0 else ["--fail", value])
+            elif values:
+                out.append(" ".join(values))
     return out
 
 
@@ -233,7 +272,7 @@ def _area_table(result: dict) -> str:
             f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm"
         )
     grid = result["method"] == "grid"
-    keys = ("A0", "AF", "A1", "A2", "A3", "A0max")
+    keys = ("A0", "AF", *[f"A{j + 1}" for j in range(len(result["limits"]["lower"]))], "A0max")
     values = [result[k] for k in keys] + ([result["errors"][k] for k in keys] if grid else [])
     width = max([12] + [len(f"{v:.6f}") + 2 for v in values if v is not None and np.isfinite(v)])
     lines.append(f"{'area':<10}{'m^2':>{width}}" + (f"{'± bound':>{width}}" if grid else ""))
@@ -262,11 +301,11 @@ def _area_table(result: dict) -> str:
     "--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method)."
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def area(robot, robot_file, dtheta, lower, upper, fail, method, resolution, as_json):
+def area(robot, robot_file, dtheta, lower, upper, fail, tolerate, method, resolution, as_json):
     """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
     from ftw.measure import areas
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot, robot_file, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     if method == "grid":
@@ -324,11 +363,11 @@ def _boundary_tables(boundaries: dict) -> str:
     help="Also draw W0 and WF with every curve labelled (Figs. 5-6) into this folder.",
 )
 @_force_option
-def boundary(robot, robot_file, dtheta, lower, upper, fail, as_json, plot, force):
+def boundary(robot, robot_file, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
     from ftw.measure.exact import exact_boundaries
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot, robot_file, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     guard = None
@@ -377,10 +416,9 @@ def _plot_guard(folder, stems, config, force, argument="plot"):
 @click.option(
     "--through",
     "through",
-    nargs=3,
-    type=float,
+    callback=_numbers,
     multiple=True,
-    metavar="D1 D2 D3",
+    metavar="D1 .. Dn",
     help="Corners of the path of Δθ (repeat); default P1, P2, P3 of Table I.",
 )
 @click.option(
@@ -466,22 +504,19 @@ def _lattice_options(function):
             click.option(
                 "--from",
                 "start",
-                nargs=3,
-                type=float,
-                default=(5, 5, 5),
-                show_default=True,
-                metavar="D1 D2 D3",
-                help="Smallest Δθ of the lattice, degrees.",
+                callback=_numbers,
+                default=None,
+                metavar="D1 .. Dn",
+                help="Smallest Δθ of the lattice, degrees (default 5 for every joint).",
             ),
             click.option(
                 "--to",
                 "stop",
-                nargs=3,
-                type=float,
-                default=(90, 50, 60),
-                show_default=True,
-                metavar="D1 D2 D3",
-                help="Largest Δθ of the lattice, degrees (included when on a step).",
+                callback=_numbers,
+                default=None,
+                metavar="D1 .. Dn",
+                help="Largest Δθ of the lattice, degrees, included when on a step (default: the paper's "
+                "90 50 60 for a 3-joint arm; 45, or less where the physical limits are nearer, otherwise).",
             ),
             click.option("--step", type=float, default=5, show_default=True, help="Lattice step, degrees."),
         ]
@@ -490,12 +525,12 @@ def _lattice_options(function):
     return function
 
 
-def _lattice_or_limits(ctx, start, stop, step, limits_file):
+def _lattice_or_limits(ctx, arm, start, stop, step, limits_file):
     """The lattice of --from/--to/--step, or the designs of --limits; refuse a mix of both."""
     from ftw.sweep import Lattice, read_limits
 
     if limits_file is None:
-        return Lattice.from_range(start, stop, step), None
+        return Lattice.for_arm(arm, start, stop, step), None
     given = [
         name
         for name, key in (("--from", "start"), ("--to", "stop"), ("--step", "step"))
@@ -530,6 +565,13 @@ def _lattice_or_limits(ctx, start, stop, step, limits_file):
     "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
 )
 @click.option(
+    "--tolerate",
+    type=int,
+    default=None,
+    metavar="K",
+    help="Joints that may lock at once (default the robot's, 1); at most n - 2.",
+)
+@click.option(
     "--limits",
     "limits_file",
     type=click.Path(dir_okay=False),
@@ -559,6 +601,7 @@ def sweep(
     workers,
     scheduler,
     fail,
+    tolerate,
     out,
     limits_file,
     force,
@@ -566,8 +609,8 @@ def sweep(
     """Sweep symmetric limits over a lattice of Δθ, or any listed limits (library: ftw.sweep)."""
     from ftw.sweep import sweep as run
 
-    arm = _load_robot(robot, robot_file)
-    lattice, limits = _lattice_or_limits(ctx, start, stop, step, limits_file)
+    arm = _load_robot(robot, robot_file, tolerate)
+    lattice, limits = _lattice_or_limits(ctx, arm, start, stop, step, limits_file)
     failures = _failures(arm, fail)
     result = run(
         arm,
@@ -673,6 +716,13 @@ def figures(sweep_file, out, force):
     "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
 )
 @click.option(
+    "--tolerate",
+    type=int,
+    default=None,
+    metavar="K",
+    help="Joints that may lock at once (default the robot's, 1); at most n - 2.",
+)
+@click.option(
     "--limits",
     "limits_file",
     type=click.Path(dir_okay=False),
@@ -696,18 +746,19 @@ def design(
     method,
     resolution,
     fail,
+    tolerate,
     limits_file,
     as_json,
 ):
     """Artificial limits whose WF contains a task, and their trade-offs (library: ftw.design_for_task)."""
     from ftw.design import check_task_reach, design_for_task, disc_points, polygon_points, read_points
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot, robot_file, tolerate)
     given = [g for g in (task, disc, polygon) if g is not None]
     if len(given) != 1:
         raise FtwInputError("task", "give exactly one of --task FILE, --disc X Y R, --polygon FILE")
     failures = _failures(arm, fail)
-    lattice, limits = _lattice_or_limits(ctx, start, stop, step, limits_file)
+    lattice, limits = _lattice_or_limits(ctx, arm, start, stop, step, limits_file)
     if task is not None:
         points = read_points(task)
         check_task_reach(arm, points, "task")
@@ -785,14 +836,14 @@ def design(
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @_force_option
-def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json, force):
+def manifold(robot, robot_file, point, dtheta, lower, upper, fail, tolerate, plot, as_json, force):
     """A point's self-motion manifolds and why it is (not) in W0, each Wi, WF (library: ftw.explain_point)."""
     from ftw._io import OutputGuard, config_key
     from ftw._validation import check_finite_array
     from ftw.manifolds import self_motion_manifolds
     from ftw.membership import explain_point
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot, robot_file, tolerate)
     point = tuple(check_finite_array(point, "point", shape=(2,)).tolist())
     limits = _load_limits(arm, dtheta, lower, upper) if (dtheta or lower or upper) else None
     failures = _failures(arm, fail)
@@ -844,12 +895,12 @@ def manifold(robot, robot_file, point, dtheta, lower, upper, fail, plot, as_json
     is_flag=True,
     help="Print one JSON object: failures, limits and a row per point (x, y, W0, W1-W3, WF).",
 )
-def check(robot, robot_file, dtheta, lower, upper, fail, points, as_json):
+def check(robot, robot_file, dtheta, lower, upper, fail, tolerate, points, as_json):
     """Membership of each point in W0, W1-W3 and WF (library: ftw.membership)."""
     from ftw.design import read_points
     from ftw.membership import membership
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot, robot_file, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     xy = read_points(points, argument="points")
@@ -1062,7 +1113,7 @@ def main(argv=None):
     """Entry point of the ``ftw`` console script."""
     import signal
 
-    argv = _fix_fail_argv(list(sys.argv[1:] if argv is None else argv))
+    argv = _gather_argv(list(sys.argv[1:] if argv is None else argv))
     previous = _install_signal_handlers()
     try:
         return _main(argv)

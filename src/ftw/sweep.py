@@ -28,7 +28,14 @@ from ftw._pool import worker_pool
 from ftw._validation import FtwInputError, check_arm, check_choice, check_finite_array, check_workers
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
-from ftw.membership import failure_set, in_w0, membership, w0_distance_table, wi_half_widths
+from ftw.membership import (
+    failure_set,
+    feasible_intervals,
+    in_w0,
+    membership,
+    w0_distance_table,
+    wi_half_widths,
+)
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits, symmetric_limits
 
@@ -43,37 +50,77 @@ __all__ = [
     "sweep",
 ]
 
-LIMIT_COLUMNS = ["lower1", "lower2", "lower3", "upper1", "upper2", "upper3"]
+LIMIT_COLUMNS = ["lower1", "lower2", "lower3", "upper1", "upper2", "upper3"]  # of a 3-joint arm
 COLUMNS = ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3", "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
 _TOL = 1e-9
 
 
-@dataclasses.dataclass(frozen=True)
+def columns(joints: int) -> list[str]:
+    """The CSV columns of a sweep of an arm with ``joints`` joints (:data:`COLUMNS` for three)."""
+    d = [f"d{j}" for j in range(1, joints + 1)]
+    a = [f"A{j}" for j in range(1, joints + 1)]
+    return [*d, "A0", "AF", *a, "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
+
+
+def limit_columns(joints: int) -> list[str]:
+    """``lower1 .. lowern, upper1 .. uppern`` (:data:`LIMIT_COLUMNS` for three joints)."""
+    return [f"lower{j}" for j in range(1, joints + 1)] + [f"upper{j}" for j in range(1, joints + 1)]
+
+
 class Lattice:
-    """A lattice of symmetric half-widths Δθ, degrees: every combination of the three value lists."""
+    """A lattice of symmetric half-widths Δθ, degrees: every combination of one value list per joint.
 
-    dtheta1: tuple[float, ...]
-    dtheta2: tuple[float, ...]
-    dtheta3: tuple[float, ...]
+    ``Lattice((5.0, 10.0), (5.0,), (5.0,))`` has two designs; :meth:`from_range` gives the paper's.
+    """
 
-    def __post_init__(self):
-        for name in ("dtheta1", "dtheta2", "dtheta3"):
-            values = check_finite_array(getattr(self, name), name, shape=(-1,), nonnegative=True)
+    def __init__(self, *axes):
+        if len(axes) < 2:
+            raise FtwInputError(
+                "lattice", f"give one list of Δθ values per joint (at least 2), got {len(axes)}"
+            )
+        checked = []
+        for j, axis in enumerate(axes, start=1):
+            values = check_finite_array(axis, f"dtheta{j}", shape=(-1,), nonnegative=True)
             if not len(values):
-                raise FtwInputError(name, "give at least one value (degrees)")
-            object.__setattr__(self, name, tuple(float(v) for v in np.unique(values)))
+                raise FtwInputError(f"dtheta{j}", "give at least one value (degrees)")
+            checked.append(tuple(float(v) for v in np.unique(values)))
+        self._axes = tuple(checked)
+
+    def __repr__(self) -> str:
+        return f"Lattice{self._axes!r}"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Lattice) and self._axes == other._axes
+
+    def __hash__(self) -> int:
+        return hash(self._axes)
+
+    def __getattr__(self, name):
+        # dtheta1, dtheta2, ...: the value list of one joint
+        if name.startswith("dtheta") and name[6:].isdigit() and 1 <= int(name[6:]) <= len(self._axes):
+            return self._axes[int(name[6:]) - 1]
+        raise AttributeError(name)
+
+    @property
+    def joints(self) -> int:
+        """Number of joints (axes)."""
+        return len(self._axes)
+
+    @property
+    def values(self) -> tuple[tuple[float, ...], ...]:
+        """The value list of every joint (degrees)."""
+        return self._axes
 
     @classmethod
     def coerce(cls, value) -> Lattice:
-        """A :class:`Lattice` from itself or from three sequences of Δθ values (degrees)."""
+        """A :class:`Lattice` from itself or from one sequence of Δθ values (degrees) per joint."""
         if isinstance(value, Lattice):
             return value
-        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
             raise FtwInputError(
-                "lattice", f"expected a Lattice or three lists of Δθ values (degrees), got {value!r}"
+                "lattice", f"expected a Lattice or one list of Δθ values (degrees) per joint, got {value!r}"
             )
-        axes = [np.atleast_1d(np.asarray(v, dtype=object)).tolist() for v in value]
-        return cls(*axes)
+        return cls(*[np.atleast_1d(np.asarray(v, dtype=object)).tolist() for v in value])
 
     @classmethod
     def from_range(cls, start=(5, 5, 5), stop=(90, 50, 60), step=5) -> Lattice:
@@ -84,9 +131,11 @@ class Lattice:
         >>> len(Lattice.from_range().designs)
         2160
         """
-        start = check_finite_array(start, "from", shape=(3,), nonnegative=True)
-        stop = check_finite_array(stop, "to", shape=(3,), nonnegative=True)
-        step = np.broadcast_to(check_finite_array(step, "step", positive=True), (3,))
+        start = check_finite_array(start, "from", shape=(-1,), nonnegative=True)
+        stop = check_finite_array(stop, "to", shape=(-1,), nonnegative=True)
+        if len(start) != len(stop):
+            raise FtwInputError("to", f"give as many values as --from ({len(start)}), got {len(stop)}")
+        step = np.broadcast_to(check_finite_array(step, "step", positive=True), start.shape)
         if (stop < start).any():
             raise FtwInputError("to", f"each upper end must be >= the lower end {start.tolist()}")
         values = []
@@ -99,19 +148,43 @@ class Lattice:
             values.append(tuple(float(v) for v in np.round(a + s * np.arange(count), 9)))
         return cls(*values)
 
+    @classmethod
+    def for_arm(cls, arm: Arm, start=None, stop=None, step=5) -> Lattice:
+        """The default lattice of an arm: the paper's for 3 joints; 5° to 45° per joint otherwise.
+
+        Where a joint's physical limits are nearer than 45° to θ*, its upper end is the largest
+        multiple of ``step`` that fits.  ``start``/``stop`` override either end.
+        """
+        if arm.n == 3 and start is None and stop is None:
+            return cls.from_range(step=step)
+        if start is None:
+            start = [5.0] * arm.n
+        if stop is None:
+            room = np.degrees(np.minimum(arm.nominal - arm.physical.lower, arm.physical.upper - arm.nominal))
+            ends = (90.0, 50.0, 60.0) if arm.n == 3 else (45.0,) * arm.n
+            stop = np.maximum(np.asarray(start, dtype=float), np.minimum(ends, room))
+        lattice = cls.from_range(start, stop, step)
+        if lattice.joints != arm.n:
+            raise FtwInputError("from", f"give {arm.n} values, one per joint, got {lattice.joints}")
+        return lattice
+
     @property
     def axes(self) -> list[np.ndarray]:
-        """The three value lists as arrays (degrees)."""
-        return [np.array(v, dtype=float) for v in (self.dtheta1, self.dtheta2, self.dtheta3)]
+        """The value lists as arrays (degrees)."""
+        return [np.array(v, dtype=float) for v in self._axes]
 
     @property
     def designs(self) -> np.ndarray:
-        """(n, 3) array of Δθ (degrees), Δθ3 varying fastest."""
-        return np.array(list(itertools.product(self.dtheta1, self.dtheta2, self.dtheta3)), dtype=float)
+        """(count, n) array of Δθ (degrees), the last joint's varying fastest."""
+        return np.array(list(itertools.product(*self._axes)), dtype=float).reshape(-1, self.joints)
 
     def check(self, arm: Arm) -> None:
-        """Refuse a lattice whose largest Δθ puts a limit outside the arm's physical range."""
-        symmetric_limits(arm, [max(v) for v in (self.dtheta1, self.dtheta2, self.dtheta3)], argument="to")
+        """Refuse a lattice of the wrong size, or whose largest Δθ leaves the physical range."""
+        if self.joints != arm.n:
+            raise FtwInputError(
+                "lattice", f"a {arm.n}-joint arm needs {arm.n} lists of Δθ, got {self.joints}"
+            )
+        symmetric_limits(arm, [max(v) for v in self._axes], argument="to")
 
 
 @dataclasses.dataclass
@@ -152,23 +225,22 @@ class SweepResult:
         ratio = np.divide(af, a0, out=np.zeros_like(af), where=a0 > 0)
         return np.stack([a0 / self.A0max if self.A0max > 0 else np.zeros_like(a0), ratio], axis=1)
 
+    @property
+    def joints(self) -> int:
+        """Number of joints of the swept arm."""
+        return self.designs.shape[1]
+
     def rows(self) -> list[dict]:
-        """One dict per design with the keys of :data:`COLUMNS`."""
+        """One dict per design with the keys of :func:`columns` (and :func:`limit_columns`)."""
         objectives = self.objectives
+        n = self.joints
+        names = [f"d{j}" for j in range(1, n + 1)] + ["A0", "AF"] + [f"A{j}" for j in range(1, n + 1)]
+        limit_names = limit_columns(n)
         out = []
         for k in range(len(self.designs)):
-            d = self.designs[k]
-            a = self.areas[k]
-            out.append(
+            row = dict(zip(names, map(float, [*self.designs[k], *self.areas[k]]), strict=True))
+            row.update(
                 {
-                    "d1": float(d[0]),
-                    "d2": float(d[1]),
-                    "d3": float(d[2]),
-                    "A0": float(a[0]),
-                    "AF": float(a[1]),
-                    "A1": float(a[2]),
-                    "A2": float(a[3]),
-                    "A3": float(a[4]),
                     "A0max": float(self.A0max),
                     "A0_over_A0max": float(objectives[k, 0]),
                     "AF_over_A0": float(objectives[k, 1]),
@@ -176,7 +248,8 @@ class SweepResult:
                 }
             )
             if self.limits is not None:
-                out[-1].update(dict(zip(LIMIT_COLUMNS, map(float, self.limits[k].T.ravel()), strict=True)))
+                row.update(dict(zip(limit_names, map(float, self.limits[k].T.ravel()), strict=True)))
+            out.append(row)
         return out
 
     def pareto_rows(self) -> list[dict]:
@@ -206,7 +279,9 @@ class SweepResult:
         rows = self.rows()
         with guard.write(shown, newline="") as file:
             writer = csv.DictWriter(
-                file, fieldnames=COLUMNS + (LIMIT_COLUMNS if self.limits is not None else [])
+                file,
+                fieldnames=columns(self.joints)
+                + (limit_columns(self.joints) if self.limits is not None else []),
             )
             writer.writeheader()
             for row in rows:
@@ -260,16 +335,21 @@ def read_sweep(path) -> SweepResult:
                     meta = {}
         if not rows:
             raise ValueError("no designs")
-        missing = [c for c in COLUMNS[:9] if c not in rows[0]]
+        n = 0
+        while f"d{n + 1}" in rows[0]:
+            n += 1
+        missing = [c for c in columns(max(n, 3))[: 2 * max(n, 3) + 3] if c not in rows[0]]
         if missing:
             raise ValueError(f"missing column(s) {', '.join(missing)}")
-        designs = np.array([[float(r["d1"]), float(r["d2"]), float(r["d3"])] for r in rows])
-        areas = np.array([[float(r[c]) for c in ("A0", "AF", "A1", "A2", "A3")] for r in rows])
+        designs = np.array([[float(r[f"d{j}"]) for j in range(1, n + 1)] for r in rows])
+        areas = np.array(
+            [[float(r[c]) for c in ["A0", "AF", *[f"A{j}" for j in range(1, n + 1)]]] for r in rows]
+        )
         a0max = float(rows[0]["A0max"])
         limits = None
-        if all(c in rows[0] for c in LIMIT_COLUMNS):
-            flat = np.array([[float(r[c]) for c in LIMIT_COLUMNS] for r in rows])
-            limits = np.stack([flat[:, :3], flat[:, 3:]], axis=2)
+        if all(c in rows[0] for c in limit_columns(n)):
+            flat = np.array([[float(r[c]) for c in limit_columns(n)] for r in rows])
+            limits = np.stack([flat[:, :n], flat[:, n:]], axis=2)
     except (ValueError, KeyError, TypeError, AttributeError) as error:
         raise FtwInputError(argument, f"not an ftw sweep file ({error})") from None
     # NaN areas mark designs an exact sweep could not resolve; anything else must be finite.
@@ -280,50 +360,72 @@ def read_sweep(path) -> SweepResult:
 
 
 def lattice_counts(arm: Arm, points, axes_radians, failures):
-    """Counts of member cells of W0, WF, W1-W3 for every design, and of W0max, over ``points``.
+    """Counts of member cells of W0, WF, W1 ... Wn for every design, and of W0max, over ``points``.
 
     Each point is in W0 for Δθ1 from its distance-table entry up, and in Wi for Δθi up to its
-    half-width, so per point and (Δθ2, Δθ3) the designs it belongs to are a run of Δθ1 values:
-    counting runs with a difference array costs O(points x (Δθ2, Δθ3) pairs) instead of a
-    boolean per point and design.
+    half-width, so per point and (Δθ2 ... Δθn) the designs it belongs to are a run of Δθ1 values:
+    counting runs with a difference array costs O(points x (Δθ2 ... Δθn) combinations) instead of
+    a boolean per point and design.
     """
-    v1, v2, v3 = axes_radians
-    n1, n2, n3 = len(v1), len(v2), len(v3)
-    table = w0_distance_table(arm, points, v2, v3, dtheta1_max=float(v1.max()))
+    n = arm.n
+    sizes = [len(axis) for axis in axes_radians]
+    n1, rest = sizes[0], sizes[1:]
+    table = _w0_table(arm, points, axes_radians)  # (N, K2, ..., Kn)
     half = wi_half_widths(arm, points)
     # W0 for design index i >= first (v1[i] >= table - tol); Wi for index < last (v[i] <= half + tol).
-    first = np.searchsorted(v1, table - _TOL, side="left")
+    first = np.searchsorted(axes_radians[0], table - _TOL, side="left")
     last = [np.searchsorted(axis, half[j] + _TOL, side="right") for j, axis in enumerate(axes_radians)]
-    pairs = (np.arange(n2)[:, None] * n3 + np.arange(n3)[None, :])[None, :, :]
-    size = (n1 + 1) * n2 * n3
+    inner = int(np.prod(rest))
+    combos = np.arange(inner).reshape(rest)[None]
+    size = (n1 + 1) * inner
 
     def runs(start, stop, valid):
         """Count, per design, the points whose run [start, stop) of Δθ1 indices covers it."""
-        starts = np.bincount((start * n2 * n3 + pairs)[valid], minlength=size)
-        stops = np.bincount((stop * n2 * n3 + pairs)[valid], minlength=size)
-        return np.cumsum((starts - stops).reshape(n1 + 1, n2, n3), axis=0)[:n1]
+        starts = np.bincount((start * inner + combos)[valid], minlength=size)
+        stops = np.bincount((stop * inner + combos)[valid], minlength=size)
+        return np.cumsum((starts - stops).reshape(n1 + 1, *rest), axis=0)[:n1]
 
+    expand = (slice(None),) + (None,) * (n - 1)
     everything = np.broadcast_to(n1, first.shape)
     w0 = runs(first, everything, first < n1)
-    stop = np.minimum(last[0][:, None, None], n1) if 1 in failures else everything
+    stop = np.minimum(last[0][expand], n1) if 1 in failures else everything
     stop = np.broadcast_to(stop, first.shape)
     valid = first < stop
-    if 2 in failures:
-        valid = valid & (np.arange(n2)[None, :, None] < last[1][:, None, None])
-    if 3 in failures:
-        valid = valid & (np.arange(n3)[None, None, :] < last[2][:, None, None])
+    for j in range(2, n + 1):
+        if j in failures:
+            index = [None] * n
+            index[j - 1] = slice(None)
+            valid = valid & (np.arange(sizes[j - 1])[tuple(index)] < last[j - 1][expand])
     wf = runs(first, stop, valid)
-    counts = np.empty((n1, n2, n3, 5), dtype=np.int64)
+    counts = np.empty((*sizes, n + 2), dtype=np.int64)
     counts[..., 0] = w0
     counts[..., 1] = wf
     for j, axis in enumerate(axes_radians):
         # Points in Wi at index k: those with last > k.
         inside = len(points) - np.cumsum(np.bincount(last[j], minlength=len(axis) + 1))[: len(axis)]
-        shape = [1, 1, 1]
+        shape = [1] * n
         shape[j] = len(axis)
-        counts[..., 2 + j] = np.broadcast_to(inside.reshape(shape), (n1, n2, n3))
+        counts[..., 2 + j] = np.broadcast_to(inside.reshape(shape), sizes)
     full = int(in_w0(arm, points, arm.physical).sum())
-    return counts.reshape(-1, 5), full
+    return counts.reshape(-1, n + 2), full
+
+
+def _w0_table(arm: Arm, points, axes_radians) -> np.ndarray:
+    """(N, K2, ..., Kn): how far joint 1 must reach for each point to be in W0 (see the 3R table)."""
+    v1, *rest = axes_radians
+    if arm.n == 3:
+        return w0_distance_table(arm, points, rest[0], rest[1], dtheta1_max=float(v1.max()))
+    centre = arm.nominal
+    window = np.array([centre[0] - float(v1.max()), centre[0] + float(v1.max())])
+    table = np.empty((len(points), *[len(v) for v in rest]))
+    for index in itertools.product(*[range(len(v)) for v in rest]):
+        box = np.empty((arm.n, 2))
+        box[0] = window
+        for j, k in enumerate(index, start=1):
+            box[j] = [centre[j] - rest[j - 1][k], centre[j] + rest[j - 1][k]]
+        intervals = feasible_intervals(arm, points, 0, box, window=window)
+        table[(slice(None), *index)] = intervals.distance(centre[0])
+    return table
 
 
 _JOURNAL_MARK = "ftw-journal.json"
@@ -508,7 +610,7 @@ def sweep(
     meta, lattice, designs, limits_rad, grid = _configuration(
         arm, lattice, limits, method, resolution, failures
     )
-    limits_deg = np.degrees(limits_rad)
+    limits_deg = np.round(np.degrees(limits_rad), 10)
     key = meta["config_key"]
     targets = _Outputs(out, key, force) if out is not None else None
     if journal is None and targets is not None:
@@ -558,12 +660,12 @@ def _configuration(arm, lattice, limits, method, resolution, failures):
         designs = np.where(symmetric.all(axis=1)[:, None], dtheta, np.nan)
         meta["limits"] = np.degrees(limits_rad).tolist()
     else:
-        lattice = Lattice.from_range() if lattice is None else Lattice.coerce(lattice)
+        lattice = Lattice.for_arm(arm) if lattice is None else Lattice.coerce(lattice)
         lattice.check(arm)
         designs = lattice.designs
         half = np.radians(designs)
         limits_rad = np.stack([arm.nominal - half, arm.nominal + half], axis=2)
-        meta["lattice"] = [list(v) for v in (lattice.dtheta1, lattice.dtheta2, lattice.dtheta3)]
+        meta["lattice"] = [list(v) for v in lattice.values]
     grid = None
     if method == "grid":
         grid = make_grid(arm, resolution)
@@ -582,12 +684,12 @@ def sweep_key(arm: Arm, lattice=None, *, limits=None, method="grid", resolution=
 
 
 def _limits_radians(arm: Arm, limits) -> np.ndarray:
-    """(n, 3, 2) radians from a sequence of Limits or an (n, 3, 2) array in degrees."""
+    """(count, n, 2) radians from a sequence of Limits or a (count, n, 2) array in degrees."""
     if isinstance(limits, Limits):
         limits = [limits]
     if isinstance(limits, (list, tuple)) and limits and all(isinstance(x, Limits) for x in limits):
         return np.array([x.array for x in limits])
-    given = check_finite_array(limits, "limits", shape=(-1, 3, 2))
+    given = check_finite_array(limits, "limits", shape=(-1, arm.n, 2))
     if not len(given):
         raise FtwInputError("limits", "no designs")
     return np.array([Limits.from_degrees(arm, row[:, 0], row[:, 1]).array for row in given])
@@ -619,7 +721,7 @@ class _Outputs:
 
 def _grid_limits_chunk(arm: Arm, points, limits_rad, failures):
     """Counts of member cells of W0, WF, W1-W3 per design of a list of limits, and of W0max."""
-    counts = np.empty((len(limits_rad), 5), dtype=np.int64)
+    counts = np.empty((len(limits_rad), arm.n + 2), dtype=np.int64)
     for k, limits in enumerate(limits_rad):
         member = membership(arm, points, limits, failures=failures)
         counts[k] = [member.w0.sum(), member.wf.sum(), *member.wi.sum(axis=1)]
@@ -630,7 +732,7 @@ def _exact_chunk(arm: Arm, limits_rad, failures):
     """Exact A0, AF, A1-A3 of each design; NaN where a boundary cannot be resolved."""
     from ftw.measure.exact import BoundaryError, exact_areas
 
-    out = np.full((len(limits_rad), 5), np.nan)
+    out = np.full((len(limits_rad), arm.n + 2), np.nan)
     for k, limits in enumerate(limits_rad):
         try:
             result = exact_areas(arm, limits, failures=failures, boundaries=False)
@@ -700,7 +802,7 @@ def _run_on_cluster(tasks, todo, scheduler, finish):
 
 
 def read_limits(path, *, argument: str = "limits") -> np.ndarray:
-    """(n, 3, 2) artificial limits (degrees) from a CSV with columns lower1..3, upper1..3.
+    """(count, n, 2) artificial limits (degrees) from a CSV with columns lower1..n, upper1..n.
 
     A UTF-8 byte-order mark and spaces around the column names are accepted.
     """
@@ -710,14 +812,19 @@ def read_limits(path, *, argument: str = "limits") -> np.ndarray:
     except (OSError, UnicodeDecodeError) as error:
         raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
     rows = [{(k or "").strip(): v for k, v in row.items()} for row in csv.DictReader(text.splitlines())]
-    if not rows or any(c not in rows[0] for c in LIMIT_COLUMNS):
+    n = 0
+    while rows and f"lower{n + 1}" in rows[0]:
+        n += 1
+    if not rows or n < 2 or any(c not in rows[0] for c in limit_columns(n)):
         raise FtwInputError(
-            argument, f"{path}: expected a CSV with columns {', '.join(LIMIT_COLUMNS)} (degrees)"
+            argument,
+            f"{path}: expected a CSV with columns lower1 .. lowern, upper1 .. uppern in degrees "
+            f"(for 3 joints {', '.join(LIMIT_COLUMNS)})",
         )
     try:
-        flat = np.array([[float(r[c]) for c in LIMIT_COLUMNS] for r in rows])
+        flat = np.array([[float(r[c]) for c in limit_columns(n)] for r in rows])
     except (TypeError, ValueError):
         raise FtwInputError(argument, f"{path}: every limit must be a number of degrees") from None
     if not np.isfinite(flat).all():
         raise FtwInputError(argument, f"{path}: every limit must be a finite number of degrees")
-    return np.stack([flat[:, :3], flat[:, 3:]], axis=2)
+    return np.stack([flat[:, :n], flat[:, n:]], axis=2)

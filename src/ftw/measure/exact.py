@@ -69,6 +69,11 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
         When a region's boundary cannot be resolved into closed loops.
     """
     check_arm(arm)
+    if arm.n != 3:
+        raise BoundaryError(
+            f"exact boundaries are implemented for 3-joint arms; this arm has {arm.n} joints "
+            "(use --method grid)"
+        )
     limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     parts = {"W0": region_boundary(arm, limits, "W0")}

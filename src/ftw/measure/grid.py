@@ -135,12 +135,12 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
     full = np.concatenate(full_parts)
     cell_area = grid.cell_area
     masks = {"A0": member.w0, "AF": member.wf, "A0max": full}
-    masks.update({f"A{j + 1}": member.wi[j] for j in range(3)})
+    masks.update({f"A{j + 1}": member.wi[j] for j in range(arm.n)})
     return Areas(
         A0=float(member.w0.sum() * cell_area),
         AF=float(member.wf.sum() * cell_area),
         A0max=float(full.sum() * cell_area),
-        Ai=tuple(float(member.wi[j].sum() * cell_area) for j in range(3)),
+        Ai=tuple(float(member.wi[j].sum() * cell_area) for j in range(arm.n)),
         method="grid",
         errors={name: _error(grid, mask) for name, mask in masks.items()},
         details={"resolution": grid.resolution, "cell": grid.cell},

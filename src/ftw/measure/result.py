@@ -26,8 +26,8 @@ class Areas:
     ----------
     A0, AF, A0max : float
         Areas of W0, WF and of W0 with physical limits only.
-    Ai : (3,) tuple of float
-        Areas of W1, W2, W3 (Eq. 6), each on its own (not intersected with W0).
+    Ai : (n,) tuple of float
+        Areas of W1 ... Wn (Eq. 6), each on its own (not intersected with W0).
     method : str
         ``"grid"`` or ``"exact"``.
     errors : dict
@@ -39,7 +39,7 @@ class Areas:
     A0: float
     AF: float
     A0max: float
-    Ai: tuple[float, float, float]
+    Ai: tuple[float, ...]
     method: str
     errors: dict = dataclasses.field(default_factory=dict)
     details: dict = dataclasses.field(default_factory=dict)
@@ -60,9 +60,7 @@ class Areas:
             "A0": self.A0,
             "AF": self.AF,
             "A0max": self.A0max,
-            "A1": self.Ai[0],
-            "A2": self.Ai[1],
-            "A3": self.Ai[2],
+            **{f"A{j + 1}": area for j, area in enumerate(self.Ai)},
             "A0_over_A0max": _or_none(self.A0_over_A0max),
             "AF_over_A0": _or_none(self.AF_over_A0),
             "method": self.method,
@@ -73,5 +71,5 @@ class Areas:
         return out
 
     def as_array(self) -> np.ndarray:
-        """(8,) array: A0, AF, A1, A2, A3, A0max, A0/A0max, AF/A0."""
+        """(n + 5,) array: A0, AF, A1 ... An, A0max, A0/A0max, AF/A0."""
         return np.array([self.A0, self.AF, *self.Ai, self.A0max, self.A0_over_A0max, self.AF_over_A0])
