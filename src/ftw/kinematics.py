@@ -349,6 +349,11 @@ def chain_strata(links, box, joint: int):
 
 def chain_breakpoints(strata, target) -> np.ndarray:
     """(N, K) angles of the held joint at which ``target`` lies on a stratum (NaN where none)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _chain_breakpoints(strata, target)
+
+
+def _chain_breakpoints(strata, target):
     out = []
     for kind, base, *rest in strata:
         if kind == "circle":
@@ -384,7 +389,8 @@ def two_link_chain_angles(first, second, target):
     Returns two (q_a, q_b) pairs of arrays.
     """
     product = first * np.conj(second)
-    cosine = (np.abs(target) ** 2 - np.abs(first) ** 2 - np.abs(second) ** 2) / (2 * np.abs(product))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cosine = (np.abs(target) ** 2 - np.abs(first) ** 2 - np.abs(second) ** 2) / (2 * np.abs(product))
     spread = np.arccos(np.where(np.abs(cosine) <= _REACH, np.clip(cosine, -1.0, 1.0), np.nan))
     out = []
     for sign in (1.0, -1.0):

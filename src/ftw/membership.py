@@ -83,7 +83,18 @@ def limits_array(limits, arm=None) -> np.ndarray:
 
 
 def failure_set(arm: Arm, failures) -> tuple[int, ...]:
-    """The failure index set F to use: ``failures`` checked, or the arm's own (1-based joints)."""
+    """The failure index set F to use: ``failures`` checked, or the arm's own (1-based joints).
+
+    Refuses a tolerance k >= 2 (several joints locked at once): its exact membership needs the
+    corners where two critical strata meet, which ftw does not compute yet (docs/planar-nr.md);
+    a number from single failures would be wrong, so none is given.
+    """
+    if arm.tolerate > 1:
+        raise FtwInputError(
+            "tolerate",
+            f"tolerating {arm.tolerate} simultaneous locked joints is not implemented yet; "
+            "ftw computes single failures (tolerate 1) for any number of joints",
+        )
     return arm.failures if failures is None else check_failures(failures, arm.n)
 
 
@@ -207,6 +218,9 @@ def _chain_reach(links, target, box) -> np.ndarray:
     is held and the shorter chain left is tested the same way.  Exact: no sampling.
     """
     count, m = links.shape
+    if m == 1:
+        close = np.abs(np.abs(target) - np.abs(links[:, 0])) <= 1e-12 * (1 + np.abs(target))
+        return close & _inside(np.angle(target) - np.angle(links[:, 0]), *box[0])
     if m == 2:
         out = np.zeros(count, dtype=bool)
         for qa, qb in two_link_chain_angles(links[:, 0], links[:, 1], target):
@@ -236,6 +250,27 @@ def _chain_pieces(links, target, box, joint, window):
     feasible = np.zeros(mids.shape, dtype=bool)
     feasible[rows, cols] = _chain_reach(rest, moved, np.delete(box, joint, axis=0))
     return breaks, feasible, known
+
+
+def _without_frozen_joints(links, z, limits, joint):
+    """Hold every joint other than ``joint`` whose range has zero width, merging its links.
+
+    A joint that cannot move is part of a rigid link; left in, it would make the feasible set of
+    the projected joint a set of isolated angles, which no test inside a piece can find.
+    Returns the shorter chain's (complex) links, shifted targets, box and the joint's new index.
+    """
+    frozen = [k for k in range(len(limits)) if k != joint and limits[k, 1] - limits[k, 0] <= 0]
+    if not frozen:
+        return links, z, limits, joint
+    chain = np.asarray(links, dtype=complex)[None, :]
+    offset = np.zeros(1, dtype=complex)
+    box = np.asarray(limits, dtype=float)
+    for k in sorted(frozen, reverse=True):
+        chain, offset = held_chain(chain, offset, k, np.array([box[k, 0]]))
+        box = np.delete(box, k, axis=0)
+        joint -= k < joint
+    # held_chain moves the target by -L0 e^{iθ} when the first joint is held: offset holds that.
+    return chain[0], z + offset[0], box, joint
 
 
 def _generic_chunk(links, z, joint, limits, window):
@@ -268,12 +303,12 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
         window = np.array([window[0], window[0] + TWO_PI])
     points = check_points(points)
     z = _as_complex(points)
+    links, z, limits, joint = _without_frozen_joints(arm.links, z, limits, joint)
     # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
-    kernel = _feasible_chunk if arm.n == 3 else _generic_chunk
-    chunk = _CHUNK if arm.n == 3 else max(256, _CHUNK >> (2 * (arm.n - 3)))
-    parts = [
-        kernel(arm.links, z[s : s + chunk], joint, limits, window) for s in range(0, max(len(z), 1), chunk)
-    ]
+    three = len(links) == 3 and np.isrealobj(links)
+    kernel = _feasible_chunk if three else _generic_chunk
+    chunk = _CHUNK if three else max(256, _CHUNK >> (2 * max(0, len(links) - 3)))
+    parts = [kernel(links, z[s : s + chunk], joint, limits, window) for s in range(0, max(len(z), 1), chunk)]
     if len(z) == 0:
         parts = [(np.zeros((0, 2)), np.zeros((0, 1), bool), np.zeros((0, 1), bool))]
     if len(parts) == 1:
@@ -309,6 +344,16 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
+    moving = np.flatnonzero(limits[:, 1] - limits[:, 0] > 0)
+    if len(moving) < arm.n:
+        # Frozen joints: test the chain of the moving ones directly (projecting on a joint whose
+        # neighbours cannot move would leave isolated feasible angles).
+        points = check_points(points)
+        links, z, box, _ = _without_frozen_joints(arm.links, _as_complex(points), limits, -1)
+        if len(box) == 0:
+            return np.abs(z) <= 1e-12
+        chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(z), len(links))).copy()
+        return _chain_reach(chain, z, box)
     return feasible_intervals(arm, points, 0, limits).meets(limits[0, 0], limits[0, 1])
 
 

@@ -89,8 +89,8 @@ class Arm:
                 )
         lower = check_finite_array(self.lower, "lower", shape=(joints,), allow_inf=True)
         upper = check_finite_array(self.upper, "upper", shape=(joints,), allow_inf=True)
-        if not (lower < upper).all():
-            raise FtwInputError("lower", "each physical lower limit must be below its upper limit")
+        if not (lower <= upper).all():
+            raise FtwInputError("lower", "each physical lower limit must not exceed its upper limit")
         finite = np.concatenate([lower[np.isfinite(lower)], upper[np.isfinite(upper)]])
         if (np.abs(finite) > TWO_PI + 1e-9).any():
             warn(

@@ -1,0 +1,207 @@
+"""Arms of any number of joints: exact membership against brute force and closed forms."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import ftw
+from common import PA10
+from ftw.kinematics import two_link_chain_angles
+from ftw.membership import _inside, feasible_intervals
+
+
+def arm4(links=(0.4, 0.35, 0.3, 0.25)):
+    return ftw.Arm.from_degrees("4r", links, [-150, -140, -150, -130], [150, 140, 150, 130], [0, 40, 50, 30])
+
+
+def arm5():
+    return ftw.Arm.from_degrees(
+        "5r", [0.3, 0.3, 0.25, 0.2, 0.15], [-160, -150, -150, -150, -150], [160] * 5, [0, 30, 30, 30, 30]
+    )
+
+
+def brute_reach(links, points, box, samples=240):
+    """Brute force: sample every joint but the last two on a lattice, solve those two in closed form.
+
+    ``links`` may be complex (a chain with held joints merged, see held_chain).
+    """
+    z = points[:, 0] + 1j * points[:, 1]
+    links = np.asarray(links, dtype=complex)
+    n = len(links)
+    grids = np.meshgrid(*[np.linspace(lo, hi, samples) for lo, hi in box[: n - 2]], indexing="ij")
+    heads = np.stack([g.ravel() for g in grids], axis=1)
+    out = np.zeros(len(z), dtype=bool)
+    for block in np.array_split(heads, max(1, len(heads) * len(z) // 2_000_000)):
+        angle = np.cumsum(block, axis=1)
+        base = (links[: n - 2] * np.exp(1j * angle)).sum(axis=1)
+        target = (z[None, :] - base[:, None]) * np.exp(-1j * angle[:, -1:])
+        first = np.full(target.shape, links[n - 2])
+        second = np.full(target.shape, links[n - 1])
+        for qa, qb in two_link_chain_angles(first, second, target):
+            out |= (np.isfinite(qb) & _inside(qa, *box[n - 2]) & _inside(qb, *box[n - 1])).any(axis=0)
+    return out
+
+
+def far_from_boundary(mask_fn, points, step):
+    """Points whose membership does not change within ``step`` in any of 8 directions."""
+    here = mask_fn(points)
+    same = np.ones(len(points), dtype=bool)
+    for angle in np.linspace(0, 2 * np.pi, 8, endpoint=False):
+        same &= mask_fn(points + step * np.array([np.cos(angle), np.sin(angle)])) == here
+    return same
+
+
+@pytest.mark.parametrize("make, samples, step", [(arm4, 200, 0.03), (arm5, 40, 0.06)])
+def test_w0_membership_equals_brute_force(make, samples, step):
+    arm = make()
+    limits = ftw.symmetric_limits(arm, [30] * arm.n)
+    points = np.random.default_rng(5).uniform(-arm.reach, arm.reach, (1500, 2))
+    exact = ftw.in_w0(arm, points, limits)
+    brute = brute_reach(arm.links, points, limits.array, samples)
+    # Sampling can only miss reachable points (brute ⊆ exact), and only near the boundary.
+    assert not (brute & ~exact).any()
+    keep = far_from_boundary(lambda p: ftw.in_w0(arm, p, limits), points, step)
+    assert keep.sum() > 1000 and exact.sum() > 100
+    assert (exact[keep] == brute[keep]).all()
+
+
+def brute_wi(arm, limits, joint, points, locks, samples):
+    """Brute force Wi: reachable (brute_reach of the chain with the joint held) at every lock angle."""
+    from ftw.kinematics import held_chain
+
+    box = np.delete(arm.physical.array, joint - 1, axis=0)
+    out = np.ones(len(points), dtype=bool)
+    for theta in np.linspace(*limits.array[joint - 1], locks):
+        chain, shift = held_chain(
+            arm.links.astype(complex)[None, :], np.zeros(1, complex), joint - 1, [theta]
+        )
+        moved = points + np.array([shift[0].real, shift[0].imag])
+        out &= brute_reach(chain[0], moved, box, samples)
+    return out
+
+
+@pytest.mark.parametrize("joint", [1, 2, 3, 4])
+def test_single_failure_membership_equals_brute_force(joint):
+    arm = arm4()
+    limits = ftw.symmetric_limits(arm, [30, 40, 35, 45])
+    points = np.random.default_rng(joint).uniform(-1.3, 1.3, (500, 2))
+    exact = ftw.in_wi(arm, points, limits, joint)
+    brute = brute_wi(arm, limits, joint, points, 13, 100)
+    keep = far_from_boundary(lambda p: ftw.in_wi(arm, p, limits, joint), points, 0.03)
+    assert keep.sum() > 250 and exact.sum() > 50
+    # A coarse brute force can miss a short run of bad lock angles or a thin reachable sliver:
+    # where it disagrees, a fine one must agree with the exact test.
+    differ = np.flatnonzero(keep & (exact != brute))
+    assert len(differ) <= 0.05 * keep.sum()
+    fine = brute_wi(arm, limits, joint, points[differ], 181, 300)
+    assert (fine == exact[differ]).all()
+
+
+def test_4r_without_limits_is_the_annulus():
+    inf = math.inf
+    links = [0.3, 0.5, 0.2, 0.25]
+    arm = ftw.Arm.from_degrees("free4", links, [-inf] * 4, [inf] * 4, [0, 0, 0, 0])
+    area = ftw.grid_areas(arm, arm.physical, resolution=300).A0max
+    outer, inner = sum(links), max(0.0, 2 * max(links) - sum(links))
+    exact = math.pi * (outer**2 - inner**2)
+    cell = 2 * arm.reach / 300
+    assert abs(area - exact) < 2 * math.pi * (outer + inner) * cell
+
+
+def test_a_frozen_last_joint_makes_the_3r_arm_with_a_longer_last_link():
+    # Joint 4 cannot move (physical and artificial range [0, 0]): links 3 and 4 are one 0.45 m link.
+    lower, upper, nominal = [-94, -143, -150, 0], [94, 143, 150, 0], [0, 90, 90, 0]
+    four = ftw.Arm.from_degrees("4r", [0.45, 0.5, 0.3, 0.15], lower, upper, nominal, failures=[1, 2, 3])
+    three = ftw.Arm.from_degrees("3r", [0.45, 0.5, 0.45], lower[:3], upper[:3], nominal[:3])
+    a4 = ftw.grid_areas(four, ftw.symmetric_limits(four, [24.4, 45.1, 40.9, 0]), resolution=120)
+    a3 = ftw.grid_areas(three, ftw.symmetric_limits(three, [24.4, 45.1, 40.9]), resolution=120)
+    assert (a4.A0, a4.AF, a4.A0max, a4.Ai[:3]) == (a3.A0, a3.AF, a3.A0max, a3.Ai)
+
+
+def test_the_generic_engine_agrees_with_the_3r_kernels():
+    import importlib
+
+    m = importlib.import_module("ftw.membership")
+
+    limits = ftw.symmetric_limits(PA10, [24.4, 45.1, 40.9])
+    points = np.random.default_rng(9).uniform(-1.4, 1.4, (4000, 2))
+    z = points[:, 0] + 1j * points[:, 1]
+    for joint in range(3):
+        box = limits.array if joint == 0 else m._wi_limits(PA10, limits.array, joint)
+        fast = feasible_intervals(PA10, points, joint, box)
+        generic = m.JointIntervals(*m._generic_chunk(PA10.links, z, joint, box, box[joint]), box[joint])
+        lo, hi = box[joint]
+        want = fast.meets(lo, hi) if joint == 0 else fast.covers(lo, hi)
+        got = generic.meets(lo, hi) if joint == 0 else generic.covers(lo, hi)
+        assert (want == got).all()
+
+
+def test_a_4r_sweep_equals_its_designs_one_at_a_time():
+    arm = ftw.preset("planar4r")
+    result = ftw.sweep(arm, [[10, 20], [10, 20], [15], [10, 25]], resolution=50, workers=1)
+    assert result.designs.shape == (8, 4) and result.areas.shape == (8, 6)
+    for k in (0, 3, 7):
+        one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=50)
+        assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
+
+
+@given(
+    links=st.lists(st.floats(0.15, 0.6), min_size=4, max_size=5),
+    widths=st.lists(st.floats(5, 40), min_size=5, max_size=5),
+    grow=st.integers(0, 4),
+)
+def test_invariants_on_random_arms(links, widths, grow):
+    n = len(links)
+    arm = ftw.Arm.from_degrees("r", links, [-150] * n, [150] * n, [0] + [35] * (n - 1))
+    small = ftw.symmetric_limits(arm, widths[:n])
+    bigger = np.array(widths[:n])
+    bigger[grow % n] += 10
+    large = ftw.symmetric_limits(arm, bigger)
+    points = np.random.default_rng(n).uniform(-arm.reach, arm.reach, (300, 2))
+    m_small = ftw.membership(arm, points, small)
+    m_large = ftw.membership(arm, points, large)
+    assert not (m_small.wf & ~m_small.w0).any()  # WF ⊆ W0
+    assert not (m_small.w0 & ~m_large.w0).any()  # W0 grows with the artificial box
+    assert not (m_large.wi & ~m_small.wi).any()  # Wi shrinks as [a_i, ā_i] grows
+
+
+@pytest.mark.parametrize(
+    "argv, name",
+    [
+        (["area", "--robot", "planar4r", "--dtheta", "20", "20", "20"], "--dtheta"),
+        (
+            ["area", "--robot", "planar4r", "--dtheta", "20", "20", "20", "20", "--tolerate", "0"],
+            "--tolerate",
+        ),
+        (
+            ["area", "--robot", "planar4r", "--dtheta", "20", "20", "20", "20", "--tolerate", "3"],
+            "--tolerate",
+        ),
+        (["area", "--robot", "planar4r", "--dtheta", "20", "20", "20", "20", "--fail", "5"], "--fail"),
+        (["area", "--robot", "planar4r", "--lower", "0", "0", "0", "--upper", "1", "1", "1", "1"], "--lower"),
+    ],
+)
+def test_bad_nr_invocations(capsys, argv, name):
+    from common import run_cli
+
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 2 and name in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("links", [[1.0], [0.1] * 9, [0.5, 0.0, 0.5, 0.5]])
+def test_arm_size_and_zero_links_are_refused(links):
+    n = len(links)
+    with pytest.raises(ftw.FtwInputError) as info:
+        ftw.Arm.from_degrees("x", links, [-90] * n, [90] * n, [0] * n)
+    assert info.value.argument == "links"
+
+
+def test_several_simultaneous_failures_are_refused_not_guessed():
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    with pytest.raises(ftw.FtwInputError) as info:
+        ftw.in_wf(arm, [[0.5, 0.5]], ftw.symmetric_limits(arm, [20] * 4))
+    assert info.value.argument == "tolerate"
+    assert len(arm.failure_sets()) == 6
