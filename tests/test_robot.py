@@ -34,7 +34,7 @@ def test_robot_file_round_trip(tmp_path):
         ("links = [1, 2, 3]\n", "missing key"),
         ('links = [1, "a", 3]\nlower=[-1,-1,-1]\nupper=[1,1,1]\nnominal=[0,0,0]\n', "numbers"),
         ("links = [1, 0, 3]\nlower=[-1,-1,-1]\nupper=[1,1,1]\nnominal=[0,0,0]\n", "> 0"),
-        ("links = [1, 1, 3]\nlower=[-1,-1,-1]\nupper=[1,-2,1]\nnominal=[0,0,0]\n", "below"),
+        ("links = [1, 1, 3]\nlower=[-1,-1,-1]\nupper=[1,-2,1]\nnominal=[0,0,0]\n", "must not exceed"),
         ("links = [1, 1, 3]\nlower=[-1,-1,-1]\nupper=[1,1,1]\nnominal=[0,5,0]\n", "nominal"),
         ("links = [1, 1, 3\n", "TOML"),
         ("links = [1, 1, 1]\nlower=[-1,-1,-1]\nupper=[1,1,1]\nnominal=[0,0,0]\nspeed=3\n", "unknown key"),
