@@ -3,8 +3,8 @@
 The subpackage of area methods was called ``ftw.areas``, which clashed with the function
 :func:`ftw.areas`: ``import ftw.areas as m`` gave the function.  It is now
 :mod:`ftw.measure`; importing ``ftw.areas.<module>`` still works, warns, and gives the same
-module objects as ``ftw.measure.<module>`` (so classes compare equal).  The alias module is
-callable like the function it would otherwise hide.
+module objects as ``ftw.measure.<module>`` (so classes compare equal), while ``ftw.areas``
+stays the function (its signature, docstring and pickling untouched).
 """
 
 from __future__ import annotations
@@ -27,32 +27,23 @@ def _warn(name: str) -> None:
     )
 
 
-class _AreasAlias(types.ModuleType):
-    """``ftw.areas`` as a module: forwards to ftw.measure, and calls :func:`ftw.areas`."""
-
-    def __call__(self, *args, **kwargs):
-        from ftw.measure import areas
-
-        return areas(*args, **kwargs)
-
-    def __getattr__(self, name):
-        if name.startswith("__"):
-            raise AttributeError(name)
-        _warn(f"{_OLD}.{name}")
-        return getattr(importlib.import_module(_NEW), name)
-
-
 class _Loader(importlib.abc.Loader):
+    """``ftw.areas`` is the function :func:`ftw.areas` itself; ``ftw.areas.<module>`` the new module."""
+
     def create_module(self, spec):
-        if spec.name == _OLD:
-            module = _AreasAlias(_OLD, "deprecated alias of ftw.measure")
-            module.__path__ = []
-            return module
-        _warn(spec.name)
-        return importlib.import_module(_NEW + spec.name[len(_OLD) :])
+        return types.ModuleType(spec.name)  # a placeholder: exec_module puts the real object in place
 
     def exec_module(self, module):
-        pass
+        name = module.__name__
+        if name == _OLD:
+            from ftw.measure import areas
+
+            areas.__path__ = []  # lets the import system look up ftw.areas.<module> through us
+            areas.__spec__ = module.__spec__
+            sys.modules[name] = areas  # so `import ftw.areas...` leaves ftw.areas the function
+            return
+        _warn(name)
+        sys.modules[name] = importlib.import_module(_NEW + name[len(_OLD) :])
 
 
 class _Finder(importlib.abc.MetaPathFinder):

@@ -22,7 +22,6 @@ import hashlib
 import json
 import os
 import stat
-import tempfile
 from pathlib import Path
 
 from ftw._validation import FtwInputError
@@ -68,12 +67,31 @@ def _reason(error: OSError) -> str:
     return error.strerror or error.__class__.__name__
 
 
+def _check_name_length(path: Path, argument: str, extra: int = 0) -> None:
+    try:
+        most = os.pathconf(
+            next((p for p in [path.parent, *path.parents] if p.exists()), Path(".")), "PC_NAME_MAX"
+        )
+    except (OSError, ValueError):
+        most = 255
+    if len(os.fsencode(path.name)) + extra > most:
+        raise FtwInputError(
+            argument, f"the file name is too long ({len(path.name)} characters; at most {most - extra})"
+        )
+
+
 def check_output_path(path, argument: str) -> Path:
     """Refuse an empty path, a folder, or a path whose parent is a file, before any work."""
     text = os.fspath(path) if path is not None else ""
     if not text.strip():
         raise FtwInputError(argument, "expected a file name, got an empty path")
     path = Path(os.path.realpath(text))
+    # room for the ".partial" journal folder and the ".json" twin beside a sweep's CSV
+    _check_name_length(path, argument, extra=len(".partial"))
+    if path.name == MANIFEST or path.with_suffix(".json").name == MANIFEST:
+        raise FtwInputError(
+            argument, f"{MANIFEST} is ftw's record of the files it wrote; choose another name"
+        )
     if path.is_dir():
         raise FtwInputError(argument, f"{text} is a folder; give a file name")
     for parent in path.parents:
@@ -120,15 +138,14 @@ def atomic_write(path, mode: str = "w", *, argument: str = "out", **kwargs):
         raise FtwInputError(argument, f"{shown} is a folder; give a file name")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        # A short name of its own (a long target name plus a suffix could exceed NAME_MAX), created
+        # with mode 0666 so that the kernel applies the umask (no process-wide umask call).
+        temporary = _temporary(target)
     except OSError as error:
         raise FtwInputError(argument, f"cannot write {shown} ({_reason(error)})") from None
-    os.close(handle)
     try:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.chmod(temporary, stat.S_IMODE(os.stat(target).st_mode))
-        except FileNotFoundError:
-            os.chmod(temporary, umask_mode())
         with open(temporary, mode, **kwargs) as file:
             yield file
             file.flush()
@@ -142,6 +159,17 @@ def atomic_write(path, mode: str = "w", *, argument: str = "out", **kwargs):
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+def _temporary(target: Path) -> Path:
+    for _ in range(100):
+        path = target.parent / f".ftw-{os.urandom(6).hex()}.tmp"
+        try:
+            os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+        except FileExistsError:
+            continue
+        return path
+    raise FileExistsError(f"no free temporary name in {target.parent}")
 
 
 @contextlib.contextmanager
@@ -171,9 +199,29 @@ def _sha256(path: Path) -> str:
 def _read_manifest(folder: Path) -> dict:
     try:
         data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, UnicodeDecodeError):
         return {}
-    return data.get("files", {}) if isinstance(data, dict) else {}
+    if not isinstance(data, dict) or data.get("written_by") != "ftw":
+        return {}
+    files = data.get("files", {})
+    return files if isinstance(files, dict) else {}
+
+
+def _check_manifest(folder: Path, argument: str) -> None:
+    """Refuse a folder whose manifest ftw could not keep: not ftw's, or not writable."""
+    path = folder / MANIFEST
+    if path.is_dir() or (path.exists() and not _is_ftw_manifest(path)):
+        raise FtwInputError(
+            argument, f"{path} is not ftw's record of its files; move it away (ftw keeps that name for it)"
+        )
+
+
+def _is_ftw_manifest(path: Path) -> bool:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError):
+        return False
+    return isinstance(data, dict) and data.get("written_by") == "ftw"
 
 
 class OutputGuard:
@@ -208,7 +256,10 @@ class OutputGuard:
         for path in paths:
             shown = os.fspath(path)
             real = Path(os.path.realpath(shown))
-            if is_special(real) or not real.exists():
+            if is_special(real):
+                continue
+            _check_manifest(real.parent, self.argument)
+            if not real.exists():
                 continue
             if real.is_dir():
                 raise FtwInputError(self.argument, f"{shown} is a folder; give a file name")
@@ -240,5 +291,8 @@ class OutputGuard:
                 files[real.name] = {"config": self.config, "sha256": digest}
                 with atomic_write(real.parent / MANIFEST, argument=self.argument) as file:
                     json.dump({"written_by": "ftw", "files": files}, file, indent=1, sort_keys=True)
-        except OSError as error:
-            raise FtwInputError(self.argument, f"cannot record {path} ({_reason(error)})") from None
+        except (OSError, FtwInputError) as error:
+            # The file itself is written and whole; only the record failed.  Say so and go on.
+            from ftw._validation import warn
+
+            warn(f"{self.argument}: wrote {path} but could not record it in {MANIFEST} ({error})")

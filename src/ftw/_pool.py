@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 
-__all__ = ["worker_pool"]
+__all__ = ["terminate", "worker_pool"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -31,6 +31,7 @@ def _watch_parent(parent: int) -> None:
 
 def _initialise(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, inherited by fork
     if sys.platform.startswith("linux"):
         with contextlib.suppress(Exception):
             import ctypes
@@ -67,8 +68,7 @@ def worker_pool(workers: int):
 
 def terminate(pool) -> None:
     """Cancel queued work and kill the workers now (they hold no state worth keeping)."""
-    processes = list(getattr(pool, "_processes", None) or {})
-    processes = [pool._processes[pid] for pid in processes] if processes else []
+    processes = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         with contextlib.suppress(Exception):

@@ -171,10 +171,15 @@ def check_workers(workers, *, work: int | None = None, argument: str = "workers"
     """Processes to use: default every core; never more than the pieces of ``work`` to share."""
     import os
 
+    cores = os.cpu_count() or 1
     if workers is None:
-        workers = os.cpu_count() or 1
+        workers = cores
     else:
         workers = check_integer(workers, argument, minimum=1)
+        if workers > 4 * cores:
+            message = f"{workers} processes on {cores} cores would only wait on each other; using {cores}"
+            warn(f"{argument}: {message}")
+            workers = cores
     if work is not None:
         workers = max(1, min(workers, int(work)))
     return workers

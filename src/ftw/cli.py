@@ -6,6 +6,7 @@ every user error becomes one line on stderr and exit status 2.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
@@ -31,8 +32,24 @@ _OPTION_NAMES = {
 
 
 def _fail(message: str, status: int = 2):
-    click.echo(f"ftw: error: {_one_line(message)}", err=True)
+    with contextlib.suppress(OSError, ValueError):
+        click.echo(f"ftw: error: {_one_line(message)}", err=True)
     sys.exit(status)
+
+
+def _strict(value):
+    """JSON has no NaN or Infinity: an undefined ratio, or a free joint's infinite limit, is null."""
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict(v) for v in value]
+    return value
+
+
+def _json(value, indent=2) -> str:
+    return json.dumps(_strict(value), indent=indent, allow_nan=False)
 
 
 def _one_line(text) -> str:
@@ -157,7 +174,14 @@ def _load_robot(robot, robot_file, tolerate=None):
 
     if robot and robot_file:
         raise FtwInputError("robot", "give --robot or --robot-file, not both")
-    arm = load_arm(robot_file) if robot_file else preset(robot or "pa10")
+    if robot is not None and not robot.strip():
+        raise FtwInputError("robot", "expected a preset name (see `ftw robots`), got an empty string")
+    try:
+        arm = load_arm(robot_file) if robot_file else preset(robot or "pa10")
+    except FtwInputError as error:
+        if robot_file:
+            raise FtwInputError("robot_file", str(error)) from None
+        raise
     if tolerate is not None:
         arm = arm.with_tolerance(tolerate)
     return arm
@@ -171,11 +195,13 @@ def _load_limits(arm, dtheta, lower, upper):
     if dtheta is not None:
         return symmetric_limits(arm, dtheta)
     if lower is None or upper is None:
-        raise FtwInputError("dtheta", "give Δθ as three numbers in degrees, or both --lower and --upper")
+        raise FtwInputError("dtheta", f"give Δθ as {arm.n} numbers in degrees, or both --lower and --upper")
     try:
-        return Limits(arm, np.radians(lower), np.radians(upper))
+        return Limits.from_degrees(arm, lower, upper)
     except FtwInputError as error:
-        raise FtwInputError("lower", str(error).removeprefix("limits: ")) from None
+        if error.argument in ("lower", "upper"):
+            raise
+        raise FtwInputError("lower", f"(with --upper) {error.message}") from None
 
 
 def _failures(arm, fail):
@@ -317,7 +343,7 @@ def area(robot, robot_file, dtheta, lower, upper, fail, tolerate, method, resolu
     out = result.to_dict()
     out.update({"robot": arm.to_dict(), "limits": limits.to_dict(), "failures": list(failures)})
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(_json(out, indent=2))
     else:
         click.echo(_area_table(out))
 
@@ -384,7 +410,7 @@ def boundary(robot, robot_file, dtheta, lower, upper, fail, tolerate, as_json, p
                 "areas": {name: part.area for name, part in parts.items()},
             }
         )
-        click.echo(json.dumps(out, indent=2))
+        click.echo(_json(out, indent=2))
     else:
         click.echo(f"failure set {_set_text(failures)}")
         click.echo(_boundary_tables(out))
@@ -450,7 +476,7 @@ def segment(robot, robot_file, through, samples, as_json, plot, force):
         guard = _plot_guard(plot, ["fig4_pareto_segment"], [arm.to_dict(), through, samples], force)
     report = boundary_changes(arm, through, samples=samples, argument="through")
     if as_json:
-        click.echo(json.dumps(report.to_dict(), indent=2))
+        click.echo(_json(report.to_dict(), indent=2))
     else:
         click.echo(f"path through {len(through)} designs, {samples} samples; A0max = {report.A0max:.6f} m^2")
         counts = report.signatures
@@ -643,7 +669,7 @@ def pareto(sweep_file, as_json):
 
     rows = read_sweep(sweep_file).pareto_rows()
     if as_json:
-        click.echo(json.dumps(rows, indent=2))
+        click.echo(_json(rows, indent=2))
         return
     click.echo(f"{'d1':>6}{'d2':>6}{'d3':>6}{'A0':>10}{'AF':>10}{'A0/A0max':>10}{'AF/A0':>10}")
     for row in rows:
@@ -791,7 +817,7 @@ def design(
     if as_json:
         out = result.to_dict()
         out["task_points"] = len(points)
-        click.echo(json.dumps(out, indent=2))
+        click.echo(_json(out, indent=2))
         return
     click.echo(
         f"task: {_plural(len(points), 'point')}; {result.covering} of {_plural(result.designs, 'design')} "
@@ -858,7 +884,7 @@ def manifold(robot, robot_file, point, dtheta, lower, upper, fail, tolerate, plo
         out["failures"] = list(failures)
         out["membership"] = explain_point(arm, point, limits, failures=failures)
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(_json(out, indent=2))
     else:
         click.echo(
             f"x = ({point[0]:g}, {point[1]:g}) m: {_plural(len(manifolds), 'self-motion manifold')}"
@@ -918,9 +944,7 @@ def check(robot, robot_file, dtheta, lower, upper, fail, tolerate, points, as_js
         for k, p in enumerate(xy)
     ]
     if as_json:
-        click.echo(
-            json.dumps({"failures": list(failures), "limits": limits.to_dict(), "points": rows}, indent=2)
-        )
+        click.echo(_json({"failures": list(failures), "limits": limits.to_dict(), "points": rows}, indent=2))
         return
     click.echo(f"failure set {_set_text(failures)}")
     click.echo(f"{'x':>10}{'y':>10}  W0  W1  W2  W3  WF")
@@ -1035,7 +1059,7 @@ def optimize(
     if lattice is not None:
         out["comparison"] = compare_fronts(result.objectives, lattice.objectives)
     if as_json:
-        click.echo(json.dumps(out, indent=2))
+        click.echo(_json(out, indent=2))
         return
     kind = "asymmetric [a_i, ā_i]" if asymmetric else "symmetric Δθ"
     click.echo(
@@ -1073,7 +1097,8 @@ _short_helps()
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    click.echo(f"ftw: warning: {_one_line(message)}", err=True)
+    with contextlib.suppress(OSError, ValueError):  # an unwritable stderr must not change the result
+        click.echo(f"ftw: warning: {_one_line(message)}", err=True)
 
 
 def _quiet_stdout() -> None:
@@ -1103,9 +1128,11 @@ def _install_signal_handlers():
     previous = {}
     for signum in (signal.SIGINT, signal.SIGTERM):
         try:
+            if signal.getsignal(signum) is signal.SIG_IGN:
+                continue  # ignored by whoever started us (`ftw ... &` in a script): keep it so
             previous[signum] = signal.signal(signum, _stop)
         except ValueError:  # not the main thread (an embedding program): leave signals alone
-            return {}
+            return previous
     return previous
 
 
@@ -1114,6 +1141,9 @@ def main(argv=None):
     import signal
 
     argv = _gather_argv(list(sys.argv[1:] if argv is None else argv))
+    for name in ("stdout", "stderr"):  # a closed stream (`ftw ... >&-`): nobody reads it
+        if getattr(sys, name) is None:
+            setattr(sys, name, open(os.devnull, "w"))  # noqa: SIM115 - lives as long as the process
     previous = _install_signal_handlers()
     try:
         return _main(argv)
@@ -1130,9 +1160,9 @@ def _main(argv):
             try:
                 cli.main(args=argv, prog_name="ftw", standalone_mode=False)
             except SystemExit as error:
-                # click's only sys.exit in this mode: stdout is a closed pipe (`ftw pareto | head`).
-                # The reader had what it wanted, so that is a success, not an error.
-                if error.code == 1:
+                # click exits 1 when stdout is a closed pipe (`ftw pareto | head`), after wrapping
+                # it; the reader had what it wanted, so that is a success, not an error.
+                if error.code == 1 and "PacifyFlushWrapper" in type(sys.stdout).__name__:
                     _quiet_stdout()
                     sys.exit(0)
                 raise
@@ -1144,7 +1174,11 @@ def _main(argv):
 
             terminated = isinstance(error, _Stopped) and error.signum == signal.SIGTERM
             word = "terminated" if terminated else "interrupted"
-            click.echo(f"ftw: {word}; rerun the same command to resume", err=True)
+            resumable = any(a in ("sweep", "reproduce") for a in argv[:1])
+            with contextlib.suppress(OSError, ValueError):
+                click.echo(
+                    f"ftw: {word}" + ("; rerun the same command to resume" if resumable else ""), err=True
+                )
             sys.exit(143 if terminated else 130)
         except click.UsageError as error:
             if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
@@ -1162,7 +1196,7 @@ def _main(argv):
             _quiet_stdout()
             sys.exit(0)
         except OSError as error:
-            if error.errno in (errno.ENOSPC, errno.EIO, errno.EBADF, errno.EDQUOT):
+            if error.filename is None and error.errno in (errno.ENOSPC, errno.EIO, errno.EBADF, errno.EDQUOT):
                 _quiet_stdout()
                 _fail(f"cannot write to standard output ({error.strerror})")
             raise

@@ -78,6 +78,7 @@ def read_points(path, *, argument: str = "task") -> np.ndarray:
 
 def check_task_reach(arm: Arm, points, argument: str = "task") -> None:
     """Refuse at once a task that reaches beyond the arm (no design could ever cover it)."""
+    points = check_points(points, argument)
     distance = float(np.hypot(points[:, 0], points[:, 1]).max())
     if distance > arm.reach * (1 + 1e-12):
         raise FtwInputError(
@@ -235,6 +236,7 @@ def design_for_task(
     failures = failure_set(arm, failures)
     if lattice is not None and limits is not None:
         raise FtwInputError("limits", "give a lattice or a list of limits, not both")
+    lattice = None if lattice is None else Lattice.coerce(lattice)
     check_task_reach(arm, task)
     rule = (
         "largest min(A0/A0max, AF/A0)"

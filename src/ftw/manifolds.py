@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ftw._validation import check_finite_array
+from ftw._validation import check_arm, check_finite_array
 from ftw.robot import Arm
 
 __all__ = ["Manifold", "self_motion_manifolds"]
@@ -95,6 +95,7 @@ def self_motion_manifolds(arm: Arm, point, *, samples: int = 721) -> list[Manifo
     >>> len(self_motion_manifolds(preset("pa10"), [0.3, 0.0]))
     2
     """
+    check_arm(arm)
     x, y = check_finite_array(point, "point", shape=(2,))
     l1, l2, l3 = (float(v) for v in arm.links)
     z = complex(x, y)

@@ -504,8 +504,10 @@ def w0_distance_table(arm: Arm, points, dtheta2, dtheta3, *, dtheta1_max) -> np.
     -------
     (N, K2, K3) array
     """
-    values2 = np.sort(np.asarray(dtheta2, dtype=float))
-    values3 = np.sort(np.asarray(dtheta3, dtype=float))
+    check_arm(arm)
+    points = check_points(points)
+    values2 = np.sort(check_finite_array(dtheta2, "dtheta2", shape=(-1,), nonnegative=True))
+    values3 = np.sort(check_finite_array(dtheta3, "dtheta3", shape=(-1,), nonnegative=True))
     centre = arm.nominal
     window = np.array([centre[0] - dtheta1_max, centre[0] + dtheta1_max])
     z = _as_complex(np.asarray(points, dtype=float).reshape(-1, 2))

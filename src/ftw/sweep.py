@@ -25,7 +25,14 @@ import numpy as np
 
 from ftw._io import OutputGuard, atomic_write, check_output_path, config_key, is_special
 from ftw._pool import worker_pool
-from ftw._validation import FtwInputError, check_arm, check_choice, check_finite_array, check_workers
+from ftw._validation import (
+    FtwInputError,
+    check_arm,
+    check_choice,
+    check_finite_array,
+    check_points,
+    check_workers,
+)
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
 from ftw.membership import (
@@ -220,9 +227,9 @@ class SweepResult:
 
     @property
     def objectives(self) -> np.ndarray:
-        """(n, 2) array: A0/A0max and AF/A0 (0 where A0 = 0)."""
+        """(n, 2) array: A0/A0max and AF/A0 (NaN, undefined, where A0 = 0: never Pareto optimal)."""
         a0, af = self.areas[:, 0], self.areas[:, 1]
-        ratio = np.divide(af, a0, out=np.zeros_like(af), where=a0 > 0)
+        ratio = np.divide(af, a0, out=np.full_like(af, np.nan), where=a0 > 0)
         return np.stack([a0 / self.A0max if self.A0max > 0 else np.zeros_like(a0), ratio], axis=1)
 
     @property
@@ -291,8 +298,23 @@ class SweepResult:
         if twin is None:
             return [shown]
         with guard.write(twin) as file:
-            json.dump({"meta": self.meta, "designs": rows}, file, indent=1)
+            json.dump(_strict({"meta": self.meta, "designs": rows}), file, indent=1, allow_nan=False)
         return [shown, twin]
+
+
+def _strict(value):
+    """JSON has no NaN: an unresolved area or an undefined ratio is null (read back as NaN)."""
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict(v) for v in value]
+    return value
+
+
+def _number(value) -> float:
+    return float("nan") if value is None else float(value)
 
 
 def read_sweep(path) -> SweepResult:
@@ -341,21 +363,36 @@ def read_sweep(path) -> SweepResult:
         missing = [c for c in columns(max(n, 3))[: 2 * max(n, 3) + 3] if c not in rows[0]]
         if missing:
             raise ValueError(f"missing column(s) {', '.join(missing)}")
-        designs = np.array([[float(r[f"d{j}"]) for j in range(1, n + 1)] for r in rows])
+        designs = np.array([[_number(r[f"d{j}"]) for j in range(1, n + 1)] for r in rows])
         areas = np.array(
-            [[float(r[c]) for c in ["A0", "AF", *[f"A{j}" for j in range(1, n + 1)]]] for r in rows]
+            [[_number(r[c]) for c in ["A0", "AF", *[f"A{j}" for j in range(1, n + 1)]]] for r in rows]
         )
         a0max = float(rows[0]["A0max"])
         limits = None
         if all(c in rows[0] for c in limit_columns(n)):
-            flat = np.array([[float(r[c]) for c in limit_columns(n)] for r in rows])
+            flat = np.array([[_number(r[c]) for c in limit_columns(n)] for r in rows])
             limits = np.stack([flat[:, :n], flat[:, n:]], axis=2)
+        flags = {str(r.get("pareto", "false")).lower() for r in rows}
+        if not flags <= {"true", "false"}:
+            raise ValueError(f"pareto must be true or false, got {sorted(flags - {'true', 'false'})[0]!r}")
     except (ValueError, KeyError, TypeError, AttributeError) as error:
         raise FtwInputError(argument, f"not an ftw sweep file ({error})") from None
     # NaN areas mark designs an exact sweep could not resolve; anything else must be finite.
     described = np.isfinite(designs).all() if limits is None else np.isfinite(limits).all()
     if not (described and np.isfinite(a0max) and not np.isinf(areas).any()):
         raise FtwInputError(argument, "not an ftw sweep file (non-finite values)")
+    known = areas[np.isfinite(areas)]
+    tolerance = 1e-9 * max(1.0, a0max)
+    a0, af = areas[:, 0], areas[:, 1]
+    if (
+        not 0 < a0max < 1e13
+        or (known < 0).any()
+        or (a0 > a0max + tolerance).any()
+        or (af > a0 + tolerance).any()
+    ):
+        raise FtwInputError(
+            argument, "not an ftw sweep file (areas must satisfy 0 <= AF <= A0 <= A0max, with A0max > 0)"
+        )
     return SweepResult(designs, areas, a0max, meta, limits)
 
 
@@ -367,7 +404,12 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
     counting runs with a difference array costs O(points x (Δθ2 ... Δθn) combinations) instead of
     a boolean per point and design.
     """
+    check_arm(arm)
+    failures = failure_set(arm, failures)
+    points = check_points(points)
     n = arm.n
+    if len(axes_radians) != n:
+        raise FtwInputError("axes_radians", f"give one axis per joint ({n}), got {len(axes_radians)}")
     sizes = [len(axis) for axis in axes_radians]
     n1, rest = sizes[0], sizes[1:]
     table = _w0_table(arm, points, axes_radians)  # (N, K2, ..., Kn)
@@ -441,14 +483,18 @@ class _Journal:
     The folder holds ``ftw-journal.json`` (the configuration it belongs to), ``chunk-NNNNN.npz``
     files (each stamped with that configuration too) and ``lock``, which the sweep that owns
     the folder holds with ``flock`` while it runs: a second process with the same output is
-    refused.  Only files of these names are ever deleted, and a folder holding anything else is
-    refused rather than touched.
+    refused.  Only ftw's own files are ever deleted: a folder holding anything else, or
+    journal-named files without ftw's stamp, is refused rather than touched.
     """
+
+    _LOCK_TEXT = "ftw sweep lock\n"
 
     def __init__(self, folder, key: str, meta: dict, *, force: bool = False, argument: str = "out"):
         self.folder = Path(folder) if folder is not None else None
         self.key = key
         self._lock = None
+        self._saved = 0
+        self.argument = argument
         if self.folder is None:
             return
         shown = str(self.folder)
@@ -456,23 +502,23 @@ class _Journal:
             raise FtwInputError(argument, f"{shown} exists and is not an ftw journal folder; move it away")
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
+            names = os.listdir(self.folder)
         except OSError as error:
-            raise FtwInputError(argument, f"cannot create {shown} ({error.strerror})") from None
-        foreign = sorted(name for name in os.listdir(self.folder) if not _JOURNAL_FILE.match(name))
+            raise FtwInputError(argument, f"cannot use {shown} ({error.strerror})") from None
+        stamp = self.folder / _JOURNAL_MARK
+        found = self._stamp(stamp)
+        foreign = sorted(name for name in names if not _JOURNAL_FILE.fullmatch(name))
+        if found is None:
+            # No ftw stamp: only an empty folder or ftw's own lock file may be taken over.
+            foreign += [name for name in names if _JOURNAL_FILE.fullmatch(name) and not self._ours(name)]
         if foreign:
             raise FtwInputError(
                 argument,
-                f"{shown} holds files ftw did not write ({', '.join(foreign[:3])}); move them away "
+                f"{shown} holds files ftw did not write ({', '.join(sorted(foreign)[:3])}); move them away "
                 "(ftw only deletes its own journal files)",
             )
         self._lock = self._acquire(argument)
-        stamp = self.folder / _JOURNAL_MARK
-        try:
-            found = json.loads(stamp.read_text(encoding="utf-8")).get("key")
-        except FileNotFoundError:
-            found = None
-        except (OSError, ValueError, AttributeError):
-            found = "unreadable"
+        found = self._stamp(stamp)  # again, now that the folder is ours
         if found not in (None, key):
             if not force:
                 self.close()
@@ -486,26 +532,62 @@ class _Journal:
             with atomic_write(stamp, argument=argument) as file:
                 json.dump({"written_by": "ftw", "key": key, "meta": meta}, file)
 
+    @staticmethod
+    def _stamp(path):
+        """The key in an ftw journal stamp; None if there is no stamp; raises if it is not ftw's."""
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError, UnicodeDecodeError):
+            return "not ftw's"
+        if not isinstance(data, dict) or data.get("written_by") != "ftw":
+            return "not ftw's"
+        return data.get("key")
+
+    def _ours(self, name: str) -> bool:
+        if name != "lock":
+            return False
+        try:
+            return (self.folder / name).read_text(encoding="utf-8") in ("", self._LOCK_TEXT)
+        except (OSError, UnicodeDecodeError):
+            return False
+
     def _acquire(self, argument):
         try:
             import fcntl
         except ImportError:  # pragma: no cover
             return None
-        handle = open(self.folder / "lock", "a")  # noqa: SIM115 - held until close()
-        try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
+        path = self.folder / "lock"
+        for _ in range(5):
+            try:
+                handle = open(path, "a+", encoding="utf-8")  # noqa: SIM115 - held until close()
+            except OSError as error:
+                raise FtwInputError(argument, f"cannot lock {path} ({error.strerror})") from None
+            try:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                handle.close()
+                raise FtwInputError(
+                    argument,
+                    f"another ftw process is writing this output ({self.folder} is locked); wait for "
+                    "it to finish or choose another --out",
+                ) from None
+            try:
+                same = os.fstat(handle.fileno()).st_ino == os.stat(path).st_ino
+            except OSError:
+                same = False
+            if same:  # not a lock file another process has just removed
+                if os.fstat(handle.fileno()).st_size == 0:
+                    handle.write(self._LOCK_TEXT)
+                    handle.flush()
+                return handle
             handle.close()
-            raise FtwInputError(
-                argument,
-                f"another ftw process is writing this output ({self.folder} is locked); wait for it "
-                "to finish or choose another --out",
-            ) from None
-        return handle
+        raise FtwInputError(argument, f"cannot lock {path}: it keeps being replaced")
 
     def _clear(self) -> None:
         for path in self.folder.iterdir():
-            if path.name != "lock" and _JOURNAL_FILE.match(path.name):
+            if path.name != "lock" and _JOURNAL_FILE.fullmatch(path.name):
                 path.unlink(missing_ok=True)
 
     def load(self, chunk: int):
@@ -520,17 +602,22 @@ class _Journal:
                     return None
                 full = data["full"]
                 return data["counts"], int(full) if full.dtype.kind in "iu" else float(full)
-        except (OSError, ValueError, KeyError):
+        except Exception:  # noqa: BLE001 - a damaged chunk is simply computed again
             return None
 
     def save(self, chunk: int, result) -> None:
         if self.folder is None:
             return
-        with atomic_write(self.folder / f"chunk-{chunk:05d}.npz", "wb") as file:
+        with atomic_write(self.folder / f"chunk-{chunk:05d}.npz", "wb", argument=self.argument) as file:
             np.savez(file, counts=result[0], full=result[1], key=self.key)
+        self._saved += 1
 
-    def close(self) -> None:
+    def close(self, *, failed: bool = False) -> None:
         """Let go of the lock (the journal stays for a later run to resume)."""
+        if failed and self.folder is not None and self._lock is not None:
+            if not any(p.name.startswith("chunk-") for p in self.folder.iterdir()):
+                self.remove()  # nothing finished: leave no empty journal behind
+                return
         if self._lock is not None:
             self._lock.close()
             self._lock = None
@@ -539,10 +626,12 @@ class _Journal:
         """Delete the journal's own files and, if then empty, its folder."""
         if self.folder is None:
             return
-        self._clear()
         with contextlib.suppress(OSError):
+            self._clear()
             (self.folder / "lock").unlink()
-        self.close()
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
         with contextlib.suppress(OSError):
             self.folder.rmdir()
 
@@ -604,7 +693,7 @@ def sweep(
     method = check_choice(method, Method, "method")
     failures = failure_set(arm, failures)
     if workers is not None:
-        check_workers(workers)
+        workers = check_workers(workers)
     if isinstance(scheduler, str) and not scheduler.strip():
         raise FtwInputError("scheduler", "expected an address such as tcp://127.0.0.1:8786")
     meta, lattice, designs, limits_rad, grid = _configuration(
@@ -628,9 +717,7 @@ def sweep(
             meta["unresolved"] = [limits_deg[k].tolist() for k in unresolved]
             result = SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg)
         else:
-            share = min(check_workers(workers), os.cpu_count() or 1)
-            n_chunks = max(4 * share, -(-len(grid.points) // 8192))
-            chunks = np.array_split(np.arange(len(grid.points)), n_chunks)
+            chunks = np.array_split(np.arange(len(grid.points)), meta["chunks"])
             if limits is None:
                 axes = [np.radians(axis) for axis in lattice.axes]
                 tasks = [(lattice_counts, (arm, grid.points[c], axes, failures)) for c in chunks]
@@ -644,6 +731,9 @@ def sweep(
             result.paths = targets.write(result)
         book.remove()
         return result
+    except BaseException:
+        book.close(failed=True)
+        raise
     finally:
         book.close()
 
@@ -671,6 +761,9 @@ def _configuration(arm, lattice, limits, method, resolution, failures):
         grid = make_grid(arm, resolution)
         meta["resolution"] = grid.resolution
         meta["cell"] = grid.cell
+        # How the grid is cut into journalled chunks: fixed by the grid alone (never by the
+        # number of workers), so that a resumed sweep reads each chunk as the same points.
+        meta["chunks"] = max(8, -(-len(grid.points) // 8192))
     meta["config_key"] = config_key(meta)
     return meta, lattice, designs, limits_rad, grid
 
@@ -709,7 +802,8 @@ class _Outputs:
             )
         self.guard = OutputGuard(key, force=force, argument="out")
         self.guard.check(*self.paths)
-        self.journal = None if self.special else self.shown.with_name(self.shown.name + ".partial")
+        # Beside the real file: two names for one output (a symlink) share one journal and lock.
+        self.journal = None if self.special else self.out.with_name(self.out.name + ".partial")
 
     @property
     def paths(self) -> list[Path]:
