@@ -1,7 +1,7 @@
 """Speed of ftw's main jobs, printed as seconds and as ratios to baselines run in the same process.
 
 Run:  python benchmarks/bench.py            (all)
-      python benchmarks/bench.py grid       (only the grid figures; also: exact, cluster)
+      python benchmarks/bench.py grid       (only the grid figures; also: exact, nr, cluster)
 """
 
 from __future__ import annotations
@@ -74,11 +74,44 @@ def exact_benchmarks(one_400=None):
     )
 
 
+def nr_benchmarks():
+    """4R and 5R arms beside the 3R arm, in the same process (targets of the planar-nR issue)."""
+    three = ftw.preset("pa10")
+    four = ftw.preset("planar4r")
+    five = ftw.Arm.from_degrees("5r", [0.3, 0.3, 0.3, 0.25, 0.25], [-150] * 5, [150] * 5, [0, 30, 30, 30, 30])
+    for resolution in (200, 400):
+        t3, _ = timed(
+            lambda r=resolution: ftw.grid_areas(
+                three, ftw.symmetric_limits(three, [24.4, 45.1, 40.9]), resolution=r
+            )
+        )
+        t4, _ = timed(
+            lambda r=resolution: ftw.grid_areas(four, ftw.symmetric_limits(four, [20] * 4), resolution=r)
+        )
+        print(
+            f"nR: one 4R design (A0, A1-A4, AF, A0max), resolution {resolution}  {t4:8.2f} s"
+            f"  = {t4 / t3:5.2f} x the 3R design  (target <= 5)"
+        )
+    t5, _ = timed(lambda: ftw.grid_areas(five, ftw.symmetric_limits(five, [20] * 5), resolution=100))
+    print(f"nR: one 5R design, resolution 100                         {t5:8.2f} s")
+    # 4^4 = 256 designs (the issue's 10^4 would take ~16x as long: the W0 table loops over the
+    # (Δθ2, Δθ3, Δθ4) combinations, 1,000 there against 64 here).
+    lattice = Lattice.from_range([5] * 4, [50] * 4, 15)
+    one_200, _ = timed(lambda: ftw.grid_areas(four, ftw.symmetric_limits(four, [20] * 4), resolution=200))
+    sweep_200, result = timed(lambda: ftw.sweep(four, lattice, resolution=200))
+    print(
+        f"nR: 4R sweep, {len(result.designs)} designs, resolution 200      {sweep_200:8.2f} s"
+        f"  = {sweep_200 / one_200:5.2f} x one 4R design  (target <= 10)"
+    )
+
+
 def main(argv):
-    which = set(argv) or {"grid", "exact"}
+    which = set(argv) or {"grid", "exact", "nr"}
     one_400 = grid_benchmarks() if "grid" in which else None
     if "exact" in which:
         exact_benchmarks(one_400)
+    if "nr" in which:
+        nr_benchmarks()
     if "cluster" in which or not argv:
         cluster_benchmarks()
 

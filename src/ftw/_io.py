@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import stat
 from pathlib import Path
@@ -32,11 +33,28 @@ __all__ = [
     "atomic_write",
     "config_key",
     "is_special",
+    "json_ready",
+    "check_output_folder",
+    "check_output_path",
     "lock_folder",
     "umask_mode",
 ]
 
 MANIFEST = ".ftw-manifest.json"
+
+
+def json_ready(value):
+    """``value`` with every NaN or infinite float as None: strict JSON has neither.
+
+    An unresolved area, an undefined ratio and the infinite limit of a free joint become null.
+    """
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    return value
 
 
 def config_key(config) -> str:

@@ -37,19 +37,10 @@ def _fail(message: str, status: int = 2):
     sys.exit(status)
 
 
-def _strict(value):
-    """JSON has no NaN or Infinity: an undefined ratio, or a free joint's infinite limit, is null."""
-    if isinstance(value, float):
-        return value if np.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_strict(v) for v in value]
-    return value
-
-
 def _json(value, indent=2) -> str:
-    return json.dumps(_strict(value), indent=indent, allow_nan=False)
+    from ftw._io import json_ready
+
+    return json.dumps(json_ready(value), indent=indent, allow_nan=False)
 
 
 def _one_line(text) -> str:
@@ -524,6 +515,20 @@ def _progress_bar(label):
     return update
 
 
+def _failure_options(function):
+    """--fail and --tolerate (the failure sets S ⊆ F with |S| = k)."""
+    function = click.option(
+        "--tolerate",
+        type=int,
+        default=None,
+        metavar="K",
+        help="Joints that may lock at once (default the robot's, 1); at most n - 2.",
+    )(function)
+    return click.option(
+        "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
+    )(function)
+
+
 def _lattice_options(function):
     for decorator in reversed(
         [
@@ -587,16 +592,7 @@ def _lattice_or_limits(ctx, arm, start, stop, step, limits_file):
     metavar="ADDRESS",
     help='Send the work to a dask.distributed scheduler (tcp://host:8786); needs pip install ".[dask]".',
 )
-@click.option(
-    "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
-)
-@click.option(
-    "--tolerate",
-    type=int,
-    default=None,
-    metavar="K",
-    help="Joints that may lock at once (default the robot's, 1); at most n - 2.",
-)
+@_failure_options
 @click.option(
     "--limits",
     "limits_file",
@@ -738,16 +734,7 @@ def figures(sweep_file, out, force):
 @click.option(
     "--resolution", type=int, default=200, show_default=True, help="Grid cells a side (grid method)."
 )
-@click.option(
-    "--fail", "fail", type=int, multiple=True, metavar="J", help="Failure-prone joints F (1-based)."
-)
-@click.option(
-    "--tolerate",
-    type=int,
-    default=None,
-    metavar="K",
-    help="Joints that may lock at once (default the robot's, 1); at most n - 2.",
-)
+@_failure_options
 @click.option(
     "--limits",
     "limits_file",
@@ -831,7 +818,7 @@ def design(
         return
     best = result.recommended
     click.echo(f"recommended ({result.rule}; verified point by point: {'yes' if result.verified else 'NO'}):")
-    for j in range(3):
+    for j in range(arm.n):
         click.echo(
             f"  joint {j + 1}: [{best.lower[j]:.3f}, {best.upper[j]:.3f}] deg"
             + ("" if best.dtheta is None else f"  (θ* ± {best.dtheta[j]:g})")
@@ -874,20 +861,29 @@ def manifold(robot, robot_file, point, dtheta, lower, upper, fail, tolerate, plo
     limits = _load_limits(arm, dtheta, lower, upper) if (dtheta or lower or upper) else None
     failures = _failures(arm, fail)
     if plot is not None:
+        if arm.n != 3:
+            raise FtwInputError("plot", f"manifolds are drawn for 3-joint arms; this arm has {arm.n} joints")
         kind = _check_figure_path(plot)
         limits_dict = None if limits is None else limits.to_dict()
         guard = OutputGuard(config_key([arm.to_dict(), point, limits_dict]), force=force, argument="plot")
         guard.check(plot)
-    manifolds = self_motion_manifolds(arm, point)
-    out = {"point": list(point), "components": len(manifolds), "branches": [m.branches for m in manifolds]}
+    manifolds = self_motion_manifolds(arm, point) if arm.n == 3 else None
+    out = {"point": list(point)}
+    if manifolds is not None:
+        out.update({"components": len(manifolds), "branches": [m.branches for m in manifolds]})
     if limits is not None:
         out["failures"] = list(failures)
         out["membership"] = explain_point(arm, point, limits, failures=failures)
     if as_json:
         click.echo(_json(out, indent=2))
     else:
+        shape = (
+            _plural(len(manifolds), "self-motion manifold")
+            if manifolds is not None
+            else f"a {arm.n - 2}-dimensional self-motion manifold (drawn for 3-joint arms only)"
+        )
         click.echo(
-            f"x = ({point[0]:g}, {point[1]:g}) m: {_plural(len(manifolds), 'self-motion manifold')}"
+            f"x = ({point[0]:g}, {point[1]:g}) m: {shape}"
             + (f"; failure set {_set_text(failures)}" if limits is not None else "")
         )
         for name, entry in out.get("membership", {}).items():

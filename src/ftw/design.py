@@ -64,6 +64,10 @@ def read_points(path, *, argument: str = "task") -> np.ndarray:
                     ) from None
                 columns = (names.index("x"), names.index("y"))
                 continue
+        if columns == (0, 1) and len([c for c in cells if c]) != 2:
+            raise FtwInputError(
+                argument, f"{path}:{number}: expected two numbers x, y in metres, got {len(cells)}"
+            )
         try:
             values = [float(cells[k]) for k in columns]
         except (ValueError, IndexError):

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ftw._validation import check_arm, check_finite_array
+from ftw._validation import FtwInputError, check_arm, check_finite_array
 from ftw.robot import Arm
 
 __all__ = ["Manifold", "self_motion_manifolds"]
@@ -96,6 +96,10 @@ def self_motion_manifolds(arm: Arm, point, *, samples: int = 721) -> list[Manifo
     2
     """
     check_arm(arm)
+    if arm.n != 3:
+        raise FtwInputError(
+            "robot", f"self-motion manifolds are traced for 3-joint arms; this arm has {arm.n}"
+        )
     x, y = check_finite_array(point, "point", shape=(2,))
     l1, l2, l3 = (float(v) for v in arm.links)
     z = complex(x, y)

@@ -138,6 +138,10 @@ def optimise_limits(
     except ImportError:
         raise FtwInputError("ftw optimize", 'needs pymoo: pip install ".[optimize]"') from None
     check_arm(arm)
+    if arm.n != 3:
+        raise FtwInputError(
+            "robot", f"ftw optimize handles 3-joint arms for now; this arm has {arm.n} joints"
+        )
     method = check_choice(method, Method, "method")
     population = check_integer(population, "population", minimum=4)
     generations = check_integer(generations, "generations", minimum=1)

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._io import OutputGuard, atomic_write, check_output_path, config_key, is_special
+from ftw._io import OutputGuard, atomic_write, check_output_path, config_key, is_special, json_ready
 from ftw._pool import worker_pool
 from ftw._validation import (
     FtwInputError,
@@ -298,19 +298,8 @@ class SweepResult:
         if twin is None:
             return [shown]
         with guard.write(twin) as file:
-            json.dump(_strict({"meta": self.meta, "designs": rows}), file, indent=1, allow_nan=False)
+            json.dump(json_ready({"meta": self.meta, "designs": rows}), file, indent=1, allow_nan=False)
         return [shown, twin]
-
-
-def _strict(value):
-    """JSON has no NaN: an unresolved area or an undefined ratio is null (read back as NaN)."""
-    if isinstance(value, float):
-        return value if np.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_strict(v) for v in value]
-    return value
 
 
 def _number(value) -> float:
