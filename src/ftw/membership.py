@@ -247,8 +247,17 @@ def _chain_pieces(links, target, box, joint, window):
     known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
     rows, cols = np.nonzero(known)
     rest, moved = held_chain(links[rows], target[rows], joint, mids[rows, cols])
+    # Without limits the shorter chain reaches an annulus: a piece outside it needs no deeper test.
+    lengths = np.abs(rest)
+    outer = lengths.sum(axis=1)
+    inner = np.maximum(0.0, 2 * lengths.max(axis=1) - outer)
+    distance = np.abs(moved)
+    slack = 1e-12 * (1.0 + outer)
+    possible = (distance <= outer + slack) & (distance >= inner - slack)
     feasible = np.zeros(mids.shape, dtype=bool)
-    feasible[rows, cols] = _chain_reach(rest, moved, np.delete(box, joint, axis=0))
+    feasible[rows[possible], cols[possible]] = _chain_reach(
+        rest[possible], moved[possible], np.delete(box, joint, axis=0)
+    )
     return breaks, feasible, known
 
 
