@@ -599,7 +599,7 @@ def _lattice_or_limits(ctx, arm, start, stop, step, limits_file):
     type=click.Path(dir_okay=False),
     callback=_nonempty,
     default=None,
-    help="Sweep these designs instead of a lattice: CSV with lower1..3, upper1..3 in degrees.",
+    help="Sweep these designs instead of a lattice: CSV with lower1..n, upper1..n in degrees.",
 )
 @click.option(
     "--out",
@@ -741,7 +741,7 @@ def figures(sweep_file, out, force):
     type=click.Path(dir_okay=False),
     callback=_nonempty,
     default=None,
-    help="Consider these designs instead of a lattice: CSV with lower1..3, upper1..3 (degrees).",
+    help="Consider these designs instead of a lattice: CSV with lower1..n, upper1..n (degrees).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.pass_context
@@ -927,15 +927,13 @@ def check(robot, robot_file, dtheta, lower, upper, fail, tolerate, points, as_js
     failures = _failures(arm, fail)
     xy = read_points(points, argument="points")
     result = membership(arm, xy, limits, failures=failures)
+    regions = ["W0", *[f"W{j + 1}" for j in range(arm.n)], "WF"]
+    masks = [result.w0, *result.wi, result.wf]
     rows = [
         {
             "x": float(p[0]),
             "y": float(p[1]),
-            "W0": bool(result.w0[k]),
-            "W1": bool(result.wi[0, k]),
-            "W2": bool(result.wi[1, k]),
-            "W3": bool(result.wi[2, k]),
-            "WF": bool(result.wf[k]),
+            **{name: bool(m[k]) for name, m in zip(regions, masks, strict=True)},
         }
         for k, p in enumerate(xy)
     ]
@@ -943,9 +941,9 @@ def check(robot, robot_file, dtheta, lower, upper, fail, tolerate, points, as_js
         click.echo(_json({"failures": list(failures), "limits": limits.to_dict(), "points": rows}, indent=2))
         return
     click.echo(f"failure set {_set_text(failures)}")
-    click.echo(f"{'x':>10}{'y':>10}  W0  W1  W2  W3  WF")
+    click.echo(f"{'x':>10}{'y':>10}" + "".join(f"{name:>4}" for name in regions))
     for row in rows:
-        flags = "".join(f"{'yes' if row[k] else 'no':>4}" for k in ("W0", "W1", "W2", "W3", "WF"))
+        flags = "".join(f"{'yes' if row[k] else 'no':>4}" for k in regions)
         click.echo(f"{_number(row['x'], 10, 4)}{_number(row['y'], 10, 4)}{flags}")
     click.echo(f"{int(result.wf.sum())} of {_plural(len(rows), 'point')} in WF")
 

@@ -305,7 +305,7 @@ def plot_arm(arm, q=None, *, ax=None) -> dict:
     (links,) = ax.plot(points.real, points.imag, "-", color="C0", linewidth=4, solid_capstyle="round")
     joints = ax.scatter(points.real[:-1], points.imag[:-1], s=80, color="white", edgecolor="black", zorder=3)
     ax.scatter(points.real[-1:], points.imag[-1:], s=60, marker="s", color="C3", zorder=3)
-    for k in range(3):
+    for k in range(len(arm.links)):
         middle = 0.5 * (points[k] + points[k + 1])
         ax.annotate(
             f"$l_{k + 1}$ = {arm.links[k]:g} m",
