@@ -205,3 +205,33 @@ def test_several_simultaneous_failures_are_refused_not_guessed():
         ftw.in_wf(arm, [[0.5, 0.5]], ftw.symmetric_limits(arm, [20] * 4))
     assert info.value.argument == "tolerate"
     assert len(arm.failure_sets()) == 6
+
+
+def test_4r_commands_end_to_end(capsys, tmp_path):
+    import json
+
+    from common import run_cli
+
+    code, out, _ = run_cli(
+        capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--resolution", "40"
+    )
+    assert code == 0 and "A4 " in out and "q4 [10, 50]" in out
+    points = tmp_path / "p.csv"
+    points.write_text("x,y\n0.5,0.9\n")
+    code, out, _ = run_cli(
+        capsys, "check", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--points", str(points)
+    )
+    assert code == 0 and "W4" in out.splitlines()[1]
+    sweep = tmp_path / "s4.csv"
+    argv = ["sweep", "--robot", "planar4r", "--from", *["10"] * 4, "--to", *["20"] * 4, "--step", "10"]
+    code, out, _ = run_cli(capsys, *argv, "--resolution", "30", "--workers", "1", "--out", str(sweep))
+    assert code == 0 and out.startswith("16 designs")
+    assert sweep.read_text().splitlines()[0].startswith("d1,d2,d3,d4,A0,AF,A1,A2,A3,A4,A0max")
+    code, out, _ = run_cli(capsys, "pareto", str(sweep), "--json")
+    assert code == 0 and all("d4" in row and "A4" in row for row in json.loads(out))
+    code, out, _ = run_cli(capsys, "figures", str(sweep), "--out", str(tmp_path / "fig"))
+    assert code == 0 and (tmp_path / "fig" / "fig3_tradeoff_normalised.png").exists()
+    code, out, err = run_cli(
+        capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact"
+    )
+    assert code == 3 and "3-joint" in err

@@ -663,16 +663,27 @@ def pareto(sweep_file, as_json):
     """List the Pareto-optimal designs of a sweep file (library: ftw.read_sweep, SweepResult.pareto_rows)."""
     from ftw.sweep import read_sweep
 
-    rows = read_sweep(sweep_file).pareto_rows()
+    result = read_sweep(sweep_file)
+    rows = result.pareto_rows()
     if as_json:
         click.echo(_json(rows, indent=2))
         return
-    click.echo(f"{'d1':>6}{'d2':>6}{'d3':>6}{'A0':>10}{'AF':>10}{'A0/A0max':>10}{'AF/A0':>10}")
+    n = result.joints
+    symmetric = all(np.isfinite(row[f"d{j}"]) for row in rows for j in range(1, n + 1))
+    # Symmetric designs by their Δθ; others (asymmetric limits) by [lower, upper] per joint.
+    names = [f"d{j}" for j in range(1, n + 1)] if symmetric else [f"q{j} [lo, hi]" for j in range(1, n + 1)]
+    width = 6 if symmetric else 18
+    click.echo(
+        "".join(f"{name:>{width}}" for name in names) + f"{'A0':>10}{'AF':>10}{'A0/A0max':>10}{'AF/A0':>10}"
+    )
     for row in rows:
-        click.echo(
-            f"{row['d1']:>6g}{row['d2']:>6g}{row['d3']:>6g}{row['A0']:>10.4f}{row['AF']:>10.4f}"
-            f"{row['A0_over_A0max']:>10.4f}{row['AF_over_A0']:>10.4f}"
-        )
+        if symmetric:
+            design = "".join(f"{row[f'd{j}']:>6g}" for j in range(1, n + 1))
+        else:
+            spans = [f"[{row[f'lower{j}']:.2f}, {row[f'upper{j}']:.2f}]" for j in range(1, n + 1)]
+            design = "".join(f"{span:>18}" for span in spans)
+        ratios = f"{row['A0_over_A0max']:>10.4f}{row['AF_over_A0']:>10.4f}"
+        click.echo(f"{design}{row['A0']:>10.4f}{row['AF']:>10.4f}{ratios}")
 
 
 @cli.command()
