@@ -235,3 +235,51 @@ def test_4r_commands_end_to_end(capsys, tmp_path):
         capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact"
     )
     assert code == 3 and "3-joint" in err
+
+
+@pytest.mark.parametrize(
+    "make, dtheta",
+    [
+        (lambda: ftw.preset("planar4r"), [27.3, 14.4, 6.4, 5.6]),
+        (arm4, [33.5, 36.9, 26.2, 30.5]),
+        (arm5, [25] * 5),
+    ],
+)
+def test_exact_w0_of_any_arm_against_a_fine_grid(make, dtheta):
+    from ftw.boundary import region_boundary
+
+    arm = make()
+    limits = ftw.symmetric_limits(arm, dtheta)
+    boundary = region_boundary(arm, limits, "W0")
+    resolution = 500 if arm.n == 4 else 160
+    grid = ftw.grid_areas(arm, limits, resolution=resolution)
+    length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+    cell = 2 * arm.reach / resolution
+    # 6 standard deviations of the cell-counting error along a boundary of this length (as in
+    # test_golden): a missing or wrong arc moves the area by far more.
+    assert abs(boundary.area - grid.A0) < 6 * 0.33 * math.sqrt(length * cell**3)
+    assert all(arc.kind == "arc" for arc in boundary.arcs)
+
+
+def test_exact_w0max_of_the_free_4r_arm_is_the_annulus():
+    from ftw.measure.exact import exact_a0max
+
+    inf = math.inf
+    links = [0.3, 0.5, 0.2, 0.25]
+    arm = ftw.Arm.from_degrees("free4", links, [-inf] * 4, [inf] * 4, [0, 0, 0, 0])
+    outer, inner = sum(links), max(0.0, 2 * max(links) - sum(links))
+    assert exact_a0max(arm) == pytest.approx(math.pi * (outer**2 - inner**2), rel=1e-12)
+
+
+def test_frozen_everything_and_one_moving_joint():
+    arm = ftw.Arm.from_degrees("f", [0.5, 0.4, 0.3], [0, 10, 0], [0, 10, 90], [0, 10, 0])
+    limits = ftw.symmetric_limits(arm, [0, 0, 0])
+    result = ftw.grid_areas(arm, limits, resolution=40)
+    assert result.A0 == 0 and result.A0max == 0
+
+
+def test_arms_beyond_five_moving_joints_are_refused_before_running_out_of_memory():
+    arm = ftw.Arm.from_degrees("6r", [0.2] * 6, [-150] * 6, [150] * 6, [0, 30, 30, 30, 30, 30])
+    with pytest.raises(ftw.FtwInputError) as info:
+        ftw.in_w0(arm, [[0.5, 0.5]], ftw.symmetric_limits(arm, [10] * 6))
+    assert info.value.argument == "robot"

@@ -242,7 +242,7 @@ def _gather_argv(argv):
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="ftw")
 def cli():
-    """Failure-tolerant workspace of planar 3R robots (Naik et al.): areas, sweeps, Pareto fronts.
+    """Failure-tolerant workspace of planar robot arms (Naik et al.): areas, sweeps, Pareto fronts.
 
     Angles are in degrees and lengths in metres.  Bad input gives one line on stderr and exit
     status 2; an exact boundary that cannot be resolved, exit status 3; Ctrl-C, exit status 130.

@@ -369,6 +369,8 @@ def _chain_breakpoints(strata, target):
             centre = np.angle(product)
         spread = np.arccos(np.where(np.abs(cosine) <= 1, cosine, np.nan))
         out += [centre + spread, centre - spread]
+    if not out:  # a chain of the held joint alone has no strata
+        return np.empty((np.shape(target)[0], 0))
     return np.stack(out, axis=1)
 
 

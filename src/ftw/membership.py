@@ -59,6 +59,10 @@ __all__ = [
 
 _TOL = 1e-10
 _CHUNK = 16384
+_PIECES_AT_ONCE = 200_000
+# The exact test branches at every joint: beyond five joints its cost (time and memory) grows past
+# what a grid of points can afford today, so such arms are refused rather than left to run for hours.
+MAX_MEMBERSHIP_JOINTS = 5
 
 
 def limits_array(limits, arm=None) -> np.ndarray:
@@ -70,8 +74,12 @@ def limits_array(limits, arm=None) -> np.ndarray:
     if isinstance(limits, Limits):
         if arm is not None and limits.arm.n != arm.n:
             raise FtwInputError("limits", f"limits for {limits.arm.n} joints given for a {arm.n}-joint arm")
+        if arm is not None and limits.arm is not arm:
+            Limits(arm, limits.lower, limits.upper)  # limits made for another arm: check them on this one
         return limits.array
     array = check_finite_array(limits, "limits", shape=(-1 if arm is None else arm.n, 2))
+    if arm is not None and not _within(arm, array):
+        Limits(arm, array[:, 0], array[:, 1])  # raises, naming what is wrong
     if (np.abs(array) > 2 * TWO_PI).any():
         from ftw._validation import warn
 
@@ -80,6 +88,17 @@ def limits_array(limits, arm=None) -> np.ndarray:
             "(use Limits.from_degrees)"
         )
     return array
+
+
+def _within(arm: Arm, array) -> bool:
+    """Whether a bare (n, 2) radian array is a box inside the arm's physical limits (fast path).
+
+    A full turn may sit anywhere on a joint without limits (its physical box is θ* ± π).
+    """
+    lower, upper = array[:, 0], array[:, 1]
+    inside = (lower >= arm.lower - 1e-9) & (upper <= arm.upper + 1e-9)
+    free = (upper - lower >= TWO_PI - 1e-9) & (arm.upper - arm.lower >= TWO_PI)
+    return bool(((lower <= upper) & (inside | free) & (upper - lower <= TWO_PI + 1e-9)).all())
 
 
 def failure_set(arm: Arm, failures) -> tuple[int, ...]:
@@ -218,6 +237,8 @@ def _chain_reach(links, target, box) -> np.ndarray:
     is held and the shorter chain left is tested the same way.  Exact: no sampling.
     """
     count, m = links.shape
+    if m == 0:
+        return np.abs(target) <= 1e-12
     if m == 1:
         close = np.abs(np.abs(target) - np.abs(links[:, 0])) <= 1e-12 * (1 + np.abs(target))
         return close & _inside(np.angle(target) - np.angle(links[:, 0]), *box[0])
@@ -250,14 +271,16 @@ def _chain_pieces(links, target, box, joint, window):
     # Without limits the shorter chain reaches an annulus: a piece outside it needs no deeper test.
     lengths = np.abs(rest)
     outer = lengths.sum(axis=1)
-    inner = np.maximum(0.0, 2 * lengths.max(axis=1) - outer)
+    inner = np.maximum(0.0, 2 * lengths.max(axis=1, initial=0.0) - outer)
     distance = np.abs(moved)
     slack = 1e-12 * (1.0 + outer)
     possible = (distance <= outer + slack) & (distance >= inner - slack)
     feasible = np.zeros(mids.shape, dtype=bool)
-    feasible[rows[possible], cols[possible]] = _chain_reach(
-        rest[possible], moved[possible], np.delete(box, joint, axis=0)
-    )
+    deeper = np.flatnonzero(possible)
+    smaller = np.delete(box, joint, axis=0)
+    # In blocks, so that the pieces of every level never hold more than a few hundred MB at once.
+    for block in np.array_split(deeper, max(1, len(deeper) // _PIECES_AT_ONCE)):
+        feasible[rows[block], cols[block]] = _chain_reach(rest[block], moved[block], smaller)
     return breaks, feasible, known
 
 
@@ -280,6 +303,15 @@ def _without_frozen_joints(links, z, limits, joint):
         joint -= k < joint
     # held_chain moves the target by -L0 e^{iθ} when the first joint is held: offset holds that.
     return chain[0], z + offset[0], box, joint
+
+
+def _check_joints(links) -> None:
+    if len(links) > MAX_MEMBERSHIP_JOINTS:
+        raise FtwInputError(
+            "robot",
+            f"exact membership is implemented for arms of up to {MAX_MEMBERSHIP_JOINTS} moving joints; "
+            f"this one has {len(links)} (its cost grows with every joint: see docs/planar-nr.md)",
+        )
 
 
 def _generic_chunk(links, z, joint, limits, window):
@@ -313,6 +345,7 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
     points = check_points(points)
     z = _as_complex(points)
     links, z, limits, joint = _without_frozen_joints(arm.links, z, limits, joint)
+    _check_joints(links)
     # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
     three = len(links) == 3 and np.isrealobj(links)
     kernel = _feasible_chunk if three else _generic_chunk
@@ -359,6 +392,7 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
         # neighbours cannot move would leave isolated feasible angles).
         points = check_points(points)
         links, z, box, _ = _without_frozen_joints(arm.links, _as_complex(points), limits, -1)
+        _check_joints(links)
         if len(box) == 0:
             return np.abs(z) <= 1e-12
         chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(z), len(links))).copy()

@@ -150,6 +150,10 @@ class Arm:
     def check_tolerate(self, tolerate=None) -> int:
         """The tolerance k to use, refused unless 1 <= k <= n - 2."""
         k = self.tolerate if tolerate is None else check_integer(tolerate, "tolerate", minimum=1)
+        if k > self.n - 2 and self.n == 2 and tolerate is None and self.tolerate == 1:
+            raise FtwInputError(
+                "robot", "a 2-joint arm has no redundancy: no failure leaves it a workspace with area"
+            )
         if k > self.n - 2:
             most = self.n - 2
             raise FtwInputError(

@@ -121,6 +121,10 @@ def boundary_changes(
     SegmentReport
     """
     check_arm(arm)
+    if arm.n != 3:
+        raise BoundaryError(
+            f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
+        )
     failures = failure_set(arm, failures)
     samples = check_integer(samples, "samples", minimum=2)
     corners = check_finite_array(through, argument, shape=(-1, 3), nonnegative=True)

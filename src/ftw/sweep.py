@@ -16,6 +16,7 @@ import csv
 import dataclasses
 import itertools
 import json
+import math
 import os
 import re
 from collections.abc import Callable
@@ -60,6 +61,7 @@ __all__ = [
 LIMIT_COLUMNS = ["lower1", "lower2", "lower3", "upper1", "upper2", "upper3"]  # of a 3-joint arm
 COLUMNS = ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3", "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
 _TOL = 1e-9
+MAX_DESIGNS = 5_000_000  # a sweep keeps a row of areas per design: beyond this, memory runs out
 
 
 def columns(joints: int) -> list[str]:
@@ -153,6 +155,11 @@ class Lattice:
                     "step", f"{count} values on one axis; use a step of at least {(b - a) / 10_000:g}"
                 )
             values.append(tuple(float(v) for v in np.round(a + s * np.arange(count), 9)))
+        total = math.prod(len(v) for v in values)
+        if total > MAX_DESIGNS:
+            raise FtwInputError(
+                "step", f"{total} designs (one per combination of the joints' values); at most {MAX_DESIGNS}"
+            )
         return cls(*values)
 
     @classmethod
@@ -460,6 +467,7 @@ def _w0_table(arm: Arm, points, axes_radians) -> np.ndarray:
 
 
 _JOURNAL_MARK = "ftw-journal.json"
+_NOT_OURS = object()  # a journal stamp that ftw did not write
 _JOURNAL_FILE = re.compile(
     r"(chunk-\d{5}\.npz|lock|ftw-journal\.json"  # the journal's own files
     r"|\.(chunk-\d{5}\.npz|ftw-journal\.json)\.[^/]*\.tmp)$"  # and atomic_write's leftovers
@@ -497,14 +505,16 @@ class _Journal:
         stamp = self.folder / _JOURNAL_MARK
         found = self._stamp(stamp)
         foreign = sorted(name for name in names if not _JOURNAL_FILE.fullmatch(name))
-        if found is None:
+        if found == _NOT_OURS:
+            foreign.append(_JOURNAL_MARK)
+        if found in (None, _NOT_OURS):
             # No ftw stamp: only an empty folder or ftw's own lock file may be taken over.
             foreign += [name for name in names if _JOURNAL_FILE.fullmatch(name) and not self._ours(name)]
         if foreign:
             raise FtwInputError(
                 argument,
-                f"{shown} holds files ftw did not write ({', '.join(sorted(foreign)[:3])}); move them away "
-                "(ftw only deletes its own journal files)",
+                f"{shown} holds files ftw did not write ({', '.join(sorted(set(foreign))[:3])}); move "
+                "them away (ftw only deletes its own journal files)",
             )
         self._lock = self._acquire(argument)
         found = self._stamp(stamp)  # again, now that the folder is ours
@@ -529,9 +539,9 @@ class _Journal:
         except FileNotFoundError:
             return None
         except (OSError, ValueError, UnicodeDecodeError):
-            return "not ftw's"
+            return _NOT_OURS
         if not isinstance(data, dict) or data.get("written_by") != "ftw":
-            return "not ftw's"
+            return _NOT_OURS
         return data.get("key")
 
     def _ours(self, name: str) -> bool:

@@ -10,6 +10,7 @@ singularity of the arm left after a locked failure (n_Ji = 0, Eq. 3).
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -147,8 +148,14 @@ def slice_corner_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
     return out
 
 
-def _circle_arrays(links, varying, q1, q2, q3):
-    """Centre (complex), radius and angle offset of the circle traced when ``varying`` turns."""
+def _circle_arrays(links, varying, *q):
+    """Centre (complex), radius and angle offset of the circle traced when ``varying`` turns.
+
+    ``q`` holds one array of fixed angles per joint (the varying joint's is ignored).
+    """
+    if len(links) != 3:
+        return _chain_circle_arrays(links, varying, q)
+    q1, q2, q3 = q
     l1, l2, l3 = links
     if varying == 0:
         reach = l1 + l2 * np.exp(1j * q2) + l3 * np.exp(1j * (q2 + q3))
@@ -158,3 +165,85 @@ def _circle_arrays(links, varying, q1, q2, q3):
         return l1 * np.exp(1j * q1) + 0j, np.abs(tail), q1 + np.angle(tail)
     centre = l1 * np.exp(1j * q1) + l2 * np.exp(1j * (q1 + q2))
     return centre, np.full(np.shape(centre), float(l3)), q1 + q2
+
+
+def _chain_circle_arrays(links, varying, q):
+    """:func:`_circle_arrays` for any number of joints: centre p_varying, radius and offset of the tail."""
+    q = [np.asarray(v, dtype=float) for v in q]
+    shape = np.shape(q[0])
+    centre, angle = np.zeros(shape, complex), np.zeros(shape)
+    for t in range(varying):
+        angle = angle + q[t]
+        centre = centre + links[t] * np.exp(1j * angle)
+    tail, turn = np.zeros(shape, complex), np.zeros(shape)
+    for t in range(varying, len(links)):
+        if t > varying:
+            turn = turn + q[t]
+        tail = tail + links[t] * np.exp(1j * turn)
+    return centre, np.abs(tail), angle + np.angle(tail)
+
+
+def chain_box_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
+    """Candidate arcs of the image of a box of joint values, for an arm of any number of joints.
+
+    The image's boundary lies on the critical arcs of the box's faces: a set F of joints free,
+    the others at limits, and (for |F| >= 2) every free joint on one line with the end effector
+    (the Jacobian of the free joints loses rank).  On such an arc only the first free joint turns;
+    the others are constants: a limit, or the angle that keeps their segment on the line (two
+    choices each).  Joints with a full turn of range are always free.
+    """
+    box = np.asarray(box, dtype=float)
+    n = arm.n
+    links = np.asarray(arm.links, dtype=float)
+    unlimited = [k for k in range(n) if box[k, 1] - box[k, 0] >= TWO_PI - 1e-12]
+    out = []
+    for size in range(1, n + 1):
+        for free in itertools.combinations(range(n), size):
+            if any(k not in free for k in unlimited):
+                continue
+            fixed_joints = [k for k in range(n) if k not in free]
+            for values in itertools.product(*[(0, 1)] * len(fixed_joints)):
+                angles = [math.nan] * n
+                conditions = [""] * n
+                for k, v in zip(fixed_joints, values, strict=True):
+                    angles[k] = float(box[k, v])
+                    conditions[k] = _limit_name(kinds[k][v], k)
+                for flips in itertools.product((0, 1), repeat=size - 1):
+                    held = list(angles)
+                    for a in range(1, size):
+                        held[free[a]] = (
+                            _collinear_angle(links, held, free[a - 1], free[a]) + math.pi * flips[a - 1]
+                        )
+                        conditions[free[a]] = f"q{free[a] + 1} on the line of q{free[a - 1] + 1} (singular)"
+                    for k in free[1:]:
+                        inside = _angle_in(held[k], box[k])
+                        if inside is None:
+                            break
+                        held[k] = inside
+                    else:
+                        varying = free[0]
+                        named = tuple(conditions[k] for k in range(n) if k != varying)
+                        out.append(_Candidate(varying, tuple(held), named, *box[varying]))
+    return out
+
+
+def _collinear_angle(links, held, previous: int, joint: int) -> float:
+    """The angle of ``joint`` that puts its segment on the line of the segment from ``previous``.
+
+    Segment vectors are taken in their own first link's frame, with the joints between two free
+    joints at their held values; the following free joint is not needed (its angle turns the next
+    segment only).
+    """
+
+    def segment(start, stop):
+        vector, turn = 0j, 0.0
+        for t in range(start, stop):
+            if t > start:
+                turn += held[t]
+            vector += links[t] * np.exp(1j * turn)
+        return vector, turn
+
+    before, between = segment(previous, joint)
+    stop = next((t for t in range(joint + 1, len(links)) if math.isnan(held[t])), len(links))
+    after, _ = segment(joint, stop)
+    return float(np.angle(before) - between - np.angle(after))

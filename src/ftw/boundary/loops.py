@@ -63,13 +63,11 @@ class Arc:
         if self.kind == "corner":
             z = _corner_points(self.source, t)
         else:
-            q = [np.full_like(t, self.fixed.get(j, 0.0)) for j in (1, 2, 3)]
+            q = [np.full_like(t, self.fixed.get(j, 0.0)) for j in range(1, len(self.links) + 1)]
             q[self.joint - 1] = t
-            l1, l2, l3 = self.links
-            z = (
-                l1 * np.exp(1j * q[0])
-                + l2 * np.exp(1j * (q[0] + q[1]))
-                + l3 * np.exp(1j * (q[0] + q[1] + q[2]))
+            z = sum(
+                length * np.exp(1j * angle)
+                for length, angle in zip(self.links, np.cumsum(q, axis=0), strict=True)
             )
         return np.stack([z.real, z.imag], axis=1)
 
@@ -268,7 +266,7 @@ def _merge(arm, chain, pieces, circles, forward, terms):
             total = float(signed.sum())
             t0 = _angle_in(a0 - offset, (candidate.lower, candidate.upper))
             t0 = a0 - offset if t0 is None else t0
-            fixed = {j + 1: candidate.fixed[j] for j in range(3) if j != candidate.varying}
+            fixed = {j + 1: candidate.fixed[j] for j in range(len(candidate.fixed)) if j != candidate.varying}
             arcs.append(
                 Arc(
                     candidate.varying + 1,

@@ -41,7 +41,7 @@ def _group(arm: Arm, candidates) -> _Circles:
     if n:
         varying = np.array([c.varying for c in candidates])
         fixed = np.nan_to_num(np.array([c.fixed for c in candidates], dtype=float))
-        for joint in range(3):
+        for joint in range(arm.n):
             rows = np.flatnonzero(varying == joint)
             if len(rows):
                 centre[rows], radius[rows], offset[rows] = _circle_arrays(arm.links, joint, *fixed[rows].T)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ftw.boundary._shared import _JOIN_TOL, BoundaryError
-from ftw.boundary.candidates import _Candidate, box_candidates, slice_corner_candidates
+from ftw.boundary.candidates import _Candidate, box_candidates, chain_box_candidates, slice_corner_candidates
 from ftw.boundary.corners import _active_corners, corner_candidates
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
@@ -73,9 +73,9 @@ _PHYSICAL = ("physical lower", "physical upper")
 def _region_setup(arm: Arm, limits: np.ndarray, region: str):
     physical = arm.physical.array
     if region == "W0":
-        return limits, [_ARTIFICIAL] * 3, (lambda p: in_w0(arm, p, limits))
+        return limits, [_ARTIFICIAL] * arm.n, (lambda p: in_w0(arm, p, limits))
     if region == "W0max":
-        return physical, [_PHYSICAL] * 3, (lambda p: in_w0(arm, p, physical))
+        return physical, [_PHYSICAL] * arm.n, (lambda p: in_w0(arm, p, physical))
     joint = int(region[1]) - 1
     box = physical.copy()
     box[joint] = limits[joint]
@@ -112,6 +112,14 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         from ftw._validation import FtwInputError
 
         raise FtwInputError("region", f"{region!r} is not one of {', '.join(REGIONS)}")
+    if arm.n != 3:
+        if region not in ("W0", "W0max"):
+            raise BoundaryError(
+                f"exact boundaries of {region} are implemented for 3-joint arms; this arm has {arm.n} "
+                "joints (W0 and A0max are exact for any n; ftw area --method grid gives the rest)"
+            )
+        box, kinds, member = _region_setup(arm, limits, region)
+        return _boundary_from_candidates(arm, region, chain_box_candidates(arm, box, kinds), member)
     if region != "WF":
         box, kinds, member = _region_setup(arm, limits, region)
         candidates = box_candidates(arm, box, kinds)

@@ -71,8 +71,9 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     check_arm(arm)
     if arm.n != 3:
         raise BoundaryError(
-            f"exact boundaries are implemented for 3-joint arms; this arm has {arm.n} joints "
-            "(use --method grid)"
+            f"exact boundaries of the post-failure workspaces are implemented for 3-joint arms; this arm "
+            f"has {arm.n} joints (its W0 and A0max are exact: ftw.region_boundary(arm, limits, 'W0'); "
+            "for the other areas use ftw area --method grid)"
         )
     limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
