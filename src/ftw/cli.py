@@ -325,10 +325,6 @@ def area(robot, robot_file, dtheta, lower, upper, fail, tolerate, method, resolu
     arm = _load_robot(robot, robot_file, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
-    if method == "grid":
-        from ftw.measure.grid import make_grid
-
-        make_grid(arm, resolution)  # refuse a bad resolution before anything else
     progress = _progress_bar("grid") if method == "grid" and resolution >= 1000 else None
     result = areas(arm, limits, method=method, resolution=resolution, failures=failures, progress=progress)
     out = result.to_dict()
@@ -1045,10 +1041,6 @@ def optimize(
     from ftw.sweep import read_sweep
 
     arm = _load_robot(robot, robot_file)
-    if method == "grid":
-        from ftw.measure.grid import make_grid
-
-        make_grid(arm, resolution)
     lattice = read_sweep(compare) if compare is not None else None
     result = optimise_limits(
         arm,

@@ -149,9 +149,9 @@ def optimise_limits(
     failures = failure_set(arm, failures)
     workers = check_workers(workers, work=population)
     if method == "grid":
-        from ftw.measure.grid import make_grid
+        from ftw.measure.grid import check_grid_resolution
 
-        make_grid(arm, resolution)  # refuses a bad resolution here, not in a worker
+        resolution = check_grid_resolution(resolution)  # here, not in a worker
     physical = arm.physical.array
     nominal = arm.nominal
     if symmetric:

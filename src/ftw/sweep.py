@@ -282,11 +282,7 @@ class SweepResult:
         list of Path
             The files written.
         """
-        shown = Path(path)
-        real = check_output_path(shown, "out")
-        twin = None if is_special(real) else shown.with_suffix(".json")
-        if twin is not None and Path(os.path.realpath(twin)) == real:
-            raise FtwInputError("out", f"{path} would be both the CSV and its JSON twin; give a .csv name")
+        shown, _, twin = _sweep_files(path)
         key = self.meta.get("config_key") or config_key(self.meta)
         guard = OutputGuard(key, force=force, argument="out")
         guard.check(*([shown] if twin is None else [shown, twin]))
@@ -787,22 +783,27 @@ def _limits_radians(arm: Arm, limits) -> np.ndarray:
     return np.array([Limits.from_degrees(arm, row[:, 0], row[:, 1]).array for row in given])
 
 
+def _sweep_files(out):
+    """(path as given, real path, JSON twin or None for a device or FIFO) of a sweep's output."""
+    shown = Path(out)
+    real = check_output_path(shown, "out")
+    twin = None if is_special(real) else shown.with_suffix(".json")
+    if twin is not None and Path(os.path.realpath(twin)) == real:
+        raise FtwInputError(
+            "out", f"{out} would be both the CSV and its JSON twin; give a name ending in .csv"
+        )
+    return shown, real, twin
+
+
 class _Outputs:
     """A sweep's CSV and its JSON twin: checked before the work, written after it."""
 
     def __init__(self, out, key: str, force: bool):
-        self.out = check_output_path(out, "out")
-        self.shown = Path(out)
-        self.special = is_special(self.out)
-        self.twin = None if self.special else self.shown.with_suffix(".json")
-        if self.twin is not None and Path(os.path.realpath(self.twin)) == self.out:
-            raise FtwInputError(
-                "out", f"{out} would be both the CSV and its JSON twin; give a name ending in .csv"
-            )
+        self.shown, real, self.twin = _sweep_files(out)
         self.guard = OutputGuard(key, force=force, argument="out")
         self.guard.check(*self.paths)
         # Beside the real file: two names for one output (a symlink) share one journal and lock.
-        self.journal = None if self.special else self.out.with_name(self.out.name + ".partial")
+        self.journal = None if self.twin is None else real.with_name(real.name + ".partial")
 
     @property
     def paths(self) -> list[Path]:

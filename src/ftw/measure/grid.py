@@ -11,7 +11,7 @@ from ftw.measure.result import Areas
 from ftw.membership import Membership, failure_set, in_w0, limits_array, membership
 from ftw.robot import Arm
 
-__all__ = ["Grid", "grid_areas", "make_grid", "boundary_cells"]
+__all__ = ["Grid", "boundary_cells", "check_grid_resolution", "grid_areas", "make_grid"]
 
 # What a grid keeps per cell while areas are counted: coordinates, radius, five masks and
 # the per-chunk working set of the membership test.
@@ -53,9 +53,14 @@ class Grid:
         return -self.half_width + self.cell * (np.arange(self.resolution) + 0.5)
 
 
+def check_grid_resolution(resolution) -> int:
+    """``resolution`` as an int, refused unless >= 2 and small enough for this machine's memory."""
+    return check_resolution(resolution, bytes_per_cell=BYTES_PER_CELL)
+
+
 def make_grid(arm: Arm, resolution: int) -> Grid:
     """The grid used for ``arm`` at ``resolution`` cells a side (refuses one too big for memory)."""
-    resolution = check_resolution(resolution, bytes_per_cell=BYTES_PER_CELL)
+    resolution = check_grid_resolution(resolution)
     half_width = arm.reach
     cell = 2 * half_width / resolution
     centres = -half_width + cell * (np.arange(resolution) + 0.5)
