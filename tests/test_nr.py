@@ -283,3 +283,22 @@ def test_arms_beyond_five_moving_joints_are_refused_before_running_out_of_memory
     with pytest.raises(ftw.FtwInputError) as info:
         ftw.in_w0(arm, [[0.5, 0.5]], ftw.symmetric_limits(arm, [10] * 6))
     assert info.value.argument == "robot"
+
+
+@pytest.mark.parametrize("n", [2, 4, 5, 8])
+def test_forward_and_jacobian_use_every_link(n):
+    # Eq. (1) summed over all n links (it once summed three), and J its exact derivative.
+    rng = np.random.default_rng(n)
+    links = rng.uniform(0.1, 1.0, n)
+    arm = ftw.Arm("any", links, np.full(n, -3.0), np.full(n, 3.0), np.zeros(n))
+    assert ftw.forward(arm, np.zeros(n)).tolist() == pytest.approx([links.sum(), 0.0])
+    q = rng.uniform(-3, 3, size=(6, n))
+    step = 1e-6
+    numeric = np.stack(
+        [(ftw.forward(arm, q + step * e) - ftw.forward(arm, q - step * e)) / (2 * step) for e in np.eye(n)],
+        axis=-1,
+    )
+    assert np.abs(ftw.jacobian(arm, q) - numeric).max() < 1e-8
+    if n != 3:
+        with pytest.raises(ftw.FtwInputError, match=r"^arm: the canonical null vector"):
+            ftw.null_vector(arm, q)

@@ -4,7 +4,7 @@ Implements Naik, Maciejewski, Roberts, Hoover and Ben-Gharbia, "An Example of Co
 Failure-Tolerant Workspace Area for a Planar Kinematically Redundant Robot".  The pipeline,
 one module per concept, in the order data flows:
 
-robot (Sec. II) → kinematics (Eqs. 1-3) → manifolds (Sec. III) → membership (Eqs. 4-7) →
+spatial (URDF, DH) → robot (Sec. II) → kinematics (Eqs. 1-3) → manifolds (Sec. III) → membership (Eqs. 4-7) →
 measure.grid (Sec. III) / measure.exact (Secs. IV-V) → sweep (Sec. III) → pareto → figures → cli.
 """
 
@@ -20,6 +20,7 @@ from ftw.membership import explain_point, in_w0, in_wf, in_wi, membership
 from ftw.pareto import pareto_mask
 from ftw.report import reproduce
 from ftw.robot import Arm, Limits, load_arm, preset, preset_names, symmetric_limits
+from ftw.spatial import from_dh, from_urdf, to_dh
 from ftw.structure import boundary_changes
 from ftw.sweep import Lattice, SweepResult, read_sweep, sweep
 
@@ -45,6 +46,8 @@ __all__ = [
     "SweepResult",
     "areas",
     "forward",
+    "from_dh",
+    "from_urdf",
     "grid_areas",
     "in_w0",
     "in_wf",
@@ -60,6 +63,7 @@ __all__ = [
     "self_motion_manifolds",
     "sweep",
     "symmetric_limits",
+    "to_dh",
 ]
 __version__ = "0.1.0"
 _compat.install()

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import json
 import os
 import sys
@@ -94,17 +95,88 @@ def _argument_text(error: FtwInputError) -> str:
     return option + str(error)[len(name) :]
 
 
+_ROBOT_KEYS = (
+    "robot",
+    "robot_file",
+    "urdf",
+    "dh",
+    "lock",
+    "base",
+    "tip",
+    "nominal",
+    "tool",
+    "planar_tolerance",
+)
+
+
 def _robot_options(function):
-    function = click.option(
-        "--robot-file",
-        type=click.Path(dir_okay=False, path_type=Path),
-        default=None,
-        help="TOML robot file (links in m; lower, upper, nominal in degrees; optional failures).",
-    )(function)
-    function = click.option(
-        "--robot", default=None, metavar="NAME", help="Preset robot (default pa10; see `ftw robots`)."
-    )(function)
-    return function
+    """Where the arm comes from: a preset, a TOML file, or a URDF / DH model reduced by locking joints.
+
+    The command receives them as one ``robot`` mapping (see _load_robot).
+    """
+
+    @functools.wraps(function)
+    def command(*args, **kwargs):
+        kwargs["robot"] = {key: kwargs.pop(key) for key in _ROBOT_KEYS}
+        return function(*args, **kwargs)
+
+    options = [
+        click.option(
+            "--robot", default=None, metavar="NAME", help="Preset robot (default pa10; see `ftw robots`)."
+        ),
+        click.option(
+            "--robot-file",
+            type=click.Path(dir_okay=False, path_type=Path),
+            default=None,
+            help="TOML robot file (links in m; lower, upper, nominal in degrees; optional failures).",
+        ),
+        click.option(
+            "--urdf",
+            type=click.Path(dir_okay=False, path_type=Path),
+            default=None,
+            help="URDF file, reduced to a planar arm by --lock (needs ftw[urdf]; library: ftw.from_urdf).",
+        ),
+        click.option(
+            "--dh",
+            default=None,
+            metavar="FILE|MODEL",
+            help="Denavit-Hartenberg table (TOML) or Robotics Toolbox DH model name such as UR5, reduced "
+            "by --lock (needs ftw[rtb]; library: ftw.from_dh).",
+        ),
+        click.option(
+            "--lock",
+            multiple=True,
+            metavar="NAME=DEG",
+            help="With --urdf/--dh: lock a joint at an angle in the model's coordinates (metres for a "
+            "prismatic joint); listed or repeated: --lock S1=0 S3=0.",
+        ),
+        click.option("--base", default=None, metavar="LINK", help="With --urdf: the chain's first link."),
+        click.option("--tip", default=None, metavar="LINK", help="With --urdf: the chain's last link."),
+        click.option(
+            "--nominal",
+            callback=_numbers,
+            default=None,
+            metavar="Q1 .. Qn",
+            help="With --urdf/--dh: θ* of the free joints, degrees in the model's coordinates.",
+        ),
+        click.option(
+            "--tool",
+            callback=_numbers,
+            default=None,
+            metavar="X Y Z",
+            help="With --urdf/--dh: tool point in the tip frame, metres.",
+        ),
+        click.option(
+            "--planar-tolerance",
+            type=float,
+            default=None,
+            metavar="DEG",
+            help="With --urdf/--dh: free joint axes this close to parallel count as parallel (0.01).",
+        ),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
 
 
 def _limit_options(function):
@@ -160,22 +232,85 @@ def _numbers(ctx, param, value):
         raise FtwInputError(param.name, f"expected numbers, got {value!r}") from None
 
 
-def _load_robot(robot, robot_file, tolerate=None):
+def _lock_mapping(lock) -> dict:
+    """``("S1=0", "S3=-5")`` as {"S1": 0.0, "S3": -5.0}."""
+    out = {}
+    for item in lock:
+        name, equals, value = item.rpartition("=")
+        name = name.strip()
+        if not equals or not name:
+            raise FtwInputError("lock", f"expected NAME=DEG (a joint name and an angle), got {item!r}")
+        try:
+            number = float(value)
+        except ValueError:
+            raise FtwInputError("lock", f"expected NAME=DEG with a number after '=', got {item!r}") from None
+        if name in out:
+            raise FtwInputError("lock", f"joint {name} is locked twice")
+        out[name] = number
+    return out
+
+
+def _load_robot(robot, tolerate=None):
+    """The arm a command works on, from the options of _robot_options."""
     from ftw.robot import load_arm, preset
 
-    if robot and robot_file:
-        raise FtwInputError("robot", "give --robot or --robot-file, not both")
-    if robot is not None and not robot.strip():
-        raise FtwInputError("robot", "expected a preset name (see `ftw robots`), got an empty string")
-    try:
-        arm = load_arm(robot_file) if robot_file else preset(robot or "pa10")
-    except FtwInputError as error:
-        if robot_file:
+    given = [key for key in ("robot", "robot_file", "urdf", "dh") if robot[key] is not None]
+    if len(given) > 1:
+        options = " and ".join(_OPTION_NAMES.get(k, "--" + k.replace("_", "-")) for k in given)
+        raise FtwInputError(given[1], f"give one robot, not {options}")
+    source = given[0] if given else "robot"
+    model_options = ("lock", "base", "tip", "nominal", "tool", "planar_tolerance")
+    if source not in ("urdf", "dh"):
+        for key in model_options:
+            if robot[key] not in (None, ()):
+                raise FtwInputError(key, "applies to an arm read with --urdf or --dh")
+    elif source == "dh":
+        for key in ("base", "tip"):
+            if robot[key] is not None:
+                raise FtwInputError(
+                    key, "applies to --urdf (a DH model runs from its base to its last frame)"
+                )
+    if source == "robot":
+        name = robot["robot"]
+        if name is not None and not name.strip():
+            raise FtwInputError("robot", "expected a preset name (see `ftw robots`), got an empty string")
+        arm = preset(name or "pa10")
+    elif source == "robot_file":
+        try:
+            arm = load_arm(robot["robot_file"])
+        except FtwInputError as error:
             raise FtwInputError("robot_file", str(error)) from None
-        raise
+    else:
+        arm = _reduced_arm(source, robot)
     if tolerate is not None:
         arm = arm.with_tolerance(tolerate)
     return arm
+
+
+def _reduced_arm(source, robot):
+    from ftw.spatial import from_dh, from_urdf
+    from ftw.spatial.reduce import PLANAR_TOLERANCE_DEG
+
+    if not str(robot[source]).strip():
+        raise FtwInputError(source, "expected a path, got an empty string")
+    common = {
+        "lock": _lock_mapping(robot["lock"]),
+        "nominal": robot["nominal"],
+        "tool": robot["tool"],
+        "planar_tolerance": PLANAR_TOLERANCE_DEG
+        if robot["planar_tolerance"] is None
+        else robot["planar_tolerance"],
+        "details": True,
+    }
+    if source == "urdf":
+        arm, reduction = from_urdf(robot["urdf"], base=robot["base"], tip=robot["tip"], **common)
+    else:
+        arm, reduction = from_dh(robot["dh"], **common)
+    _NOTES.append(reduction.summary())  # shown once the command has succeeded (errors stay one line)
+    return arm
+
+
+_NOTES: list[str] = []
 
 
 def _load_limits(arm, dtheta, lower, upper):
@@ -201,7 +336,7 @@ def _failures(arm, fail):
     return failure_set(arm, list(fail) if fail else None)
 
 
-_NUMBER_LISTS = ("--dtheta", "--lower", "--upper", "--from", "--to", "--through")
+_NUMBER_LISTS = ("--dtheta", "--lower", "--upper", "--from", "--to", "--through", "--nominal", "--tool")
 
 
 def _is_number(token: str) -> bool:
@@ -215,8 +350,9 @@ def _is_number(token: str) -> bool:
 def _gather_argv(argv):
     """Let an option take as many numbers as the arm has joints (click gives options fixed counts).
 
-    ``--dtheta 1 2 3 4`` becomes ``--dtheta "1 2 3 4"``; ``--fail 2 3`` becomes ``--fail 2 --fail 3``.
-    Numbers run until the next token that starts with "-" and is not a number.
+    ``--dtheta 1 2 3 4`` becomes ``--dtheta "1 2 3 4"``; ``--fail 2 3`` becomes ``--fail 2 --fail 3``
+    and ``--lock S1=0 S3=0`` becomes ``--lock S1=0 --lock S3=0``.  Numbers run until the next
+    token that starts with "-" and is not a number; locks, while tokens hold an "=".
     """
     out, k = [], 0
     while k < len(argv):
@@ -226,7 +362,13 @@ def _gather_argv(argv):
         if token == "--":
             out.extend(argv[k:])
             break
-        if token in _NUMBER_LISTS or token == "--fail":
+        if token == "--lock":
+            first = True
+            while k < len(argv) and (first or ("=" in argv[k] and not argv[k].startswith("-"))):
+                out.extend([argv[k]] if first else ["--lock", argv[k]])
+                first = False
+                k += 1
+        elif token in _NUMBER_LISTS or token == "--fail":
             values = []
             while k < len(argv) and (not argv[k].startswith("-") or _is_number(argv[k])):
                 values.append(argv[k])
@@ -251,7 +393,7 @@ def cli():
 
 @cli.command()
 def robots():
-    """List the preset robots (library: ftw.preset_names, ftw.preset)."""
+    """List the preset robots and how to bring your own (library: ftw.preset_names, ftw.preset)."""
     from ftw.robot import preset, preset_names
 
     for name in preset_names():
@@ -260,6 +402,22 @@ def robots():
             f"{name}: links {arm['links']} m, lower {arm['lower']}°, upper {arm['upper']}°, "
             f"nominal {arm['nominal']}°"
         )
+    click.echo(_OWN_ARM)
+
+
+_OWN_ARM = """
+Your own arm, on every command that takes --robot:
+  --robot-file arm.toml   links (m), lower, upper, nominal (deg), optional failures, tolerate
+                          (see presets/pa10.toml; library: ftw.load_arm)
+  --urdf arm.urdf         a URDF file (pip install "ftw[urdf]"; library: ftw.from_urdf)
+  --dh table.toml | UR5   a Denavit-Hartenberg table in TOML, or a Robotics Toolbox DH model by
+                          name (pip install "ftw[rtb]"; library: ftw.from_dh)
+A URDF or DH arm is reduced to a planar one as the paper reduces the PA-10: --lock NAME=DEG ...
+locks joints (in the model's own coordinates), the joints left free must turn about parallel
+axes; --tip LINK and --base LINK choose the URDF chain, --nominal Q1 .. Qn gives θ* of the free
+joints and --tool X Y Z a tool point in the tip frame.  For example:
+  ftw area --urdf tests/data/pa10_7dof.urdf --lock S1=0 S3=0 E2=0 W2=0 --tip tool \\
+           --nominal 0 90 90 --dtheta 24.4 45.1 40.9"""
 
 
 def _number(value, width: int, decimals: int = 6) -> str:
@@ -318,11 +476,11 @@ def _area_table(result: dict) -> str:
     "--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method)."
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def area(robot, robot_file, dtheta, lower, upper, fail, tolerate, method, resolution, as_json):
+def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, as_json):
     """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
     from ftw.measure import areas
 
-    arm = _load_robot(robot, robot_file, tolerate)
+    arm = _load_robot(robot, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     progress = _progress_bar("grid") if method == "grid" and resolution >= 1000 else None
@@ -376,11 +534,11 @@ def _boundary_tables(boundaries: dict) -> str:
     help="Also draw W0 and WF with every curve labelled (Figs. 5-6) into this folder.",
 )
 @_force_option
-def boundary(robot, robot_file, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
+def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
     from ftw.measure.exact import exact_boundaries
 
-    arm = _load_robot(robot, robot_file, tolerate)
+    arm = _load_robot(robot, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     guard = None
@@ -450,11 +608,11 @@ def _plot_guard(folder, stems, config, force, argument="plot"):
     help="Also draw Fig. 4 (the exact front along the path) into this folder.",
 )
 @_force_option
-def segment(robot, robot_file, through, samples, as_json, plot, force):
+def segment(robot, through, samples, as_json, plot, force):
     """Where the curves of W0 and WF change along a path of designs (library: ftw.boundary_changes)."""
     from ftw.structure import PAPER_SEGMENT, boundary_changes
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot)
     through = [list(p) for p in through] if through else [list(p) for p in PAPER_SEGMENT]
     if len(through) < 2:
         raise FtwInputError("through", "give at least two designs (three numbers each)")
@@ -610,7 +768,6 @@ def _lattice_or_limits(ctx, arm, start, stop, step, limits_file):
 def sweep(
     ctx,
     robot,
-    robot_file,
     start,
     stop,
     step,
@@ -627,7 +784,7 @@ def sweep(
     """Sweep symmetric limits over a lattice of Δθ, or any listed limits (library: ftw.sweep)."""
     from ftw.sweep import sweep as run
 
-    arm = _load_robot(robot, robot_file, tolerate)
+    arm = _load_robot(robot, tolerate)
     lattice, limits = _lattice_or_limits(ctx, arm, start, stop, step, limits_file)
     failures = _failures(arm, fail)
     result = run(
@@ -755,7 +912,6 @@ def figures(sweep_file, out, force):
 def design(
     ctx,
     robot,
-    robot_file,
     task,
     disc,
     polygon,
@@ -773,7 +929,7 @@ def design(
     """Artificial limits whose WF contains a task, and their trade-offs (library: ftw.design_for_task)."""
     from ftw.design import check_task_reach, design_for_task, disc_points, polygon_points, read_points
 
-    arm = _load_robot(robot, robot_file, tolerate)
+    arm = _load_robot(robot, tolerate)
     given = [g for g in (task, disc, polygon) if g is not None]
     if len(given) != 1:
         raise FtwInputError("task", "give exactly one of --task FILE, --disc X Y R, --polygon FILE")
@@ -856,14 +1012,14 @@ def design(
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @_force_option
-def manifold(robot, robot_file, point, dtheta, lower, upper, fail, tolerate, plot, as_json, force):
+def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, force):
     """A point's self-motion manifolds and why it is (not) in W0, each Wi, WF (library: ftw.explain_point)."""
     from ftw._io import OutputGuard, config_key
     from ftw._validation import check_finite_array
     from ftw.manifolds import self_motion_manifolds
     from ftw.membership import explain_point
 
-    arm = _load_robot(robot, robot_file, tolerate)
+    arm = _load_robot(robot, tolerate)
     point = tuple(check_finite_array(point, "point", shape=(2,)).tolist())
     limits = _load_limits(arm, dtheta, lower, upper) if (dtheta or lower or upper) else None
     failures = _failures(arm, fail)
@@ -924,12 +1080,12 @@ def manifold(robot, robot_file, point, dtheta, lower, upper, fail, tolerate, plo
     is_flag=True,
     help="Print one JSON object: failures, limits and a row per point (x, y, W0, W1-W3, WF).",
 )
-def check(robot, robot_file, dtheta, lower, upper, fail, tolerate, points, as_json):
+def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
     """Membership of each point in W0, W1-W3 and WF (library: ftw.membership)."""
     from ftw.design import read_points
     from ftw.membership import membership
 
-    arm = _load_robot(robot, robot_file, tolerate)
+    arm = _load_robot(robot, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     xy = read_points(points, argument="points")
@@ -1025,7 +1181,6 @@ def reproduce(out, resolution, force):
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with the front.")
 def optimize(
     robot,
-    robot_file,
     asymmetric,
     population,
     generations,
@@ -1040,7 +1195,7 @@ def optimize(
     from ftw.optimize import compare_fronts, optimise_limits
     from ftw.sweep import read_sweep
 
-    arm = _load_robot(robot, robot_file)
+    arm = _load_robot(robot)
     lattice = read_sweep(compare) if compare is not None else None
     result = optimise_limits(
         arm,
@@ -1150,6 +1305,7 @@ def main(argv=None):
 
 
 def _main(argv):
+    _NOTES.clear()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # numerical noise; real problems are checked
         warnings.showwarning = _show_warning
@@ -1164,6 +1320,9 @@ def _main(argv):
                     sys.exit(0)
                 raise
             sys.stdout.flush()
+            for note in _NOTES:
+                with contextlib.suppress(OSError, ValueError):
+                    click.echo(f"ftw: {_one_line(note)}", err=True)
         except FtwInputError as error:
             _fail(_argument_text(error))
         except (_Stopped, KeyboardInterrupt, click.exceptions.Abort) as error:

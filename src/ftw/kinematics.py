@@ -54,12 +54,13 @@ def _configurations(arm, q) -> np.ndarray:
     return q
 
 
+def _link_vectors(links, q):
+    """Each link as a complex number, l_i exp(i (q_1 + ... + q_i)), shape (..., n)."""
+    return np.asarray(links, dtype=float) * np.exp(1j * np.cumsum(np.asarray(q, dtype=float), axis=-1))
+
+
 def _forward_complex(links, q):
-    q = np.asarray(q, dtype=float)
-    t1 = q[..., 0]
-    t12 = t1 + q[..., 1]
-    t123 = t12 + q[..., 2]
-    return links[0] * np.exp(1j * t1) + links[1] * np.exp(1j * t12) + links[2] * np.exp(1j * t123)
+    return _link_vectors(links, q).sum(axis=-1)
 
 
 def forward(arm: Arm, q) -> np.ndarray:
@@ -68,8 +69,8 @@ def forward(arm: Arm, q) -> np.ndarray:
     Parameters
     ----------
     arm : Arm
-    q : (..., 3) array
-        Joint angles in radians.
+    q : (..., n) array
+        Joint angles in radians, one per joint of ``arm``.
 
     Returns
     -------
@@ -91,23 +92,17 @@ def jacobian(arm: Arm, q) -> np.ndarray:
 
     Parameters
     ----------
-    q : (..., 3) array
+    q : (..., n) array
 
     Returns
     -------
-    (..., 2, 3) array
+    (..., 2, n) array
         ∂f/∂q_j in column j.
     """
     q = _configurations(arm, q)
-    l1, l2, l3 = arm.links
-    t1 = q[..., 0]
-    t12 = t1 + q[..., 1]
-    t123 = t12 + q[..., 2]
     # Column j is i * (end - position of joint j): each joint swings everything beyond it.
-    c3 = 1j * l3 * np.exp(1j * t123)
-    c2 = 1j * l2 * np.exp(1j * t12) + c3
-    c1 = 1j * l1 * np.exp(1j * t1) + c2
-    columns = np.stack([c1, c2, c3], axis=-1)
+    links = _link_vectors(arm.links, q)
+    columns = 1j * np.flip(np.cumsum(np.flip(links, axis=-1), axis=-1), axis=-1)
     return np.stack([columns.real, columns.imag], axis=-2)
 
 
@@ -115,6 +110,7 @@ def null_vector(arm: Arm, q) -> np.ndarray:
     """Canonical null vector n_J of the Jacobian, paper Eq. (3).
 
     Its i-th entry vanishes exactly where the arm left after locking joint i is singular.
+    Only a 3R arm has one: the null space of an n-joint arm's Jacobian has n - 2 dimensions.
 
     Parameters
     ----------
@@ -124,6 +120,12 @@ def null_vector(arm: Arm, q) -> np.ndarray:
     -------
     (..., 3) array
     """
+    from ftw._validation import FtwInputError, check_arm
+
+    if check_arm(arm).n != 3:
+        raise FtwInputError(
+            "arm", f"the canonical null vector (Eq. 3) is defined for 3-joint arms; this arm has {arm.n}"
+        )
     q = _configurations(arm, q)
     l1, l2, l3 = arm.links
     s2, s3, s23 = np.sin(q[..., 1]), np.sin(q[..., 2]), np.sin(q[..., 1] + q[..., 2])

@@ -1,0 +1,225 @@
+"""Arms from URDF files, read with yourdfpy (``pip install "ftw[urdf]"``).
+
+The chain runs from ``base`` to ``tip``; fixed joints are folded into the links, the joints
+named in ``lock`` are set to the angles given, and the rest must be revolute (or continuous)
+joints about parallel axes: :func:`ftw.spatial.reduce.reduce_chain` does the reduction.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ftw._validation import FtwInputError
+from ftw.spatial.reduce import PLANAR_TOLERANCE_DEG, ChainJoint, SpatialChain, reduce_chain
+
+__all__ = ["from_urdf", "urdf_chain"]
+
+_MOVABLE = {"revolute", "continuous", "prismatic"}
+
+
+def _yourdfpy():
+    try:
+        import yourdfpy
+    except ImportError:
+        raise FtwInputError("urdf", 'reading URDF files needs yourdfpy: pip install "ftw[urdf]"') from None
+    return yourdfpy
+
+
+def _load(path: Path):
+    yourdfpy = _yourdfpy()
+    try:
+        text = path.read_bytes()
+    except OSError as error:
+        raise FtwInputError("urdf", f"{path}: cannot read it ({error.strerror or error})") from None
+    if not text.strip():
+        raise FtwInputError("urdf", f"{path}: the file is empty")
+    quiet = logging.getLogger("yourdfpy")
+    level = quiet.level
+    quiet.setLevel(logging.CRITICAL)
+    try:
+        robot = yourdfpy.URDF.load(
+            str(path),
+            build_scene_graph=True,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+            load_collision_meshes=False,
+        )
+    except Exception as error:  # lxml, KeyError, ValueError ...: every parse failure is the file's
+        detail = " ".join(str(error).split()) or error.__class__.__name__
+        raise FtwInputError("urdf", f"{path}: not a URDF file ftw can read ({detail[:200]})") from None
+    finally:
+        quiet.setLevel(level)
+    if not robot.robot.links:
+        raise FtwInputError("urdf", f"{path}: the file describes no links")
+    return robot
+
+
+def _chain_joints(robot, path: Path, base: str, tip: str):
+    """The joints from ``base`` to ``tip``, base first."""
+    joints_by_child = {j.child: j for j in robot.robot.joints}
+    chain, link = [], tip
+    while link != base:
+        joint = joints_by_child.get(link)
+        if joint is None:
+            raise FtwInputError("tip", f"link {tip!r} is not below link {base!r} in {path.name}")
+        chain.append(joint)
+        link = joint.parent
+    return chain[::-1]
+
+
+def _leaves_below(robot, base: str) -> list[str]:
+    children: dict[str, list[str]] = {}
+    for joint in robot.robot.joints:
+        children.setdefault(joint.parent, []).append(joint.child)
+    leaves, stack = [], [base]
+    while stack:
+        link = stack.pop()
+        below = children.get(link, [])
+        if not below:
+            leaves.append(link)
+        stack.extend(below)
+    return sorted(leaves)
+
+
+def urdf_chain(path, *, base: str | None = None, tip: str | None = None) -> SpatialChain:
+    """The serial chain of a URDF file from ``base`` (default its root link) to ``tip``.
+
+    ``tip`` may be left out when only one leaf link lies below the base.
+    """
+    path = Path(path)
+    robot = _load(path)
+    links = set(robot.link_map)
+    if base is None:
+        base = robot.base_link
+    elif base not in links:
+        raise FtwInputError("base", f"{path.name} has no link {base!r} (links: {_listing(links)})")
+    if tip is None:
+        leaves = _leaves_below(robot, base)
+        if len(leaves) != 1:
+            raise FtwInputError(
+                "tip", f"{path.name} branches below {base!r}: choose the tip link, one of {_listing(leaves)}"
+            )
+        tip = leaves[0]
+    elif tip not in links:
+        raise FtwInputError("tip", f"{path.name} has no link {tip!r} (links: {_listing(links)})")
+    joints = []
+    for joint in _chain_joints(robot, path, base, tip):
+        if joint.type == "fixed":
+            continue
+        if joint.type not in _MOVABLE:
+            raise FtwInputError(
+                "urdf",
+                f"joint {joint.name} of {path.name} is {joint.type}; ftw needs a serial chain of "
+                "revolute joints (continuous and locked prismatic joints are fine)",
+            )
+        if joint.mimic is not None:
+            raise FtwInputError(
+                "urdf",
+                f"joint {joint.name} of {path.name} mimics {joint.mimic.joint}; ftw cannot reduce "
+                "a chain with coupled joints",
+            )
+        if np.linalg.norm(joint.axis) < 1e-12:
+            raise FtwInputError("urdf", f"joint {joint.name} of {path.name} has a zero axis")
+        lower = upper = None
+        if joint.type != "continuous":
+            if joint.limit is None or joint.limit.lower is None or joint.limit.upper is None:
+                raise FtwInputError(
+                    "urdf",
+                    f"joint {joint.name} of {path.name} is {joint.type} without <limit lower upper>; "
+                    'give its limits, or make it type="continuous" if it turns freely',
+                )
+            lower, upper = float(joint.limit.lower), float(joint.limit.upper)
+            if not (math.isfinite(lower) and math.isfinite(upper)) or lower > upper:
+                raise FtwInputError(
+                    "urdf", f"joint {joint.name} of {path.name}: limits [{lower}, {upper}] are not a range"
+                )
+        joints.append((joint, ChainJoint(joint.name, joint.type, lower, upper)))
+    actuated = set(robot.actuated_joint_names)
+
+    def frames(q):
+        configuration = dict.fromkeys(robot.actuated_joint_names, 0.0)
+        for (joint, _), value in zip(joints, q, strict=True):
+            if joint.name in actuated:
+                configuration[joint.name] = float(value)
+        with contextlib.redirect_stdout(None):
+            robot.update_cfg(configuration)
+        points, axes = [], []
+        for joint, _ in joints:
+            frame = robot.get_transform(joint.child, base)  # the joint frame is its child link's
+            points.append(frame[:3, 3])
+            axis = frame[:3, :3] @ np.asarray(joint.axis, dtype=float)
+            axes.append(axis / np.linalg.norm(axis))
+        return np.array(points).reshape(-1, 3), np.array(axes).reshape(-1, 3), robot.get_transform(tip, base)
+
+    name = robot.robot.name or path.stem
+    return SpatialChain(name, path.name, "URDF", tuple(j for _, j in joints), frames)
+
+
+def _listing(names) -> str:
+    names = sorted(names)
+    shown = ", ".join(names[:12])
+    return shown + (f", ... ({len(names)} in all)" if len(names) > 12 else "")
+
+
+def from_urdf(
+    path,
+    *,
+    base: str | None = None,
+    tip: str | None = None,
+    lock=None,
+    nominal=None,
+    tool=None,
+    failures=None,
+    tolerate: int = 1,
+    planar_tolerance: float = PLANAR_TOLERANCE_DEG,
+    details: bool = False,
+):
+    """A planar arm from a URDF file, reduced the way the paper reduces the PA-10.
+
+    Parameters
+    ----------
+    path : str or Path
+        The URDF file.
+    base, tip : str, optional
+        Link names: the chain's first and last link (default the root, and the only leaf).
+    lock : dict of str to float, optional
+        Joints to lock: ``{"S1": 0, "S3": 0}``, degrees in the URDF's own joint coordinates
+        (metres for a prismatic joint).  Every other movable joint is free.
+    nominal : sequence of float, optional
+        θ* of the free joints, degrees in the URDF's joint coordinates (default all 0).
+    tool : (3,) array_like, optional
+        Tool point in the tip link's frame, metres (default its origin).
+    failures, tolerate : optional
+        As for :class:`ftw.Arm` (ftw's joint numbers 1 ... n, in chain order).
+    planar_tolerance : float
+        Largest angle in degrees between free axes taken as parallel (default 0.01).
+    details : bool
+        Also return the :class:`~ftw.spatial.reduce.PlanarReduction` (joint names, offsets,
+        the planarity found).
+
+    Returns
+    -------
+    Arm, or (Arm, PlanarReduction) with ``details=True``
+
+    Raises
+    ------
+    FtwInputError
+        Naming the file, joint or link that is wrong: a file that does not parse, a missing link,
+        an unknown lock, a prismatic free joint, free axes that are not parallel.
+    """
+    chain = urdf_chain(path, base=base, tip=tip)
+    arm, reduction = reduce_chain(
+        chain,
+        lock=lock,
+        nominal=nominal,
+        tool=tool,
+        failures=failures,
+        tolerate=tolerate,
+        planar_tolerance=planar_tolerance,
+    )
+    return (arm, reduction) if details else arm
