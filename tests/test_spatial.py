@@ -105,21 +105,100 @@ def test_a_4r_urdf_written_as_urdfs_are_is_its_toml_twin():
 
 
 def test_reduced_arm_moves_as_the_model_does():
-    # Eq. (1) on the reduced arm against the URDF's own forward kinematics, far from θ*: distances
-    # in the plane from joint 1's and joint 3's axes to the tip.
+    # Eq. (1) on the stored arm against the URDF's own forward kinematics, far from θ*, point by
+    # point in the reported plane (a mirrored arm or a wrong q1 would show).
     from ftw.spatial.urdf import urdf_chain
 
     chain = urdf_chain(PLANAR4R_URDF)
     arm, reduction = ftw.from_urdf(PLANAR4R_URDF, nominal=PLANAR4R_NOMINAL, details=True)
     q = np.random.default_rng(5).uniform(-2.5, 2.5, size=(20, 4))
-    theta = np.radians(reduction.offsets) + np.array(reduction.signs) * q
-    links = arm.links * np.exp(1j * np.cumsum(theta, axis=1))
+    theta = arm.nominal + np.array(reduction.signs) * (q - np.radians(PLANAR4R_NOMINAL))
     for k in range(len(q)):
-        points, axes, tip = chain.frames(q[k])
-        for joint in (0, 2):
-            offset = tip[:3, 3] - points[joint]
-            in_plane = offset - np.dot(offset, axes[0]) * axes[0]
-            assert np.linalg.norm(in_plane) == pytest.approx(abs(links[k, joint:].sum()), abs=1e-12)
+        _, _, tip = chain.frames(q[k])
+        assert reduction.to_plane(tip[:3, 3]) == pytest.approx(ftw.forward(arm, theta[k]), abs=1e-12)
+    assert reduction.angles() == "θ1 = j1, θ2 = j2 + 30, θ3 = -j3, θ4 = j4 - 45"
+
+
+def test_a_reversed_axis_swaps_the_ends_of_its_limits(tmp_path):
+    text = PLANAR4R_URDF.read_text()
+    old = '<axis xyz="0 0 -1"/>\n    <limit lower="' + repr(math.radians(-150))
+    assert old in text
+    path = tmp_path / "reversed.urdf"
+    path.write_text(text.replace(old, '<axis xyz="0 0 -1"/>\n    <limit lower="' + repr(math.radians(-100))))
+    arm = ftw.from_urdf(path, nominal=PLANAR4R_NOMINAL)
+    assert np.degrees([arm.lower[2], arm.upper[2]]).tolist() == [-150.0, 100.0]
+
+
+def test_a_built_in_bend_keeps_the_range_and_its_middle_within_a_turn(tmp_path):
+    # j2 built at 170° (not 30°): its URDF range [-180, 120] is ftw's [-10, 290] (middle 140°, no
+    # shift), and θ*2 = 170 + 100 = 270° stays inside it rather than being wrapped to -90°.
+    text = PLANAR4R_URDF.read_text().replace(
+        f'rpy="0 0 {math.radians(30)!r}"', f'rpy="0 0 {math.radians(170)!r}"'
+    )
+    path = tmp_path / "bent.urdf"
+    path.write_text(text)
+    arm = ftw.from_urdf(path, nominal=[0, 100, -30, 75])
+    assert np.degrees([arm.lower[1], arm.upper[1], arm.nominal[1]]).tolist() == [-10.0, 290.0, 270.0]
+    # j2 built at -170°: [-350, -50], middle -200 -> moved a turn up to [10, 310]
+    text = PLANAR4R_URDF.read_text().replace(
+        f'rpy="0 0 {math.radians(30)!r}"', f'rpy="0 0 {math.radians(-170)!r}"'
+    )
+    path.write_text(text)
+    arm = ftw.from_urdf(path, nominal=[0, 100, -30, 75])
+    assert np.degrees([arm.lower[1], arm.upper[1], arm.nominal[1]]).tolist() == pytest.approx(
+        [10.0, 310.0, 290.0]
+    )
+
+
+def test_planar_tolerance_is_bounded_and_a_near_miss_is_reported(tmp_path):
+    with pytest.raises(FtwInputError, match=r"^planar_tolerance: at most 1 deg"):
+        ftw.from_urdf(PLANAR4R_URDF, planar_tolerance=90)
+    tilt = math.tan(math.radians(0.5))
+    path = tmp_path / "tilted.urdf"
+    path.write_text(PLANAR4R_URDF.read_text().replace('<axis xyz="0 0 -1"/>', f'<axis xyz="0 {tilt!r} -1"/>'))
+    with pytest.raises(FtwInputError, match=r"joint j3 turns about an axis 0\.5 deg from joint j1's"):
+        ftw.from_urdf(path, nominal=PLANAR4R_NOMINAL)
+    with pytest.warns(ftw._validation.FtwWarning, match=r"axes differ by up to 0\.5 deg"):
+        arm, reduction = ftw.from_urdf(path, nominal=PLANAR4R_NOMINAL, planar_tolerance=1, details=True)
+    assert reduction.misalignment == pytest.approx(0.5, abs=1e-9)
+    assert np.abs(arm.links - 0.35).max() < 1e-3
+
+
+def test_a_base_inside_the_chain_and_a_looping_file(tmp_path):
+    arm = ftw.from_urdf(
+        PA10_URDF, base="shoulder_base", lock={"S3": 0, "E2": 0, "W2": 0}, nominal=[0, 90, 90]
+    )
+    same_arm(arm, ftw.preset("pa10"))
+    loop = tmp_path / "loop.urdf"
+    loop.write_text(
+        '<robot name="loop"><link name="r"/><link name="a"/><link name="b"/>'
+        '<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>'
+    )
+    with pytest.raises(FtwInputError):
+        ftw.from_urdf(loop, tip="b")
+
+
+def test_lock_with_an_equals_sign_takes_the_following_locks(capsys):
+    first = run_inprocess(
+        capsys,
+        "area",
+        "--urdf",
+        PA10_URDF,
+        "--lock=S1=0",
+        "S3=0",
+        "E2=0",
+        "W2=0",
+        "--nominal",
+        "0",
+        "90",
+        "90",
+        "--dtheta",
+        "5",
+        "5",
+        "5",
+    )
+    assert first.code == 0, first.err
 
 
 def test_limits_and_signs_follow_the_model_coordinates():
@@ -190,7 +269,7 @@ def test_ur5_from_its_published_urdf_matches_its_published_dh_model():
     # the elbow sits 0.1197 m beside the shoulder along the axes: reported, harmless
     assert reduction.misalignment < 1e-6 and reduction.out_of_plane == pytest.approx(0.1197, abs=1e-12)
     # the file rounds π/2 to 1.57079632679 in wrist 1's frame: θ*3 is 90° to 3e-10 deg
-    assert np.degrees(arm.nominal).tolist() == [0.0, 0.0, 89.9999999997]
+    assert np.degrees(arm.nominal) == pytest.approx([0.0, 0.0, 90.0], abs=1e-9)
     rtb()
     dh_arm = ftw.from_dh("UR5", lock={"q1": 0, "q5": 0, "q6": 0})
     assert np.allclose(dh_arm.links, arm.links, atol=1e-12)
@@ -272,6 +351,25 @@ qlim = [-270, 270]
     path.write_text(table)
     arm = ftw.from_dh(path, lock=PA10_LOCKS)
     same_arm(arm, ftw.preset("pa10"))
+
+
+def test_a_flipped_dh_joint_turns_the_other_way():
+    toolbox = rtb()
+    links = [toolbox.RevoluteDH(a=0.4), toolbox.RevoluteDH(a=0.3, flip=True), toolbox.RevoluteDH(a=0.2)]
+    robot = toolbox.DHRobot(links, name="flip")
+    arm, reduction = ftw.from_dh(robot, nominal=[0, 30, 0], details=True)
+    assert reduction.signs == (1, -1, 1)
+    assert np.degrees(arm.nominal).tolist() == pytest.approx([0.0, -30.0, 0.0])
+
+
+def test_prismatic_d_is_refused_not_dropped(tmp_path):
+    rtb()
+    path = tmp_path / "p.toml"
+    path.write_text('[[joints]]\na = 1\n[[joints]]\na = 1\n[[joints]]\ntype = "prismatic"\nd = 5\n')
+    with pytest.raises(FtwInputError, match=r"^dh: p\.toml: joint 3: d is the variable of a prismatic joint"):
+        ftw.from_dh(path)
+    with pytest.raises(FtwInputError, match=r"^lock: expected a mapping"):
+        ftw.from_dh(PA10_DH, lock=5)
 
 
 def test_toolbox_models_by_name():

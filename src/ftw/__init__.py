@@ -16,6 +16,7 @@ from ftw.kinematics import forward, jacobian, null_vector
 from ftw.manifolds import Manifold, self_motion_manifolds
 from ftw.measure import Areas, areas, grid_areas
 from ftw.measure.exact import exact_areas, exact_boundaries
+from ftw.measure.gradient import Gradients, area_gradients
 from ftw.membership import explain_point, in_w0, in_wf, in_wi, membership
 from ftw.pareto import pareto_mask
 from ftw.report import reproduce
@@ -45,6 +46,8 @@ __all__ = [
     "Manifold",
     "SweepResult",
     "areas",
+    "area_gradients",
+    "Gradients",
     "forward",
     "from_dh",
     "from_urdf",

@@ -362,8 +362,8 @@ def _gather_argv(argv):
         if token == "--":
             out.extend(argv[k:])
             break
-        if token == "--lock":
-            first = True
+        if token == "--lock" or token.startswith("--lock="):
+            first = token == "--lock"
             while k < len(argv) and (first or ("=" in argv[k] and not argv[k].startswith("-"))):
                 out.extend([argv[k]] if first else ["--lock", argv[k]])
                 first = False
@@ -475,22 +475,57 @@ def _area_table(result: dict) -> str:
 @click.option(
     "--resolution", type=int, default=400, show_default=True, help="Grid cells a side (grid method)."
 )
+@click.option(
+    "--gradient",
+    is_flag=True,
+    help="With --method exact: exact derivatives of every area by each artificial limit, m^2 per degree "
+    "(library: ftw.area_gradients).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, as_json):
+def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradient, as_json):
     """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
     from ftw.measure import areas
 
     arm = _load_robot(robot, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
+    if gradient and method != "exact":
+        raise FtwInputError("gradient", "needs --method exact (grid areas have no exact derivatives)")
     progress = _progress_bar("grid") if method == "grid" and resolution >= 1000 else None
     result = areas(arm, limits, method=method, resolution=resolution, failures=failures, progress=progress)
     out = result.to_dict()
     out.update({"robot": arm.to_dict(), "limits": limits.to_dict(), "failures": list(failures)})
+    if gradient:
+        from ftw.measure.gradient import area_gradients
+
+        out.update(area_gradients(arm, limits, failures=failures).per_degree())
     if as_json:
         click.echo(_json(out, indent=2))
     else:
         click.echo(_area_table(out))
+        if gradient:
+            click.echo(_gradient_table(out, arm.n))
+
+
+def _gradient_table(out: dict, n: int) -> str:
+    from ftw.measure.gradient import parameter_names
+
+    names = parameter_names(n)
+    lines = ["", "gradient, m^2 per degree of each artificial limit"]
+    lines.append(f"{'area':<8}" + "".join(f"{name:>11}" for name in names))
+    for area_key, table in out["gradient"].items():
+        lines.append(f"{area_key:<8}" + "".join(f"{table[name]:>11.6f}" for name in names))
+    for name, sides in out["one_sided"].items():
+        lines.append(
+            f"{name}: the boundary changes structure at this design; one-sided derivatives "
+            + ", ".join(
+                f"{area_key} {sides['left'][area_key]:.6f} / {sides['right'][area_key]:.6f}"
+                for area_key in sides["left"]
+                if abs(sides["left"][area_key] - sides["right"][area_key]) > 1e-12
+            )
+            + " (left / right)"
+        )
+    return "\n".join(lines)
 
 
 def _angle_cell(arc: dict, joint: int) -> str:

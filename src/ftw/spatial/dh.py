@@ -15,7 +15,8 @@ by name (``"UR5"``, ``"Puma560"``), or a DH table in TOML::
     d = 0                          # metres
     offset = 0                     # degrees
     qlim = [-94, 94]               # degrees; leave out for a joint that turns freely
-    # type = "prismatic"           # then d is the joint variable, theta (deg) is fixed, qlim in m
+    # type = "prismatic"           # then d is the joint variable: give theta (deg), a, alpha;
+                                   # offset and qlim in metres
 
 :func:`to_dh` goes the other way: ftw's planar arm as a ``DHRobot``, for the toolbox's plots and
 inverse kinematics.
@@ -25,6 +26,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -113,6 +115,10 @@ def load_dh(path):
             make = rtb.RevoluteMDH if convention == "modified" else rtb.RevoluteDH
             link = make(a=a, alpha=alpha, d=d, offset=math.radians(offset), qlim=qlim, name=name)
         else:
+            if "d" in joint:
+                raise FtwInputError(
+                    "dh", f"{here}: d is the variable of a prismatic joint (give theta, a, alpha)"
+                )
             make = rtb.PrismaticMDH if convention == "modified" else rtb.PrismaticDH
             theta = math.radians(_number(joint, "theta", here))
             link = make(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, name=name)
@@ -164,6 +170,8 @@ def dh_chain(robot, source: str | None = None, names=None) -> SpatialChain:
     def frames(q):
         q = np.asarray(q, dtype=float)
         poses = robot.fkine_all(q)  # base, then the frame after each link
+        if len(poses) != len(q) + 1:
+            raise RuntimeError(f"roboticstoolbox fkine_all gave {len(poses)} frames for {len(q)} joints")
         at = [poses[k + 1 if modified else k].A for k in range(len(q))]
         points = np.array([pose[:3, 3] for pose in at])
         axes = np.array([pose[:3, 2] for pose in at]) * flips[:, None]
@@ -217,6 +225,8 @@ def from_dh(
         robot, source = model, None
     chain = dh_chain(robot, source, names)
     names = [j.name for j in chain.joints]
+    if lock is not None and not isinstance(lock, Mapping):
+        raise FtwInputError("lock", f"expected a mapping of joint name to angle in degrees, got {lock!r}")
     locked = {} if lock is None else dict(lock)
     if nominal is None:
         every = table_nominal

@@ -26,14 +26,20 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from ftw._validation import FtwInputError, check_finite_array, warn
+from ftw.kinematics import wrap_angle
 from ftw.robot import MAX_JOINTS, MIN_JOINTS, Arm
 
 __all__ = ["ChainJoint", "PlanarReduction", "SpatialChain", "reduce_chain"]
 
 PLANAR_TOLERANCE_DEG = 0.01  # default: free axes this close to parallel count as parallel
+MAX_PLANAR_TOLERANCE_DEG = 1.0  # beyond this a chain is not planar, whatever the user asks
+WARN_MISALIGNMENT_DEG = 1e-6  # axes further apart than this are reported as only nearly parallel
+LIMIT_SLACK = 1e-6  # rad: models round their limits; θ* this far outside is on them
+NO_LENGTH = 1e-9  # m: joints closer than this in the plane share an axis
+ROUNDING = 1e-9  # of the reach: what the self-check allows for rounding
 LENGTH_DIGITS = 12  # link lengths rounded to 1e-12 m (no model is given more finely)
 ANGLE_DIGITS = 10  # offsets and limits rounded to 1e-10 degrees
-FULL_TURN = 2.0 * math.pi - 1e-9
+FULL_TURN = 2.0 * math.pi - LIMIT_SLACK  # a range this wide reaches every angle
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,14 +105,33 @@ class PlanarReduction:
     misalignment: float
     out_of_plane: float
     fk_error: float
+    origin: tuple = (0.0, 0.0, 0.0)
+    x_axis: tuple = (1.0, 0.0, 0.0)
+    y_axis: tuple = (0.0, 1.0, 0.0)
+
+    def to_plane(self, points) -> np.ndarray:
+        """Points of the model's base frame (..., 3) in ftw's plane (..., 2), metres."""
+        basis = np.array([self.x_axis, self.y_axis])
+        return (np.asarray(points, dtype=float) - np.array(self.origin)) @ basis.T
+
+    def angles(self) -> str:
+        """Ftw's angles in the model's joint coordinates: "θ1 = S2, θ2 = E1 + 90, ..."."""
+        terms = []
+        for i, (joint, sign, offset) in enumerate(zip(self.joints, self.signs, self.offsets, strict=True)):
+            text = ("" if sign > 0 else "-") + joint
+            if offset:
+                text += f" {'+' if offset > 0 else '-'} {abs(offset):g}"
+            terms.append(f"θ{i + 1} = {text}")
+        return ", ".join(terms)
 
     def summary(self) -> str:
         """One line for the command line."""
         joints = ", ".join(self.joints)
         out_of_plane = self.out_of_plane if self.out_of_plane > 1e-12 else 0.0
         return (
-            f"{self.source}: planar joints {joints}; axes parallel within {self.misalignment:.2g} deg, "
-            f"{out_of_plane:.3g} m out of plane, Eq. (1) matches the model to {self.fk_error:.1e} m"
+            f"{self.source}: planar joints {joints} ({self.angles()}, degrees); axes parallel within "
+            f"{self.misalignment:.2g} deg, {out_of_plane:.3g} m out of plane, Eq. (1) matches the model "
+            f"to {self.fk_error:.1e} m"
         )
 
 
@@ -131,14 +156,14 @@ def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
         model = number if joint.kind == "prismatic" else math.radians(number)
         low = -math.inf if joint.lower is None else joint.lower
         high = math.inf if joint.upper is None else joint.upper
-        if not low - 1e-9 <= model <= high + 1e-9:
+        if not low - LIMIT_SLACK <= model <= high + LIMIT_SLACK:
             unit, scale = ("m", 1.0) if joint.kind == "prismatic" else ("deg", 180.0 / math.pi)
             raise FtwInputError(
                 "lock",
                 f"joint {name}: {number:g} {unit} is outside its limits "
                 f"[{low * scale:g}, {high * scale:g}] {unit}",
             )
-        values[name] = model
+        values[name] = min(max(model, low), high)
     return values
 
 
@@ -168,8 +193,10 @@ def _plane(chain, free, points, axes, tolerance):
     normal = axes[free[0]] / np.linalg.norm(axes[free[0]])
     worst = 0.0
     for k in free[1:]:
-        cosine = abs(float(np.dot(axes[k], normal)) / float(np.linalg.norm(axes[k])))
-        angle = math.degrees(math.acos(min(1.0, cosine)))
+        axis = axes[k] / np.linalg.norm(axes[k])
+        angle = math.degrees(
+            math.atan2(float(np.linalg.norm(np.cross(axis, normal))), abs(float(axis @ normal)))
+        )
         if angle > tolerance:
             raise FtwInputError(
                 "lock",
@@ -180,7 +207,7 @@ def _plane(chain, free, points, axes, tolerance):
         worst = max(worst, angle)
     along = points[free[1]] - points[free[0]]
     along = along - np.dot(along, normal) * normal
-    if np.linalg.norm(along) < 1e-9:
+    if np.linalg.norm(along) < NO_LENGTH:
         raise FtwInputError(
             "lock",
             f"joints {first} and {chain.joints[free[1]].name} turn about the same axis "
@@ -201,7 +228,7 @@ def _planar_angles(points2, tip2) -> tuple[np.ndarray, np.ndarray]:
     lengths = np.hypot(vectors[:, 0], vectors[:, 1])
     absolute = np.arctan2(vectors[:, 1], vectors[:, 0])
     relative = np.diff(np.concatenate([[0.0], absolute]))
-    return lengths, np.angle(np.exp(1j * relative))
+    return lengths, wrap_angle(relative, -math.pi)
 
 
 def _joint_range(joint: ChainJoint, offset: float, sign: int) -> tuple[float, float]:
@@ -216,6 +243,54 @@ def _joint_range(joint: ChainJoint, offset: float, sign: int) -> tuple[float, fl
 
 def _rounded_degrees(radians) -> np.ndarray:
     return np.round(np.degrees(np.asarray(radians, dtype=float)), ANGLE_DIGITS) + 0.0  # no -0.0
+
+
+def _nominal(chain, free, nominal) -> np.ndarray:
+    """θ* of the free joints in model coordinates (radians), checked against their limits."""
+    names = [chain.joints[k].name for k in free]
+    if nominal is None:
+        q_star = np.zeros(len(free))
+    else:
+        q_star = check_finite_array(nominal, "nominal", shape=(-1,))
+        if q_star.shape != (len(free),):
+            raise FtwInputError(
+                "nominal",
+                f"give {len(free)} angles in degrees, one per free joint ({', '.join(names)}), "
+                f"got {q_star.size}",
+            )
+        q_star = np.radians(q_star)
+    for i, k in enumerate(free):
+        joint = chain.joints[k]
+        low = -math.inf if joint.lower is None else joint.lower
+        high = math.inf if joint.upper is None else joint.upper
+        if joint.kind == "continuous":
+            continue
+        if not low - LIMIT_SLACK <= q_star[i] <= high + LIMIT_SLACK:
+            raise FtwInputError(
+                "nominal",
+                f"joint {joint.name}: {math.degrees(q_star[i]):.6g} deg is outside its limits "
+                f"[{math.degrees(low):.6g}, {math.degrees(high):.6g}] deg",
+            )
+        q_star[i] = min(max(q_star[i], low), high)  # a model's limits are rounded: 1e-6 rad is on them
+    return q_star
+
+
+def _ftw_ranges(chain, free, offsets, signs, q_star):
+    """Physical limits and θ* in ftw's coordinates, each joint moved by whole turns.
+
+    A limited joint is moved so that its range's midpoint lies in (-180°, 180°] (its limits then
+    stay within ±360°); a joint without limits so that θ* does.
+    """
+    lower, upper = np.empty(len(free)), np.empty(len(free))
+    for i, k in enumerate(free):
+        lower[i], upper[i] = _joint_range(chain.joints[k], offsets[i], signs[i])
+    theta_star = offsets + signs * q_star
+    middle = theta_star.copy()
+    limited = np.isfinite(lower) & np.isfinite(upper)
+    middle[limited] = 0.5 * (lower[limited] + upper[limited])
+    turns = -np.floor((math.pi - middle) / (2.0 * math.pi))  # middle - 2π turns in (-π, π]
+    shift = 2.0 * math.pi * turns
+    return lower - shift, upper - shift, theta_star - shift
 
 
 def reduce_chain(
@@ -245,33 +320,27 @@ def reduce_chain(
     name : str, optional
         The arm's name (default the model's).
     planar_tolerance : float
-        Largest angle (degrees) between free joints' axes still taken as parallel.
+        Largest angle (degrees, at most 1) between free joints' axes still taken as parallel.
 
     Returns
     -------
     (Arm, PlanarReduction)
     """
     tolerance = float(check_finite_array(planar_tolerance, "planar_tolerance", shape=(), nonnegative=True))
+    if tolerance > MAX_PLANAR_TOLERANCE_DEG:
+        raise FtwInputError(
+            "planar_tolerance",
+            f"at most {MAX_PLANAR_TOLERANCE_DEG:g} deg (beyond that the arm is not planar), "
+            f"got {tolerance:g}",
+        )
     tool = np.zeros(3) if tool is None else check_finite_array(tool, "tool", shape=(3,))
     locked = _lock_values(chain, lock)
     free = _free_joints(chain, locked)
     free_names = [chain.joints[k].name for k in free]
-    if nominal is None:
-        q_star = np.zeros(len(free))
-    else:
-        q_star = check_finite_array(nominal, "nominal", shape=(-1,))
-        if q_star.shape != (len(free),):
-            raise FtwInputError(
-                "nominal",
-                f"give {len(free)} angles in degrees, one per free joint ({', '.join(free_names)}), "
-                f"got {q_star.size}",
-            )
-        q_star = np.radians(q_star)
+    q_star = _nominal(chain, free, nominal)
 
     def configuration(q_free):
-        q = np.zeros(len(chain.joints))
-        for k, joint in enumerate(chain.joints):
-            q[k] = locked.get(joint.name, 0.0)
+        q = np.array([locked.get(joint.name, 0.0) for joint in chain.joints])
         q[free] = q_free
         return q
 
@@ -280,37 +349,19 @@ def reduce_chain(
     origin = points[free[0]]
     basis = np.stack([x_axis, y_axis])
     tip = _tip_point(tip_frame, tool)
-    points2 = (points[free] - origin) @ basis.T
-    tip2 = basis @ (tip - origin)
-    lengths, offsets = _planar_angles(points2, tip2)
+    lengths, offsets = _planar_angles((points[free] - origin) @ basis.T, basis @ (tip - origin))
     for i, length in enumerate(lengths):
-        if length < 1e-9:
-            end = free_names[i + 1] if i + 1 < len(free) else "the tip"
+        if length < NO_LENGTH:
+            last = i + 1 == len(free)
+            end = "the tip" if last else free_names[i + 1]
             raise FtwInputError(
-                "tip" if i + 1 == len(free) else "lock",
+                ("tip" if chain.kind == "URDF" else "tool") if last else "lock",
                 f"joint {free_names[i]} and {end} are 0 m apart in the plane: the arm has a link of no "
                 "length (choose another tip, give a tool offset, or lock one of the joints)",
             )
     signs = np.where(axes[free] @ normal >= 0.0, 1, -1)
     heights = np.abs(np.concatenate([(points[free] - origin) @ normal, [(tip - origin) @ normal]]))
-
-    lower, upper = np.empty(len(free)), np.empty(len(free))
-    for i, k in enumerate(free):
-        lower[i], upper[i] = _joint_range(chain.joints[k], offsets[i], signs[i])
-        joint = chain.joints[k]
-        if joint.kind == "revolute" and joint.lower is not None and joint.upper is not None:
-            if not joint.lower - 1e-9 <= q_star[i] <= joint.upper + 1e-9:
-                raise FtwInputError(
-                    "nominal",
-                    f"joint {joint.name}: {math.degrees(q_star[i]):g} deg is outside its limits "
-                    f"[{math.degrees(joint.lower):g}, {math.degrees(joint.upper):g}] deg",
-                )
-    theta_star = offsets + signs * q_star
-    # One turn is one angle: put θ* in (-180°, 180°] and move finite limits with it.
-    turns = np.round(theta_star / (2.0 * math.pi))
-    theta_star = theta_star - 2.0 * math.pi * turns
-    lower, upper = lower - 2.0 * math.pi * turns, upper - 2.0 * math.pi * turns
-
+    lower, upper, theta_star = _ftw_ranges(chain, free, offsets, signs, q_star)
     arm = Arm.from_degrees(
         name=name if name is not None else chain.name,
         links=np.round(lengths, LENGTH_DIGITS),
@@ -320,15 +371,19 @@ def reduce_chain(
         failures=failures,
         tolerate=tolerate,
     )
-    error = _forward_mismatch(chain, arm, free, configuration, offsets, signs, origin, basis, tool)
-    allowed = 1e-9 * arm.reach + math.radians(misalignment) * 4.0 * arm.reach
+    frame = _Frame(origin, basis, normal)
+    error = _forward_mismatch(chain, arm, free, configuration, q_star, signs, frame, tool)
+    # A tilt α of an axis moves the tip in the plane by at most sin α times its distance from the
+    # tip; a correct reduction is then within that, plus rounding.
+    spread = float(np.linalg.norm(tip[None] - points[free], axis=1).sum())
+    allowed = ROUNDING * arm.reach + 2.0 * math.sin(math.radians(misalignment)) * spread
     if error > allowed:
         raise FtwInputError(
             "lock",
             f"{chain.source}: the planar arm does not reproduce the model's motion ({error:.3g} m off): "
             "the chain is not planar with these locks",
         )
-    if misalignment > 1e-6:
+    if misalignment > WARN_MISALIGNMENT_DEG:
         warn(f"{chain.source}: free joint axes differ by up to {misalignment:.3g} deg; taken as parallel")
     kinds = {j.name: j.kind for j in chain.joints}
     reduction = PlanarReduction(
@@ -340,25 +395,43 @@ def reduce_chain(
         misalignment=misalignment,
         out_of_plane=float(heights.max()),
         fk_error=error,
+        origin=tuple(float(v) for v in origin),
+        x_axis=tuple(float(v) for v in x_axis),
+        y_axis=tuple(float(v) for v in y_axis),
     )
     return arm, reduction
 
 
-def _forward_mismatch(chain, arm, free, configuration, offsets, signs, origin, basis, tool) -> float:
-    """Largest distance between the model's projected tip and Eq. (1), at random configurations."""
+@dataclasses.dataclass(frozen=True)
+class _Frame:
+    origin: np.ndarray
+    basis: np.ndarray  # (2, 3): the plane's x and y axes in the model's base frame
+    normal: np.ndarray
+
+    def planar(self, point) -> np.ndarray:
+        return self.basis @ (np.asarray(point) - self.origin)
+
+
+def _forward_mismatch(chain, arm, free, configuration, q_star, signs, frame, tool) -> float:
+    """Largest distance between the model's projected tip and Eq. (1) on the stored arm.
+
+    Checked at θ* and at random configurations (θ = θ*_ftw + s (q - q*), the stored nominal and
+    signs), so that a wrong offset, sign, length or turn shows.
+    """
     from ftw.kinematics import forward
 
     rng = np.random.default_rng(0)
     worst = 0.0
-    for _ in range(12):
-        q_free = np.empty(len(free))
-        for i, k in enumerate(free):
-            joint = chain.joints[k]
-            low = -math.pi if joint.lower is None else max(joint.lower, -math.pi)
-            high = math.pi if joint.upper is None else min(joint.upper, math.pi)
-            q_free[i] = rng.uniform(low, high) if high > low else low
+    for trial in range(13):
+        q_free = q_star.copy()
+        if trial:
+            for i, k in enumerate(free):
+                joint = chain.joints[k]
+                low = -math.pi if joint.lower is None else max(joint.lower, -math.pi)
+                high = math.pi if joint.upper is None else min(joint.upper, math.pi)
+                q_free[i] = rng.uniform(low, high) if high > low else low
         _, _, tip_frame = chain.frames(configuration(q_free))
-        model = basis @ (_tip_point(tip_frame, tool) - origin)
-        planar = forward(arm, offsets + signs * q_free)
+        model = frame.planar(_tip_point(tip_frame, tool))
+        planar = forward(arm, arm.nominal + signs * (q_free - q_star))
         worst = max(worst, float(np.hypot(*(model - planar))))
     return worst

@@ -62,13 +62,16 @@ def _load(path: Path):
 def _chain_joints(robot, path: Path, base: str, tip: str):
     """The joints from ``base`` to ``tip``, base first."""
     joints_by_child = {j.child: j for j in robot.robot.joints}
-    chain, link = [], tip
+    chain, link, seen = [], tip, {tip}
     while link != base:
         joint = joints_by_child.get(link)
         if joint is None:
             raise FtwInputError("tip", f"link {tip!r} is not below link {base!r} in {path.name}")
         chain.append(joint)
         link = joint.parent
+        if link in seen:
+            raise FtwInputError("urdf", f"{path.name}: the links above {tip!r} form a loop at {link!r}")
+        seen.add(link)
     return chain[::-1]
 
 
@@ -76,9 +79,12 @@ def _leaves_below(robot, base: str) -> list[str]:
     children: dict[str, list[str]] = {}
     for joint in robot.robot.joints:
         children.setdefault(joint.parent, []).append(joint.child)
-    leaves, stack = [], [base]
+    leaves, stack, seen = [], [base], set()
     while stack:
         link = stack.pop()
+        if link in seen:
+            raise FtwInputError("urdf", f"the links below {base!r} form a loop at {link!r}")
+        seen.add(link)
         below = children.get(link, [])
         if not below:
             leaves.append(link)

@@ -1,0 +1,112 @@
+"""Exact area gradients from the boundary (ftw.area_gradients) against central differences."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ftw
+from ftw.measure.exact import exact_areas
+from ftw.measure.gradient import area_gradients
+from hostile_helpers import assert_user_error, run_inprocess
+
+STEP = np.radians(1e-4)  # the issue's step: 1e-4 degrees
+
+
+def areas_of(arm, lower, upper):
+    result = exact_areas(arm, ftw.Limits(arm, lower, upper), boundaries=False)
+    out = {"A0": result.A0, "AF": result.AF, "A0max": result.A0max}
+    out.update({f"A{j + 1}": v for j, v in enumerate(result.Ai)})
+    return out
+
+
+def central(arm, limits, key):
+    lower, upper = np.array(limits.lower), np.array(limits.upper)
+    links = np.array(arm.links, dtype=float)
+    step = 1e-6 if key.startswith("link") else STEP
+    sides = []
+    for sign in (1, -1):
+        lo, hi, ln = lower.copy(), upper.copy(), links.copy()
+        if key.startswith("link"):
+            ln[int(key[4:]) - 1] += sign * step
+        elif key.startswith("lower"):
+            lo[int(key[5:]) - 1] += sign * step
+        else:
+            hi[int(key[5:]) - 1] += sign * step
+        moved = ftw.Arm(arm.name, ln, arm.lower, arm.upper, arm.nominal)
+        sides.append(areas_of(moved, lo, hi))
+    return {area: (sides[0][area] - sides[1][area]) / (2 * step) for area in sides[0]}
+
+
+def assert_matches(gradient, arm, limits, keys):
+    for key in keys:
+        numeric = central(arm, limits, key)
+        for area, table in gradient.values.items():
+            exact, fd = table[key], numeric[area]
+            assert abs(exact - fd) <= 1e-5 * max(abs(fd), 1e-2), (area, key, exact, fd)
+
+
+def test_table_one_design_every_limit():
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
+    g = area_gradients(arm, limits)
+    assert g.one_sided == {}
+    assert_matches(g, arm, limits, [f"{s}{j}" for s in ("lower", "upper") for j in (1, 2, 3)])
+    # each Wi depends on its own joint's limits only
+    assert g.values["A1"]["lower2"] == 0.0 and g.values["A2"]["upper3"] == 0.0
+    assert g.values["A0"]["upper1"] == pytest.approx(0.620903, abs=1e-6)
+
+
+@settings(max_examples=6, deadline=None)
+@given(
+    st.lists(st.floats(0.3, 0.7), min_size=3, max_size=3),
+    st.lists(st.floats(8.0, 40.0), min_size=3, max_size=3),
+)
+def test_random_links_and_limits_with_link_derivatives(links, dtheta):
+    arm = ftw.Arm.from_degrees("random", links, [-94, -143, -150], [94, 143, 150], [0, 90, 90])
+    limits = ftw.symmetric_limits(arm, dtheta)
+    g = area_gradients(arm, limits, links=True, check_structure=False)
+    assert_matches(g, arm, limits, ["lower1", "upper2", "lower3", "link1", "link2", "link3"])
+
+
+def test_a_structure_change_gives_both_one_sided_derivatives():
+    # Δθ2 = Δθ3 = 45°: WF's boundary switches curves exactly here.
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [25, 45, 45])
+    g = area_gradients(arm, limits)
+    assert "upper2" in g.one_sided
+    sides = g.one_sided["upper2"]
+    h = np.radians(1e-4)
+    lower, upper = np.array(limits.lower), np.array(limits.upper)
+    here = areas_of(arm, lower, upper)["AF"]
+    plus, minus = upper.copy(), upper.copy()
+    plus[1] += h
+    minus[1] -= h
+    right = (areas_of(arm, lower, plus)["AF"] - here) / h
+    left = (here - areas_of(arm, lower, minus)["AF"]) / h
+    assert sides["right"]["AF"] == pytest.approx(right, rel=1e-3, abs=1e-6)
+    assert sides["left"]["AF"] == pytest.approx(left, rel=1e-3, abs=1e-6)
+    assert abs(sides["right"]["AF"] - sides["left"]["AF"]) > 0.1
+
+
+def test_cli_gradient_json_per_degree(capsys):
+    run = run_inprocess(
+        capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--method", "exact", "--gradient", "--json"
+    )
+    assert run.code == 0, run.err
+    out = json.loads(run.out)
+    assert set(out["gradient"]) == {"A0", "AF", "A1", "A2", "A3"}
+    assert out["gradient"]["A0"]["upper1"] == pytest.approx(0.620903 * np.pi / 180, rel=1e-5)
+    text = run_inprocess(
+        capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--method", "exact", "--gradient"
+    )
+    assert "gradient, m^2 per degree" in text.out
+
+
+def test_cli_gradient_needs_exact(capsys):
+    run = run_inprocess(capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--gradient")
+    assert_user_error(run, "--gradient", "--method exact")
