@@ -10,6 +10,7 @@ measure.grid (Sec. III) / measure.exact (Secs. IV-V) → sweep (Sec. III) → pa
 
 from ftw import _compat, figures, measure
 from ftw._validation import FtwInputError
+from ftw.ascent import exact_front, maximise_area
 from ftw.boundary import Arc, Boundary, BoundaryError, region_boundary
 from ftw.design import design_for_task
 from ftw.kinematics import forward, jacobian, null_vector
@@ -37,6 +38,8 @@ __all__ = [
     "explain_point",
     "reproduce",
     "exact_boundaries",
+    "exact_front",
+    "maximise_area",
     "region_boundary",
     "Areas",
     "Arm",

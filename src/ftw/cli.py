@@ -1172,6 +1172,37 @@ def reproduce(out, resolution, force):
 
 @cli.command()
 @_robot_options
+@click.option(
+    "--algorithm",
+    type=click.Choice(["nsga2", "gradient"]),
+    default="nsga2",
+    show_default=True,
+    help="NSGA-II on both ratios, or SLSQP on exact areas and exact gradients (library: ftw.maximise_area, "
+    "ftw.exact_front).",
+)
+@click.option(
+    "--objective",
+    type=click.Choice(["AF", "A0", "front"]),
+    default="AF",
+    show_default=True,
+    help="With --algorithm gradient: maximise AF or A0, or trace the exact Pareto front of "
+    "(A0/A0max, AF/A0).",
+)
+@click.option(
+    "--points",
+    type=click.IntRange(2, 2000),
+    default=50,
+    show_default=True,
+    help="With --objective front: values of A0/A0max on the front.",
+)
+@click.option(
+    "--out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    callback=_nonempty,
+    default=None,
+    help="With --objective front: write the front's designs and areas to this CSV file.",
+)
+@_force_option
 @click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (6 variables) instead of Δθ (3).")
 @click.option(
     "--population",
@@ -1216,6 +1247,11 @@ def reproduce(out, resolution, force):
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with the front.")
 def optimize(
     robot,
+    algorithm,
+    objective,
+    points,
+    out,
+    force,
     asymmetric,
     population,
     generations,
@@ -1226,11 +1262,16 @@ def optimize(
     workers,
     as_json,
 ):
-    """Continuous Pareto optimisation of the limits with NSGA-II (library: ftw.optimise_limits)."""
+    """Optimise the limits: NSGA-II, or gradients on exact areas (library: ftw.optimise_limits)."""
     from ftw.optimize import compare_fronts, optimise_limits
     from ftw.sweep import read_sweep
 
     arm = _load_robot(robot)
+    if algorithm == "gradient":
+        _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json)
+        return
+    if out is not None:
+        raise FtwInputError("out", "applies to --algorithm gradient --objective front")
     lattice = read_sweep(compare) if compare is not None else None
     result = optimise_limits(
         arm,
@@ -1266,6 +1307,73 @@ def optimize(
             f"{' '.join(f'{v:8.3f}' for v in lo):>26}  {' '.join(f'{v:8.3f}' for v in hi):>26}"
             f"{o[0]:>10.4f}{o[1]:>10.4f}"
         )
+
+
+def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json):
+    """``ftw optimize --algorithm gradient``: one optimum, or the exact front (and its CSV)."""
+    from ftw.ascent import exact_front, maximise_area
+
+    if objective != "front":
+        if out is not None:
+            raise FtwInputError("out", "applies to --objective front")
+        result = maximise_area(arm, objective=objective, symmetric=not asymmetric)
+        data = result.to_dict()
+        data.update({"robot": arm.to_dict(), "failures": list(arm.failures), "algorithm": "gradient"})
+        if as_json:
+            click.echo(_json(data))
+            return
+        click.echo(
+            f"gradient (SLSQP on exact areas), {'asymmetric' if asymmetric else 'symmetric'} limits, "
+            f"maximise {objective}, {_set_text(arm.failures)}: "
+            f"{_plural(result.evaluations, 'exact evaluation')}"
+        )
+        limits = data["lower"], data["upper"]
+        click.echo(
+            "limits (deg): "
+            + ", ".join(
+                f"q{j + 1} [{lo:.4f}, {hi:.4f}]" for j, (lo, hi) in enumerate(zip(*limits, strict=True))
+            )
+        )
+        if data["dtheta"] is not None:
+            click.echo("dtheta (deg): " + " ".join(f"{v:.4f}" for v in data["dtheta"]))
+        click.echo(
+            f"A0 {data['A0']:.6f} m^2, AF {data['AF']:.6f} m^2, A0max {data['A0max']:.6f} m^2, "
+            f"A0/A0max {data['A0_over_A0max']:.6f}, AF/A0 {data['AF_over_A0']:.6f}"
+        )
+        return
+    from ftw._io import OutputGuard, check_output_path, config_key
+
+    guard = None
+    if out is not None:
+        check_output_path(out, "out")
+        guard = OutputGuard(config_key(["front", arm.to_dict(), points, asymmetric]), force=force)
+        guard.check(out)
+    bar = _progress_bar("front")
+    front = exact_front(arm, points=points, symmetric=not asymmetric, workers=workers, progress=bar)
+    if guard is not None:
+        with guard.write(out) as file:
+            file.write(front.to_csv())
+    objectives = front.objectives
+    data = {
+        "robot": arm.to_dict(),
+        "failures": list(arm.failures),
+        "hypervolume": front.hypervolume,
+        "evaluations": front.evaluations,
+        "front": [
+            dict(zip(front.columns(), row, strict=True))
+            for row in zip(*front.columns().values(), strict=True)
+        ],
+    }
+    if as_json:
+        click.echo(_json(data))
+        return
+    click.echo(
+        f"exact front, {'asymmetric' if asymmetric else 'symmetric'} limits, {_set_text(arm.failures)}: "
+        f"{len(objectives)} designs, hypervolume {front.hypervolume:.6f}, "
+        f"{_plural(front.evaluations, 'exact evaluation')}"
+    )
+    if out is not None:
+        click.echo(f"wrote {out}")
 
 
 def _short_helps() -> None:

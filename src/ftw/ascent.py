@@ -1,0 +1,400 @@
+"""Gradient optimisation of the artificial limits on exact areas (Bader and Maciejewski, 2020).
+
+Every evaluation is one exact design (:func:`ftw.exact_areas`) and its exact gradient
+(:mod:`ftw.measure.gradient`), so a local optimiser sees the true area, not a grid count.
+
+- :func:`maximise_area` maximises AF (or A0) over symmetric limits θ* ± Δθ (n variables) or
+  asymmetric limits [a̲_i, ā_i] inside the physical range (2n variables, a̲_i ≤ ā_i).  AF is not
+  smooth everywhere: its gradient jumps where the boundary of WF changes structure (one region's
+  curve takes over from another's), and the optimum of AF typically sits on such a ridge.  So:
+  the designs of a coarse exact lattice seed SLSQP (scipy), which handles the ridge as well as a
+  smooth quasi-Newton method can, from the best few seeds; the best result is kept, and is never
+  worse than the best lattice design.
+- :func:`exact_front` traces the continuous Pareto front of (A0/A0max, AF/A0) by the
+  ε-constraint method: maximise AF/A0 subject to A0/A0max ≥ t for t on a grid, each solve
+  started from the previous one's design and from the best lattice design that meets the
+  constraint.  Dominated solutions (a local optimum that another t beats) are dropped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ftw._validation import FtwInputError, check_arm, check_choice, check_integer
+from ftw.boundary import BoundaryError
+from ftw.measure.exact import exact_a0max
+from ftw.measure.gradient import _all_gradients
+from ftw.membership import failure_set
+from ftw.pareto import pareto_mask
+from ftw.robot import Arm, Limits
+
+__all__ = ["ExactFront", "Optimum", "exact_front", "maximise_area"]
+
+OBJECTIVES = ("AF", "A0")
+LATTICE_STEP = math.radians(15.0)  # the seeding lattice (symmetric half-widths, or centres and widths)
+SEEDS = 1  # local solves from the best seeds (a second one found the same optimum to 1e-7 m² on pa10)
+SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
+
+
+class _Problem:
+    """Designs as vectors x (radians): Δθ (symmetric) or [lower..., upper...] (asymmetric)."""
+
+    def __init__(self, arm: Arm, symmetric: bool, failures):
+        self.arm, self.symmetric, self.failures = arm, symmetric, failures
+        n = arm.n
+        nominal = np.asarray(arm.nominal, dtype=float)
+        below = np.minimum(nominal - arm.lower, math.pi)
+        above = np.minimum(arm.upper - nominal, math.pi)
+        if symmetric:
+            self.bounds = [(0.0, float(min(b, a))) for b, a in zip(below, above, strict=True)]
+        else:
+            lows, highs = nominal - below, nominal + above
+            self.bounds = [(float(lo), float(hi)) for lo, hi in zip(lows, highs, strict=True)] * 2
+        self.n = n
+        self.evaluations = 0
+        self._cache: dict = {}
+
+    def limits(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        if self.symmetric:
+            nominal = np.asarray(self.arm.nominal, dtype=float)
+            return np.stack([nominal - x, nominal + x], axis=1)
+        return np.stack([x[: self.n], x[self.n :]], axis=1)
+
+    def evaluate(self, x) -> tuple[dict, dict] | None:
+        """Areas and their gradients in x at design x (cached), or None if unresolved."""
+        key = tuple(np.round(np.asarray(x, dtype=float), 15))
+        if key in self._cache:
+            return self._cache[key]
+        limits = self.limits(x)
+        limits[:, 0] = np.maximum(limits[:, 0], self.arm.lower)
+        limits[:, 1] = np.minimum(np.maximum(limits[:, 1], limits[:, 0]), self.arm.upper)
+        self.evaluations += 1
+        try:
+            grads, parts = _all_gradients(self.arm, limits, self.failures, False)
+        except BoundaryError:
+            found = None
+        else:
+            areas = {"A0": parts["W0"].area, "AF": min(parts["WF"].area, parts["W0"].area)}
+            found = (areas, {k: self._in_x(grads[k]) for k in ("A0", "AF")})
+        if len(self._cache) > 4096:
+            self._cache.clear()
+        self._cache[key] = found
+        return found
+
+    def _in_x(self, table) -> np.ndarray:
+        lower = np.array([table[f"lower{j}"] for j in range(1, self.n + 1)])
+        upper = np.array([table[f"upper{j}"] for j in range(1, self.n + 1)])
+        return upper - lower if self.symmetric else np.concatenate([lower, upper])
+
+    def seeds(self):
+        """A coarse lattice of designs: symmetric half-widths, or centres ± widths."""
+        axes = []
+        for lo, hi in self.bounds[: self.n]:
+            count = max(2, int(math.ceil((hi - lo) / LATTICE_STEP)) + 1)
+            axes.append(np.linspace(lo, hi, count)[1:-1] if self.symmetric else np.linspace(lo, hi, count))
+        if self.symmetric:
+            grids = np.meshgrid(*[a if len(a) else np.array([0.0]) for a in axes], indexing="ij")
+            return np.stack([g.ravel() for g in grids], axis=1)
+        # asymmetric: centre at θ* or on the symmetric lattice's centres, widths from the lattice
+        nominal = np.asarray(self.arm.nominal, dtype=float)
+        symmetric = _Problem(self.arm, True, self.failures)
+        half = symmetric.seeds()
+        return np.concatenate([nominal - half, nominal + half], axis=1)
+
+    def constraints(self):
+        if self.symmetric:
+            return []
+        n = self.n
+        matrix = np.hstack([-np.eye(n), np.eye(n)])  # upper - lower >= 0
+        return [{"type": "ineq", "fun": lambda x: matrix @ x, "jac": lambda x: matrix}]
+
+
+@dataclasses.dataclass
+class Optimum:
+    """The best design found, its exact areas, and what it cost."""
+
+    arm: Arm
+    limits: Limits
+    objective: str
+    value: float
+    areas: object
+    evaluations: int
+    seeds: int
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the design in degrees, the areas and ratios, the evaluations."""
+        out = {"objective": self.objective, "value": self.value, "evaluations": self.evaluations}
+        out.update(self.limits.to_dict())
+        out["links"] = [float(v) for v in self.arm.links]
+        out.update(self.areas.to_dict())
+        return out
+
+
+def _solve(problem: _Problem, start, objective, constraints=(), iterations: int = 80):
+    from scipy.optimize import minimize
+
+    def function(x):
+        found = problem.evaluate(x)
+        if found is None:
+            return 0.0, np.zeros(len(x))
+        values, grads = found
+        return -objective(values), -objective.gradient(values, grads)
+
+    result = minimize(
+        function,
+        np.asarray(start, dtype=float),
+        jac=True,
+        method="SLSQP",
+        bounds=problem.bounds,
+        constraints=[*problem.constraints(), *constraints],
+        options={"ftol": 1e-12, "maxiter": iterations},
+    )
+    x = np.clip(result.x, [b[0] for b in problem.bounds], [b[1] for b in problem.bounds])
+    return x
+
+
+class _Area:
+    def __init__(self, key):
+        self.key = key
+
+    def __call__(self, values):
+        return values[self.key]
+
+    def gradient(self, values, grads):
+        return grads[self.key]
+
+
+def _to_limits(problem: _Problem, x) -> Limits:
+    limits = problem.limits(x)
+    return Limits(problem.arm, limits[:, 0], limits[:, 1])
+
+
+def maximise_area(arm: Arm, *, objective: str = "AF", symmetric: bool = True, failures=None) -> Optimum:
+    """The artificial limits that maximise AF (or A0), by SLSQP on exact areas and gradients.
+
+    Parameters
+    ----------
+    arm : Arm
+        A 3-joint arm (exact post-failure boundaries exist for n = 3).
+    objective : {"AF", "A0"}
+    symmetric : bool
+        θ* ± Δθ (n variables) or asymmetric [a̲_i, ā_i] (2n variables).
+    failures : sequence of int, optional
+
+    Returns
+    -------
+    Optimum
+    """
+    from ftw.measure.exact import exact_areas
+
+    check_arm(arm)
+    objective = check_choice(objective, OBJECTIVES, "objective")
+    if arm.n != 3:
+        raise FtwInputError(
+            "robot",
+            f"gradient optimisation needs exact areas, which exist for 3-joint arms; this arm has {arm.n}",
+        )
+    failures = failure_set(arm, failures)
+    problem = _Problem(arm, symmetric, failures)
+    goal = _Area(objective)
+    scored = []
+    for x in problem.seeds():
+        found = problem.evaluate(x)
+        if found is not None:
+            scored.append((goal(found[0]), tuple(x)))
+    if not scored:
+        raise BoundaryError("no design of the seeding lattice resolves exactly")
+    scored.sort(reverse=True)
+    best_value, best_x = scored[0][0], np.array(scored[0][1])
+    for _, start in scored[:SEEDS]:
+        x = _solve(problem, start, goal)
+        found = problem.evaluate(x)
+        if found is not None and goal(found[0]) > best_value:
+            best_value, best_x = goal(found[0]), x
+    limits = _to_limits(problem, best_x)
+    areas = exact_areas(arm, limits, failures=failures, boundaries=False)
+    return Optimum(
+        arm,
+        limits,
+        objective,
+        float(getattr(areas, objective)),
+        areas,
+        problem.evaluations,
+        min(SEEDS, len(scored)),
+    )
+
+
+class _Ratio:
+    """AF/A0 and its gradient (quotient rule)."""
+
+    def __call__(self, values):
+        return values["AF"] / values["A0"] if values["A0"] > 0 else 0.0
+
+    def gradient(self, values, grads):
+        a0, af = values["A0"], values["AF"]
+        if a0 <= 0:
+            return np.zeros_like(grads["A0"])
+        return (grads["AF"] * a0 - af * grads["A0"]) / (a0 * a0)
+
+
+@dataclasses.dataclass
+class ExactFront:
+    """The continuous Pareto front of (A0/A0max, AF/A0): one design per point."""
+
+    arm: Arm
+    lower: np.ndarray  # (k, n) degrees
+    upper: np.ndarray
+    symmetric: bool
+    A0: np.ndarray
+    AF: np.ndarray
+    A0max: float
+    evaluations: int
+
+    @property
+    def objectives(self) -> np.ndarray:
+        """(k, 2) A0/A0max and AF/A0."""
+        return np.stack(
+            [self.A0 / self.A0max, np.where(self.A0 > 0, self.AF / np.maximum(self.A0, 1e-300), 0)], 1
+        )
+
+    @property
+    def hypervolume(self) -> float:
+        """Area dominated by the front above the origin (as ftw.optimize.hypervolume)."""
+        from ftw.optimize import hypervolume
+
+        return hypervolume(self.objectives)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Design columns (lower1.., upper1.., d1.. where symmetric) and the areas and ratios."""
+        n = self.arm.n
+        out = {f"lower{j + 1}": self.lower[:, j] for j in range(n)}
+        out.update({f"upper{j + 1}": self.upper[:, j] for j in range(n)})
+        if self.symmetric:
+            out.update({f"d{j + 1}": (self.upper[:, j] - self.lower[:, j]) / 2 for j in range(n)})
+        objectives = self.objectives
+        out.update(
+            {"A0": self.A0, "AF": self.AF, "A0_over_A0max": objectives[:, 0], "AF_over_A0": objectives[:, 1]}
+        )
+        return out
+
+    def to_csv(self) -> str:
+        """The front as CSV text (degrees, m²)."""
+        columns = self.columns()
+        lines = [",".join(columns)]
+        for k in range(len(self.A0)):
+            lines.append(",".join(f"{columns[c][k]:.10g}" for c in columns))
+        return "\n".join(lines) + "\n"
+
+
+def _lattice_front(arm: Arm, failures, workers):
+    """The exact default lattice (5°) and its Pareto designs: seeds for the ε-constraint solves."""
+    from ftw.sweep import Lattice, sweep
+
+    result = sweep(arm, Lattice.for_arm(arm), method="exact", failures=failures, workers=workers)
+    objectives = result.objectives
+    keep = result.pareto & np.isfinite(objectives).all(axis=1)
+    return np.radians(result.designs[keep]), objectives[keep], result
+
+
+def exact_front(
+    arm: Arm, *, points: int = 50, symmetric: bool = True, failures=None, workers=None, progress=None
+) -> ExactFront:
+    """The exact Pareto front by the ε-constraint method on exact areas and gradients.
+
+    For t on ``points`` values from the largest A0/A0max of the exact 5° lattice's front down to its
+    smallest, SLSQP maximises AF/A0 subject to A0/A0max ≥ t, from the lattice design that is best
+    under that constraint and from the previous t's solution; the better is kept, and designs
+    another t's solution dominates are dropped.
+
+    Parameters
+    ----------
+    arm : Arm
+        A 3-joint arm.
+    points : int
+        Values of t = A0/A0max (the front has at most this many designs).
+    symmetric : bool
+        θ* ± Δθ or asymmetric limits.
+    failures : sequence of int, optional
+    workers : int, optional
+        Processes for the seeding lattice.
+    progress : callable, optional
+        Called with (done, total) after each point.
+
+    Returns
+    -------
+    ExactFront
+    """
+    check_arm(arm)
+    points = check_integer(points, "points", minimum=2, maximum=2000)
+    if arm.n != 3:
+        raise FtwInputError(
+            "robot", f"the exact front needs exact areas, which exist for 3-joint arms; this arm has {arm.n}"
+        )
+    failures = failure_set(arm, failures)
+    problem = _Problem(arm, symmetric, failures)
+    a0max = exact_a0max(arm)
+    ratio = _Ratio()
+    seeds, seed_objectives, _ = _lattice_front(arm, failures, workers)
+    if not symmetric:
+        nominal = np.asarray(arm.nominal, dtype=float)
+        seeds = np.concatenate([nominal - seeds, nominal + seeds], axis=1)
+    targets = np.linspace(seed_objectives[:, 0].max(), seed_objectives[:, 0].min(), points)
+    designs, previous = [], None
+    for k, t in enumerate(targets):
+        constraint = {
+            "type": "ineq",
+            "fun": lambda x, t=t: _a0(problem, x) / a0max - t,
+            "jac": lambda x: _a0_gradient(problem, x) / a0max,
+        }
+        feasible = seed_objectives[:, 0] >= t - 1e-12
+        start = seeds[feasible][np.argmax(seed_objectives[feasible, 1])]
+        if previous is not None and _value(problem, previous, ratio) > _value(problem, start, ratio):
+            start = previous  # the previous t's design also meets this constraint (t decreases)
+        x = _solve(problem, start, ratio, [constraint], iterations=SOLVE_ITERATIONS)
+        found = problem.evaluate(x)
+        if (
+            found is None
+            or found[0]["A0"] / a0max < t - 1e-9
+            or ratio(found[0]) < _value(problem, start, ratio)
+        ):
+            x = start  # never worse than where it started: no lattice design can dominate the front
+        previous = x
+        designs.append(x)
+        if progress is not None:
+            progress(k + 1, len(targets))
+    limits = np.array([problem.limits(x) for x in designs])
+    values = [problem.evaluate(x)[0] for x in designs]
+    a0 = np.array([v["A0"] for v in values])
+    af = np.array([v["AF"] for v in values])
+    objectives = np.stack([a0 / a0max, np.where(a0 > 0, af / np.maximum(a0, 1e-300), 0.0)], axis=1)
+    keep = pareto_mask(objectives)
+    chosen = np.flatnonzero(keep)[np.argsort(-objectives[keep, 0])]
+    return ExactFront(
+        arm,
+        np.degrees(limits[chosen, :, 0]),
+        np.degrees(limits[chosen, :, 1]),
+        symmetric,
+        a0[chosen],
+        af[chosen],
+        a0max,
+        problem.evaluations,
+    )
+
+
+def _value(problem, x, objective) -> float:
+    found = problem.evaluate(x)
+    return -math.inf if found is None else objective(found[0])
+
+
+def _a0(problem, x) -> float:
+    found = problem.evaluate(x)
+    return 0.0 if found is None else found[0]["A0"]
+
+
+def _a0_gradient(problem, x) -> np.ndarray:
+    found = problem.evaluate(x)
+    return np.zeros(len(x)) if found is None else found[1]["A0"]

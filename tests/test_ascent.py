@@ -1,0 +1,93 @@
+"""Gradient optimisation on exact areas (ftw.maximise_area, ftw.exact_front)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import ftw
+from ftw.ascent import exact_front, maximise_area
+from hostile_helpers import assert_user_error, run_inprocess
+
+
+@pytest.fixture(scope="module")
+def symmetric_optimum():
+    return maximise_area(ftw.preset("pa10"))
+
+
+def test_symmetric_af_optimum_beats_the_lattices_and_is_verified(symmetric_optimum):
+    arm = ftw.preset("pa10")
+    best = symmetric_optimum
+    # the exact 5° lattice's best AF is 0.300924 at [15, 30, 30]; the 1° designs around the
+    # optimum reach 0.304680 at [16, 30, 28]
+    assert best.value > 0.3046795
+    for d in ([15, 30, 30], [16, 30, 28], [16, 29, 27], [17, 30, 28]):
+        assert ftw.exact_areas(arm, ftw.symmetric_limits(arm, d), boundaries=False).AF < best.value
+    again = ftw.exact_areas(arm, best.limits, boundaries=False)
+    assert again.AF == pytest.approx(best.value, abs=1e-12)
+    grid = ftw.grid_areas(arm, best.limits, resolution=200)
+    assert abs(grid.AF - best.value) <= grid.errors["AF"]
+    assert best.limits.dtheta is not None
+    # a local optimum: no small move of any half-width gains area
+    for j in range(3):
+        for step in (-0.05, 0.05):
+            moved = np.degrees(best.limits.dtheta)
+            moved[j] += step
+            assert (
+                ftw.exact_areas(arm, ftw.symmetric_limits(arm, moved), boundaries=False).AF
+                <= best.value + 1e-9
+            )
+
+
+def test_asymmetric_optimum_is_at_least_the_symmetric(symmetric_optimum):
+    arm = ftw.preset("pa10")
+    best = maximise_area(arm, symmetric=False)
+    assert best.value >= symmetric_optimum.value
+    assert (best.limits.lower <= best.limits.upper).all()
+    assert (best.limits.lower >= arm.lower - 1e-12).all() and (best.limits.upper <= arm.upper + 1e-12).all()
+
+
+def test_cli_gradient_optimum_json(capsys):
+    run = run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--objective", "A0", "--json")
+    assert run.code == 0, run.err
+    out = json.loads(run.out)
+    assert out["objective"] == "A0" and out["evaluations"] > 0
+    # A0 is largest with the widest limits the physical range allows
+    assert out["A0_over_A0max"] == pytest.approx(
+        ftw.exact_areas(
+            ftw.preset("pa10"), ftw.symmetric_limits(ftw.preset("pa10"), out["dtheta"]), boundaries=False
+        ).A0
+        / out["A0max"],
+        abs=1e-12,
+    )
+    assert out["dtheta"][1] == pytest.approx(53.0, abs=1e-6)
+
+
+def test_bad_gradient_invocations(capsys):
+    assert_user_error(run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--out", "x.csv"), "--out")
+    assert_user_error(run_inprocess(capsys, "optimize", "--out", "x.csv"), "--out")
+    assert_user_error(
+        run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--robot", "planar4r"),
+        "--robot",
+        "3-joint",
+    )
+
+
+@pytest.mark.slow
+def test_exact_front_is_never_dominated_by_the_lattice(tmp_path):
+    from ftw.sweep import Lattice, sweep
+
+    arm = ftw.preset("pa10")
+    front = exact_front(arm, points=12)
+    lattice = sweep(arm, Lattice.for_arm(arm), method="exact")
+    objectives = lattice.objectives[np.isfinite(lattice.objectives).all(axis=1)]
+    for point in front.objectives:
+        dominated = (objectives[:, 0] >= point[0] - 1e-9) & (objectives[:, 1] > point[1] + 1e-9)
+        assert not dominated.any(), point
+    csv = front.to_csv().splitlines()
+    assert csv[0].startswith(
+        "lower1,lower2,lower3,upper1,upper2,upper3,d1,d2,d3,A0,AF,A0_over_A0max,AF_over_A0"
+    )
+    assert len(csv) == len(front.A0) + 1
