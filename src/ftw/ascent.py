@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_arm, check_choice, check_integer
+from ftw._validation import FtwInputError, check_arm, check_choice, check_finite_array, check_integer
 from ftw.boundary import BoundaryError
 from ftw.measure.exact import exact_a0max
 from ftw.measure.gradient import _all_gradients
@@ -40,9 +40,13 @@ SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts ne
 
 
 class _Problem:
-    """Designs as vectors x (radians): Δθ (symmetric) or [lower..., upper...] (asymmetric)."""
+    """Designs as vectors x (radians, metres) for the local solver.
 
-    def __init__(self, arm: Arm, symmetric: bool, failures):
+    Δθ (symmetric) or [lower..., upper...] (asymmetric), followed by the link lengths l1 ... ln
+    when they are variables too (``link_bounds``).
+    """
+
+    def __init__(self, arm: Arm, symmetric: bool, failures, link_bounds=None):
         self.arm, self.symmetric, self.failures = arm, symmetric, failures
         n = arm.n
         nominal = np.asarray(arm.nominal, dtype=float)
@@ -53,16 +57,27 @@ class _Problem:
         else:
             lows, highs = nominal - below, nominal + above
             self.bounds = [(float(lo), float(hi)) for lo, hi in zip(lows, highs, strict=True)] * 2
+        self.size = len(self.bounds)
+        self.link_bounds = link_bounds
+        if link_bounds is not None:
+            self.bounds = self.bounds + [tuple(map(float, b)) for b in link_bounds]
         self.n = n
         self.evaluations = 0
         self._cache: dict = {}
 
     def limits(self, x) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
+        x = np.asarray(x, dtype=float)[: self.size]
         if self.symmetric:
             nominal = np.asarray(self.arm.nominal, dtype=float)
             return np.stack([nominal - x, nominal + x], axis=1)
         return np.stack([x[: self.n], x[self.n :]], axis=1)
+
+    def arm_at(self, x) -> Arm:
+        if self.link_bounds is None:
+            return self.arm
+        arm = self.arm
+        links = np.asarray(x, dtype=float)[self.size :]
+        return Arm(arm.name, links, arm.lower, arm.upper, arm.nominal, arm.failures, arm.tolerate)
 
     def evaluate(self, x) -> tuple[dict, dict] | None:
         """Areas and their gradients in x at design x (cached), or None if unresolved."""
@@ -73,9 +88,10 @@ class _Problem:
         limits[:, 0] = np.maximum(limits[:, 0], self.arm.lower)
         limits[:, 1] = np.minimum(np.maximum(limits[:, 1], limits[:, 0]), self.arm.upper)
         self.evaluations += 1
+        links = self.link_bounds is not None
         try:
-            grads, parts = _all_gradients(self.arm, limits, self.failures, False)
-        except BoundaryError:
+            grads, parts = _all_gradients(self.arm_at(x), limits, self.failures, links, a0max=False)
+        except (BoundaryError, FtwInputError):
             found = None
         else:
             areas = {"A0": parts["W0"].area, "AF": min(parts["WF"].area, parts["W0"].area)}
@@ -88,29 +104,42 @@ class _Problem:
     def _in_x(self, table) -> np.ndarray:
         lower = np.array([table[f"lower{j}"] for j in range(1, self.n + 1)])
         upper = np.array([table[f"upper{j}"] for j in range(1, self.n + 1)])
-        return upper - lower if self.symmetric else np.concatenate([lower, upper])
+        out = upper - lower if self.symmetric else np.concatenate([lower, upper])
+        if self.link_bounds is not None:
+            out = np.concatenate([out, [table[f"link{k}"] for k in range(1, self.n + 1)]])
+        return out
 
     def seeds(self):
-        """A coarse lattice of designs: symmetric half-widths, or centres ± widths."""
+        """A coarse lattice of designs: symmetric half-widths, or centres ± widths (the arm's links)."""
         axes = []
         for lo, hi in self.bounds[: self.n]:
             count = max(2, int(math.ceil((hi - lo) / LATTICE_STEP)) + 1)
             axes.append(np.linspace(lo, hi, count)[1:-1] if self.symmetric else np.linspace(lo, hi, count))
         if self.symmetric:
             grids = np.meshgrid(*[a if len(a) else np.array([0.0]) for a in axes], indexing="ij")
-            return np.stack([g.ravel() for g in grids], axis=1)
-        # asymmetric: centre at θ* or on the symmetric lattice's centres, widths from the lattice
-        nominal = np.asarray(self.arm.nominal, dtype=float)
-        symmetric = _Problem(self.arm, True, self.failures)
-        half = symmetric.seeds()
-        return np.concatenate([nominal - half, nominal + half], axis=1)
+            out = np.stack([g.ravel() for g in grids], axis=1)
+        else:
+            nominal = np.asarray(self.arm.nominal, dtype=float)
+            half = _Problem(self.arm, True, self.failures).seeds()
+            out = np.concatenate([nominal - half, nominal + half], axis=1)
+        if self.link_bounds is not None:
+            start = np.clip(self.arm.links, *np.array(self.link_bounds).T)
+            out = np.concatenate([out, np.tile(start, (len(out), 1))], axis=1)
+        return out
 
     def constraints(self):
-        if self.symmetric:
-            return []
-        n = self.n
-        matrix = np.hstack([-np.eye(n), np.eye(n)])  # upper - lower >= 0
-        return [{"type": "ineq", "fun": lambda x: matrix @ x, "jac": lambda x: matrix}]
+        out = []
+        n, size = self.n, self.size
+        if not self.symmetric:
+            matrix = np.zeros((n, len(self.bounds)))
+            matrix[:, :n], matrix[:, n:size] = -np.eye(n), np.eye(n)  # upper - lower >= 0
+            out.append({"type": "ineq", "fun": lambda x: matrix @ x, "jac": lambda x: matrix})
+        if self.link_bounds is not None:
+            total = np.zeros(len(self.bounds))
+            total[size:] = 1.0
+            reach = float(np.sum(self.arm.links))
+            out.append({"type": "eq", "fun": lambda x: total @ x - reach, "jac": lambda x: total})
+        return out
 
 
 @dataclasses.dataclass
@@ -168,13 +197,43 @@ class _Area:
         return grads[self.key]
 
 
-def _to_limits(problem: _Problem, x) -> Limits:
+def _to_limits(problem: _Problem, x, arm=None) -> Limits:
     limits = problem.limits(x)
-    return Limits(problem.arm, limits[:, 0], limits[:, 1])
+    return Limits(arm or problem.arm, limits[:, 0], limits[:, 1])
 
 
-def maximise_area(arm: Arm, *, objective: str = "AF", symmetric: bool = True, failures=None) -> Optimum:
-    """The artificial limits that maximise AF (or A0), by SLSQP on exact areas and gradients.
+def check_link_bounds(arm: Arm, link_bounds, argument: str = "link_bounds") -> np.ndarray:
+    """(n, 2) bounds on each link length (m), default 5 % to 90 % of the arm's reach."""
+    reach = float(np.sum(arm.links))
+    if link_bounds is None:
+        return np.tile([0.05 * reach, 0.9 * reach], (arm.n, 1))
+    bounds = np.asarray(check_finite_array(link_bounds, argument, shape=(-1,), positive=True), dtype=float)
+    if bounds.shape == (2,):
+        bounds = np.tile(bounds, (arm.n, 1))
+    elif bounds.shape == (2 * arm.n,):
+        bounds = bounds.reshape(arm.n, 2)
+    else:
+        raise FtwInputError(
+            argument, f"give MIN MAX (m) for every link, or {arm.n} pairs; got {bounds.size} numbers"
+        )
+    if (bounds[:, 0] > bounds[:, 1]).any() or bounds[:, 0].sum() > reach or bounds[:, 1].sum() < reach:
+        raise FtwInputError(
+            argument,
+            f"the links' bounds {bounds.tolist()} m must allow lengths summing to the reach {reach:g} m",
+        )
+    return bounds
+
+
+def maximise_area(
+    arm: Arm,
+    *,
+    objective: str = "AF",
+    symmetric: bool = True,
+    failures=None,
+    links: bool = False,
+    link_bounds=None,
+) -> Optimum:
+    """The artificial limits (and link lengths) that maximise AF (or A0), by SLSQP on exact gradients.
 
     Parameters
     ----------
@@ -184,6 +243,12 @@ def maximise_area(arm: Arm, *, objective: str = "AF", symmetric: bool = True, fa
     symmetric : bool
         θ* ± Δθ (n variables) or asymmetric [a̲_i, ā_i] (2n variables).
     failures : sequence of int, optional
+    links : bool
+        Co-design: the link lengths are variables too (n more), their sum fixed at the arm's
+        reach, physical limits and θ* unchanged.
+    link_bounds : array_like, optional
+        With ``links``: MIN MAX (m) for every link, or one pair per link (default 5 % to 90 % of the
+        reach).
 
     Returns
     -------
@@ -199,7 +264,8 @@ def maximise_area(arm: Arm, *, objective: str = "AF", symmetric: bool = True, fa
             f"gradient optimisation needs exact areas, which exist for 3-joint arms; this arm has {arm.n}",
         )
     failures = failure_set(arm, failures)
-    problem = _Problem(arm, symmetric, failures)
+    bounds = check_link_bounds(arm, link_bounds) if links else None
+    problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
     for x in problem.seeds():
@@ -215,17 +281,11 @@ def maximise_area(arm: Arm, *, objective: str = "AF", symmetric: bool = True, fa
         found = problem.evaluate(x)
         if found is not None and goal(found[0]) > best_value:
             best_value, best_x = goal(found[0]), x
-    limits = _to_limits(problem, best_x)
-    areas = exact_areas(arm, limits, failures=failures, boundaries=False)
-    return Optimum(
-        arm,
-        limits,
-        objective,
-        float(getattr(areas, objective)),
-        areas,
-        problem.evaluations,
-        min(SEEDS, len(scored)),
-    )
+    best_arm = problem.arm_at(best_x)
+    limits = _to_limits(problem, best_x, best_arm)
+    areas = exact_areas(best_arm, limits, failures=failures, boundaries=False)
+    value = float(getattr(areas, objective))
+    return Optimum(best_arm, limits, objective, value, areas, problem.evaluations, min(SEEDS, len(scored)))
 
 
 class _Ratio:

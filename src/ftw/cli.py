@@ -336,7 +336,17 @@ def _failures(arm, fail):
     return failure_set(arm, list(fail) if fail else None)
 
 
-_NUMBER_LISTS = ("--dtheta", "--lower", "--upper", "--from", "--to", "--through", "--nominal", "--tool")
+_NUMBER_LISTS = (
+    "--dtheta",
+    "--lower",
+    "--upper",
+    "--from",
+    "--to",
+    "--through",
+    "--nominal",
+    "--tool",
+    "--link-bounds",
+)
 
 
 def _is_number(token: str) -> bool:
@@ -1202,6 +1212,22 @@ def reproduce(out, resolution, force):
     default=None,
     help="With --objective front: write the front's designs and areas to this CSV file.",
 )
+@click.option(
+    "--links",
+    type=click.Choice(["fixed", "free"]),
+    default="fixed",
+    show_default=True,
+    help="With --algorithm gradient --objective AF|A0: co-design the link lengths too (their sum fixed "
+    "at the arm's reach, physical limits unchanged).",
+)
+@click.option(
+    "--link-bounds",
+    callback=_numbers,
+    default=None,
+    metavar="MIN MAX",
+    help="With --links free: bounds on each link in metres (one pair for all, or one per link; default "
+    "5 %% to 90 %% of the reach).",
+)
 @_force_option
 @click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (6 variables) instead of Δθ (3).")
 @click.option(
@@ -1251,6 +1277,8 @@ def optimize(
     objective,
     points,
     out,
+    links,
+    link_bounds,
     force,
     asymmetric,
     population,
@@ -1268,10 +1296,16 @@ def optimize(
 
     arm = _load_robot(robot)
     if algorithm == "gradient":
-        _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json)
+        codesign = {"links": links == "free", "link_bounds": link_bounds}
+        _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json, codesign)
         return
-    if out is not None:
-        raise FtwInputError("out", "applies to --algorithm gradient --objective front")
+    for name, value in (
+        ("out", out),
+        ("link_bounds", link_bounds),
+        ("links", None if links == "fixed" else links),
+    ):
+        if value is not None:
+            raise FtwInputError(name, "applies to --algorithm gradient")
     lattice = read_sweep(compare) if compare is not None else None
     result = optimise_limits(
         arm,
@@ -1309,14 +1343,16 @@ def optimize(
         )
 
 
-def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json):
+def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json, codesign):
     """``ftw optimize --algorithm gradient``: one optimum, or the exact front (and its CSV)."""
     from ftw.ascent import exact_front, maximise_area
 
+    if codesign["link_bounds"] is not None and not codesign["links"]:
+        raise FtwInputError("link_bounds", "applies with --links free")
     if objective != "front":
         if out is not None:
             raise FtwInputError("out", "applies to --objective front")
-        result = maximise_area(arm, objective=objective, symmetric=not asymmetric)
+        result = maximise_area(arm, objective=objective, symmetric=not asymmetric, **codesign)
         data = result.to_dict()
         data.update({"robot": arm.to_dict(), "failures": list(arm.failures), "algorithm": "gradient"})
         if as_json:
@@ -1336,11 +1372,17 @@ def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, a
         )
         if data["dtheta"] is not None:
             click.echo("dtheta (deg): " + " ".join(f"{v:.4f}" for v in data["dtheta"]))
+        if codesign["links"]:
+            click.echo(
+                f"links (m): {' '.join(f'{v:.6f}' for v in data['links'])} (sum {sum(data['links']):g})"
+            )
         click.echo(
             f"A0 {data['A0']:.6f} m^2, AF {data['AF']:.6f} m^2, A0max {data['A0max']:.6f} m^2, "
             f"A0/A0max {data['A0_over_A0max']:.6f}, AF/A0 {data['AF_over_A0']:.6f}"
         )
         return
+    if codesign["links"]:
+        raise FtwInputError("links", "free link lengths apply to --objective AF or A0 (not yet to the front)")
     from ftw._io import OutputGuard, check_output_path, config_key
 
     guard = None

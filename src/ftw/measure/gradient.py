@@ -215,13 +215,13 @@ class Gradients:
         }
 
 
-def _all_gradients(arm, limits, failures, links):
+def _all_gradients(arm, limits, failures, links, *, a0max: bool = True):
     from ftw.measure.exact import exact_boundaries
 
     parts = exact_boundaries(arm, limits, failures=failures)
     order = ["W0", "WF", *[f"W{j}" for j in range(1, arm.n + 1)]]
     out = {_area_key(region): boundary_gradient(parts[region], arm.n, links=links) for region in order}
-    if links:
+    if links and a0max:
         from ftw.boundary import region_boundary
 
         out["A0max"] = boundary_gradient(region_boundary(arm, arm.physical, "W0max"), arm.n, links=True)
