@@ -91,3 +91,16 @@ def test_exact_front_is_never_dominated_by_the_lattice(tmp_path):
         "lower1,lower2,lower3,upper1,upper2,upper3,d1,d2,d3,A0,AF,A0_over_A0max,AF_over_A0"
     )
     assert len(csv) == len(front.A0) + 1
+
+
+def test_codesign_keeps_the_reach_and_gains_on_the_pa10_links(symmetric_optimum):
+    arm = ftw.preset("pa10")
+    best = maximise_area(arm, links=True)
+    assert best.arm.links.sum() == pytest.approx(arm.links.sum(), abs=1e-9)
+    assert (best.arm.links >= 0.05 * 1.4 - 1e-12).all()
+    assert np.array_equal(best.arm.lower, arm.lower) and np.array_equal(best.arm.upper, arm.upper)
+    assert best.value > 1.3 * symmetric_optimum.value
+    grid = ftw.grid_areas(best.arm, best.limits, resolution=200)
+    assert abs(grid.AF - best.value) <= grid.errors["AF"]
+    with pytest.raises(ftw.FtwInputError, match=r"^link_bounds: the links' bounds"):
+        maximise_area(arm, links=True, link_bounds=[0.1, 0.2])
