@@ -1,7 +1,7 @@
 """Speed of ftw's main jobs, printed as seconds and as ratios to baselines run in the same process.
 
 Run:  python benchmarks/bench.py            (all)
-      python benchmarks/bench.py grid       (only the grid figures; also: exact, nr, cluster)
+      python benchmarks/bench.py grid       (only the grid figures; also: exact, nr, gradient, cluster)
 """
 
 from __future__ import annotations
@@ -105,8 +105,51 @@ def nr_benchmarks():
     )
 
 
+def gradient_benchmarks():
+    """Exact gradients and gradient optimisation beside one exact design (issue: exact Pareto front)."""
+    from ftw.measure import exact as exact_module
+    from ftw.measure.exact import exact_a0max, exact_areas
+    from ftw.measure.gradient import area_gradients
+
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
+    exact_a0max(arm)
+
+    def cold(function):
+        def run():
+            exact_module._WI_CACHE.clear()
+            return function()
+
+        return run
+
+    one, _ = timed(cold(lambda: exact_areas(arm, limits, boundaries=False)), repeat=5)
+    grad, _ = timed(cold(lambda: area_gradients(arm, limits, check_structure=False)), repeat=5)
+    checked, _ = timed(cold(lambda: area_gradients(arm, limits)), repeat=2)
+    print(f"gradient: one exact design (baseline E)                   {one * 1000:8.1f} ms")
+    print(
+        f"gradient: areas + exact gradient of every area             {grad * 1000:8.1f} ms"
+        f"  = {grad / one:5.2f} x E  (target <= 2)"
+    )
+    print(
+        f"gradient: the same, checking structure changes either side {checked * 1000:8.1f} ms"
+        f"  = {checked / one:5.1f} x E"
+    )
+    optimum, result = timed(lambda: ftw.maximise_area(arm))
+    print(
+        f"gradient: symmetric AF optimum from a cold start           {optimum:8.2f} s"
+        f"  ({result.evaluations} evaluations, AF {result.value:.6f}; target < 10 s)"
+    )
+    front, result = timed(lambda: ftw.exact_front(arm, points=50))
+    print(
+        f"gradient: exact front, 50 points                           {front:8.2f} s"
+        f"  (hypervolume {result.hypervolume:.6f}; target < 120 s)"
+    )
+
+
 def main(argv):
-    which = set(argv) or {"grid", "exact", "nr"}
+    which = set(argv) or {"grid", "exact", "nr", "gradient"}
+    if "gradient" in which:
+        gradient_benchmarks()
     one_400 = grid_benchmarks() if "grid" in which else None
     if "exact" in which:
         exact_benchmarks(one_400)

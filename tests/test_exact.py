@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import ftw
 import ftw.boundary.pieces as pieces_module
 from common import (
     PA10,
@@ -263,3 +264,37 @@ def test_wf_equal_to_w0_gives_af_over_a0_exactly_one():
     for dtheta in ([5, 5, 5], [10, 10, 15], [15, 10, 15]):
         result = exact_areas(PA10, symmetric_limits(PA10, dtheta), boundaries=False)
         assert result.AF == result.A0 and result.AF_over_A0 == 1.0
+
+
+@pytest.mark.parametrize(
+    ("links", "lower", "upper", "nominal", "dtheta", "region"),
+    [
+        # joint 3 locked across θ3 = 0: W3 has a notch bounded by the circle where the joint-2
+        # limit circles of the two elbow branches coincide (found by a random search, not the paper)
+        (
+            [0.32906333945932836, 0.30715656835879007, 0.5319880722256378],
+            [-105.2888218768, -168.0426382741, -98.5981782709],
+            [126.1671030662, 121.5727837657, 108.5849180228],
+            [0.0, 39.8009160006, 22.9927619328],
+            [44.917, 9.5545, 24.401],
+            "W3",
+        ),
+        # the same for joint 2 locked (the joint-3 limit circles coincide)
+        (
+            [0.5547846749285816, 0.4079146855055481, 0.31638940957447786],
+            [-91.3222108423, -155.061619136, -163.0204461822],
+            [138.5308620614, 148.3597248787, 133.4899993172],
+            [0.0, 69.611587806, 50.5365686594],
+            [5.150617509358145, 52.157235212316316, 6.84720664180054],
+            "W2",
+        ),
+    ],
+)
+def test_elbow_branches_meeting_at_a_lock_bound_a_notch(links, lower, upper, nominal, dtheta, region):
+    arm = ftw.Arm.from_degrees("random", links, lower, upper, nominal)
+    limits = ftw.symmetric_limits(arm, dtheta)
+    boundary = ftw.region_boundary(arm, limits, region)
+    assert any(f"joint {region[1]} locked" in arc.condition for arc in boundary.arcs)
+    grid = ftw.grid_areas(arm, limits, resolution=400)
+    k = int(region[1]) - 1
+    assert abs(boundary.area - grid.Ai[k]) <= grid.errors[f"A{k + 1}"]

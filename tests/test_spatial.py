@@ -389,6 +389,10 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         "prismatic": text.replace('<joint name="j3" type="revolute">', '<joint name="j3" type="prismatic">'),
         "tilted": text.replace('<axis xyz="0 0 -1"/>', '<axis xyz="0 0.2 -1"/>'),
         "no_limit": re.sub(r'(<joint name="j2" type="revolute">(?:.|\n)*?)<limit [^>]*/>', r"\1", text),
+        # cut inside the tool's origin: a forgiving parser would read a shorter last link
+        "truncated": text[: text.index('<origin xyz="0.35 0 0.05"') + 20],
+        "duplicate": text.replace('<joint name="j3"', '<joint name="j2"'),
+        "nan_axis": text.replace('<axis xyz="0 0 -1"/>', '<axis xyz="0 nan -1"/>'),
     }
     out = {}
     for name, content in files.items():
@@ -400,12 +404,17 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
 @pytest.mark.parametrize(
     ("case", "extra", "pattern"),
     [
-        ("garbage", [], r"--urdf: .*garbage\.urdf: not a URDF file"),
+        ("garbage", [], r"--urdf: .*garbage\.urdf: not well-formed XML"),
         ("empty", [], r"--urdf: .*empty\.urdf: the file is empty"),
         ("missing", [], r"--urdf: .*missing\.urdf: cannot read it"),
         ("prismatic", [], r"--lock: joint j3 is prismatic"),
         ("tilted", [], r"--lock: joint j3 turns about an axis 11\.3\d* deg from joint j1's"),
         ("no_limit", [], r"--urdf: joint j2 of no_limit\.urdf is revolute without <limit"),
+        ("truncated", [], r"--urdf: .*truncated\.urdf: not well-formed XML"),
+        ("duplicate", [], r"--urdf: .*duplicate\.urdf: joint names must be unique; j2 repeats"),
+        ("nan_axis", [], r"--urdf: joint j3 of .*nan_axis\.urdf has a non-finite origin or axis"),
+        ("good", ["--lock", "j1=nan"], r"--lock: joint j1: NaN is not a number"),
+        ("good", ["--lock", "j1=1_0"], r"--lock: expected NAME=DEG with a number"),
         ("good", ["--tip", "hand"], r"--tip: planar4r\.urdf has no link 'hand'"),
         ("good", ["--base", "floor"], r"--base: planar4r\.urdf has no link 'floor'"),
         ("good", ["--lock", "elbow=0"], r"--lock: 'elbow' is not a movable joint between base and tip"),
@@ -481,6 +490,41 @@ def test_prismatic_dh_joint_must_be_locked(capsys, tmp_path):
     assert arm.links.tolist() == [1.0, 1.0]
 
 
+def test_a_table_given_as_text_or_a_name_too_long_for_a_path(capsys):
+    rtb()
+    for value in ("x" * 300, PA10_DH.read_text()):
+        assert_bad_input(
+            run_inprocess(capsys, *["area", "--dh", value, "--dtheta", "5", "5", "5"]),
+            r"--dh: expected a DH table \(path\) or a Robotics Toolbox model name",
+        )
+
+
+def test_a_warning_before_an_error_leaves_one_line(capsys, tmp_path):
+    # links in millimetres warn; the bad --dtheta that follows must still be the only line
+    path = tmp_path / "mm.urdf"
+    path.write_text(PLANAR4R_URDF.read_text().replace('xyz="0.35 0 0', 'xyz="350 0 0'))
+    run = run_inprocess(
+        capsys, "area", "--urdf", path, "--nominal", *map(str, PLANAR4R_NOMINAL), "--dtheta", "5"
+    )
+    assert_bad_input(run, r"--dtheta: give 4 half-widths")
+    run = run_inprocess(
+        capsys,
+        "area",
+        "--urdf",
+        path,
+        "--nominal",
+        *map(str, PLANAR4R_NOMINAL),
+        "--dtheta",
+        "5",
+        "5",
+        "5",
+        "5",
+        "--resolution",
+        "20",
+    )
+    assert run.code == 0 and "ftw: warning: links: the arm reaches" in run.err
+
+
 def test_unknown_toolbox_model(capsys):
     rtb()
     assert_bad_input(
@@ -515,3 +559,34 @@ def test_missing_extra_is_one_line(capsys, monkeypatch, module, option):
     result = run_inprocess(capsys, "area", option, path, "--lock", "S1=0", "--dtheta", "5", "5", "5")
     extra = "urdf" if option == "--urdf" else "rtb"
     assert_bad_input(result, rf"{option}: .*pip install \"ftw\[{extra}\]\"")
+
+
+def test_ctrl_c_during_an_import_that_swallows_exceptions_is_kept(tmp_path, monkeypatch):
+    """trimesh's import (under yourdfpy) catches BaseException: a Ctrl-C then must not be lost."""
+    import os
+    import signal
+    import sys
+    import threading
+
+    from ftw._compat import import_uninterrupted
+
+    (tmp_path / "swallower.py").write_text(
+        "import time\nend = time.time() + 0.4\nwhile time.time() < end:\n"
+        "    try:\n        time.sleep(0.01)\n    except BaseException:\n        pass\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+    class Stop(BaseException):
+        pass
+
+    def stop(signum, frame):
+        raise Stop
+
+    previous = signal.signal(signal.SIGINT, stop)
+    try:
+        threading.Timer(0.1, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        with pytest.raises(Stop):
+            import_uninterrupted("swallower")
+        assert "swallower" in sys.modules  # the import finished first
+    finally:
+        signal.signal(signal.SIGINT, previous)

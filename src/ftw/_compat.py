@@ -57,3 +57,37 @@ def install() -> None:
     """Add the finder once (called by ``ftw/__init__``)."""
     if not any(isinstance(f, _Finder) for f in sys.meta_path):
         sys.meta_path.append(_Finder())
+
+
+def import_uninterrupted(name: str):
+    """Import a third-party module with SIGINT and SIGTERM held back until it is done.
+
+    Some imports (trimesh's, under yourdfpy) catch BaseException while they probe optional
+    dependencies, which would swallow the exception ftw's signal handler raises: Ctrl-C would be
+    lost.  During the import a signal is only remembered; once the import returns it is handed
+    to the handler that was in place (which raises, or exits, as before).
+    """
+    import importlib
+    import os
+    import signal
+
+    got: list[int] = []
+    previous = {}
+    try:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            handler = signal.getsignal(signum)
+            if handler is not signal.SIG_IGN:
+                previous[signum] = signal.signal(signum, lambda number, frame: got.append(number))
+    except ValueError:  # not the main thread: signals are not ours to handle
+        pass
+    try:
+        return importlib.import_module(name)
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if got:
+            handler = previous[got[0]]
+            if callable(handler):
+                handler(got[0], None)
+            else:
+                os.kill(os.getpid(), got[0])  # the default action, now that it can act

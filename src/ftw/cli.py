@@ -45,7 +45,8 @@ def _json(value, indent=2) -> str:
 
 
 def _one_line(text) -> str:
-    return " ".join(str(text).split())
+    text = str(text).encode("utf-8", "backslashreplace").decode("utf-8")  # odd file names print
+    return " ".join(text.split())
 
 
 def _plural(count: int, word: str) -> str:
@@ -89,6 +90,9 @@ def _check_figure_path(path: Path, argument: str = "plot") -> str:
 
 def _argument_text(error: FtwInputError) -> str:
     name = error.argument
+    if name == "robot" and _ROBOT_SOURCE[0] != "robot":
+        name = _ROBOT_SOURCE[0]
+        error = FtwInputError(name, error.message)
     if name.startswith("-") or any(c in name for c in "/. "):
         return str(error)
     option = _OPTION_NAMES.get(name, "--" + name.replace("_", "-"))
@@ -132,7 +136,8 @@ def _robot_options(function):
         ),
         click.option(
             "--urdf",
-            type=click.Path(dir_okay=False, path_type=Path),
+            type=click.Path(dir_okay=False),
+            callback=_nonempty,
             default=None,
             help="URDF file, reduced to a planar arm by --lock (needs ftw[urdf]; library: ftw.from_urdf).",
         ),
@@ -241,6 +246,8 @@ def _lock_mapping(lock) -> dict:
         if not equals or not name:
             raise FtwInputError("lock", f"expected NAME=DEG (a joint name and an angle), got {item!r}")
         try:
+            if "_" in value:  # float() reads "1_0" as 10
+                raise ValueError(value)
             number = float(value)
         except ValueError:
             raise FtwInputError("lock", f"expected NAME=DEG with a number after '=', got {item!r}") from None
@@ -282,9 +289,13 @@ def _load_robot(robot, tolerate=None):
             raise FtwInputError("robot_file", str(error)) from None
     else:
         arm = _reduced_arm(source, robot)
+    _ROBOT_SOURCE[0] = source
     if tolerate is not None:
         arm = arm.with_tolerance(tolerate)
     return arm
+
+
+_ROBOT_SOURCE = ["robot"]  # which option gave the arm: its complaints name that option
 
 
 def _reduced_arm(source, robot):
@@ -1433,9 +1444,14 @@ def _short_helps() -> None:
 _short_helps()
 
 
+_WARNINGS: list[str] = []
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    with contextlib.suppress(OSError, ValueError):  # an unwritable stderr must not change the result
-        click.echo(f"ftw: warning: {_one_line(message)}", err=True)
+    """Warnings are shown once the command has succeeded: a failing command prints one line."""
+    text = _one_line(message)
+    if text not in _WARNINGS:
+        _WARNINGS.append(text)
 
 
 def _quiet_stdout() -> None:
@@ -1491,6 +1507,8 @@ def main(argv=None):
 
 def _main(argv):
     _NOTES.clear()
+    _WARNINGS.clear()
+    _ROBOT_SOURCE[0] = "robot"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # numerical noise; real problems are checked
         warnings.showwarning = _show_warning
@@ -1505,6 +1523,9 @@ def _main(argv):
                     sys.exit(0)
                 raise
             sys.stdout.flush()
+            for note in _WARNINGS:
+                with contextlib.suppress(OSError, ValueError):
+                    click.echo(f"ftw: warning: {note}", err=True)
             for note in _NOTES:
                 with contextlib.suppress(OSError, ValueError):
                     click.echo(f"ftw: {_one_line(note)}", err=True)

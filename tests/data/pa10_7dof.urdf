@@ -7,8 +7,8 @@
   cut for the tool as in the paper).  The other joints' positions and limits (S1, S3, E2, W2,
   the 0.317 m base height, the 0.08 m flange) are illustrative, not the manufacturer's.
   Locking S1, S3, E2 and W2 at 0 leaves the paper's planar 3R arm (ftw's pa10 preset):
-    ftw area --urdf tests/data/pa10_7dof.urdf --lock S1=0 S3=0 E2=0 W2=0 --tip tool \
-             --nominal 0 90 90 --dtheta 24.4 45.1 40.9 --method exact
+    ftw area (urdf tests/data/pa10_7dof.urdf, lock S1=0 S3=0 E2=0 W2=0, tip tool,
+             nominal 0 90 90, dtheta 24.4 45.1 40.9, method exact)
 -->
 <robot name="pa10_7dof">
   <link name="base_link"/>

@@ -7,7 +7,7 @@
   tip sit up to 0.05 m off the plane.  In its own joint coordinates, planar4r's limits and
   nominal posture are:
     j1 [-150, 150], j2 [-180, 120], j3 [-150, 150], j4 [-105, 195]; nominal 0 0 -30 75
-  so that  ftw area --urdf tests/data/planar4r.urdf --nominal 0 0 -30 75 ...  is planar4r.
+  so that ftw area with this URDF and nominal 0 0 -30 75 is the planar4r preset.
 -->
 <robot name="planar4r_urdf">
   <link name="world"/>

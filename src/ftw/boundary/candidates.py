@@ -148,6 +148,69 @@ def slice_corner_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
     return out
 
 
+def slice_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]:
+    """Circles about the base where the two elbow branches of a locked joint 2 or 3 meet limits.
+
+    With joint 3 locked at θ (W3), the joint-2 limit arcs q2 = c and q2 = c' are circles about
+    the base of radii |l1 + w e^{ic}| and |l1 + w e^{ic'}|, w = l2 + l3 e^{iθ}.  They coincide
+    where arg w = -(c + c')/2 (mod π); at that lock one branch of the slice reaches the circle
+    at q2 = c and the other at q2 = c', so a gap in the feasible locks is born there and W3 has
+    a notch bounded by that circle.  With joint 2 locked at θ (W2) the joint-3 limit arcs
+    |l1 + (l2 + l3 e^{iv}) e^{iθ}| coincide where Re(l3 (e^{ic} - e^{ic'}) e^{iθ}) =
+    (|l2 + l3 e^{ic'}|² - |l2 + l3 e^{ic}|²) / (2 l1).  (W1's counterpart is
+    :func:`slice_corner_candidates`.)
+    """
+    box = np.asarray(box, dtype=float)
+    l1, l2, l3 = (float(v) for v in arm.links)
+    held = 1 if locked == 2 else 2  # the joint whose two limits meet
+    if box[held, 1] - box[held, 0] >= TWO_PI - 1e-12:
+        return []
+    ends = [(float(box[held, k]), _limit_name(kinds[held][k], held)) for k in range(2)]
+    out = []
+    for c, name in ends:
+        for c_other, name_other in ends:
+            if c_other == c:
+                continue
+            if locked == 2:
+                locks = []
+                for gamma in (-(c + c_other) / 2, -(c + c_other) / 2 + math.pi):
+                    ratio = l2 * math.sin(gamma) / l3
+                    if abs(ratio) <= 1:
+                        locks += [gamma + math.asin(ratio), gamma + math.pi - math.asin(ratio)]
+            else:
+                a, b = (
+                    l2 + l3 * complex(math.cos(c), math.sin(c)),
+                    l2 + l3 * complex(math.cos(c_other), math.sin(c_other)),
+                )
+                d = a - b
+                k = (abs(b) ** 2 - abs(a) ** 2) / (2 * l1)
+                locks = []
+                if abs(d) > 1e-15 and abs(k / abs(d)) <= 1:
+                    base, spread = -math.atan2(d.imag, d.real), math.acos(k / abs(d))
+                    locks = [base + spread, base - spread]
+            for theta in locks:
+                fixed = [math.nan, 0.0, 0.0]
+                fixed[held], fixed[locked] = c, theta
+                q_a, q_b = list(fixed), list(fixed)
+                q_b[held] = c_other
+                radii = [abs(_radius_about_base(arm.links, q)) for q in (q_a, q_b)]
+                if abs(radii[0] - radii[1]) > 1e-9 * max(1.0, radii[0]):
+                    continue
+                inside = _angle_in(theta, box[locked])
+                if inside is None:
+                    continue
+                fixed[locked] = inside
+                text = f"other elbow branch at {name_other.split(' = ')[1]} (joint {locked + 1} locked)"
+                conditions = (name, text) if held < locked else (text, name)
+                out.append(_Candidate(0, tuple(fixed), conditions, *box[0]))
+    return out
+
+
+def _radius_about_base(links, q) -> float:
+    l1, l2, l3 = (float(v) for v in links)
+    return abs(l1 + l2 * np.exp(1j * q[1]) + l3 * np.exp(1j * (q[1] + q[2])))
+
+
 def _circle_arrays(links, varying, *q):
     """Centre (complex), radius and angle offset of the circle traced when ``varying`` turns.
 

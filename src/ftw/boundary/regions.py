@@ -8,7 +8,13 @@ import math
 import numpy as np
 
 from ftw.boundary._shared import _JOIN_TOL, BoundaryError
-from ftw.boundary.candidates import _Candidate, box_candidates, chain_box_candidates, slice_corner_candidates
+from ftw.boundary.candidates import (
+    _Candidate,
+    box_candidates,
+    chain_box_candidates,
+    slice_corner_candidates,
+    slice_flip_candidates,
+)
 from ftw.boundary.corners import _active_corners, corner_candidates
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
@@ -128,6 +134,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
             candidates += slice_corner_candidates(arm, box, kinds)
         elif region in ("W2", "W3"):
             corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
+            candidates += slice_flip_candidates(arm, box, kinds, int(region[1]) - 1)
         return _boundary_from_candidates(arm, region, candidates, member, corners)
     failures = failure_set(arm, failures)
     parts = dict(parts or {})

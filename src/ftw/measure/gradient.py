@@ -114,6 +114,41 @@ def _flipped_elbow_link_flux(arc, n: int) -> np.ndarray:
     return out
 
 
+def _meeting_branches_link_flux(arc, locked: int) -> np.ndarray:
+    """∫ ∂x/∂l_k · n ds along a W2/W3 circle about the base where two limit circles coincide.
+
+    With joint ``locked`` (2 or 3, 1-based) locked at θ*, the held joint's limit circles
+    R_c(θ, l) and R_c'(θ, l) coincide; θ* moves with the links so that they stay equal:
+    dθ*/dl = (∂R_c'/∂l - ∂R_c/∂l) / (∂R_c/∂θ - ∂R_c'/∂θ), and the circle's radius moves by
+    dR = ∂R_c/∂l + ∂R_c/∂θ dθ*/dl.  On a circle about the base n ds = x dφ / |x|, so the flux is
+    dR R (end - start).
+    """
+    l1, l2, l3 = (float(v) for v in arc.links)
+    held = 2 if locked == 3 else 3
+    theta, c = arc.fixed[locked], arc.fixed[held]
+
+    def pieces(v):
+        if locked == 3:  # z = l1 + (l2 + l3 e^{iθ}) e^{iv}
+            z = l1 + (l2 + l3 * np.exp(1j * theta)) * np.exp(1j * v)
+            dl = np.array([1.0, np.exp(1j * v), np.exp(1j * (v + theta))])
+            dtheta = 1j * l3 * np.exp(1j * (v + theta))
+        else:  # z = l1 + (l2 + l3 e^{iv}) e^{iθ}
+            z = l1 + (l2 + l3 * np.exp(1j * v)) * np.exp(1j * theta)
+            dl = np.array([1.0, np.exp(1j * theta), np.exp(1j * (v + theta))])
+            dtheta = 1j * (l2 + l3 * np.exp(1j * v)) * np.exp(1j * theta)
+        radius = abs(z)
+        return radius, (np.conj(z) * dl).real / radius, float((np.conj(z) * dtheta).real) / radius
+
+    if locked == 3:
+        other = -c - 2.0 * np.angle(l2 + l3 * np.exp(1j * theta))
+    else:
+        other = 2.0 * np.angle(l1 + l2 * np.exp(1j * theta)) - c - 2.0 * theta
+    radius, dr_l, dr_t = pieces(c)
+    _, dr_l_other, dr_t_other = pieces(other)
+    dtheta = (dr_l_other - dr_l) / (dr_t - dr_t_other)
+    return (dr_l + dr_t * dtheta) * radius * (arc.end - arc.start)
+
+
 def _corner_link_flux(arc, n: int) -> np.ndarray:
     """∫ ∂x/∂l_k · n ds along a corner curve (crossing of two circles that move with the links)."""
     corner = arc.source
@@ -175,7 +210,10 @@ def boundary_gradient(boundary: Boundary, n: int, *, links: bool = False) -> dic
         for key, j in held:
             grad[key] += float(joints[j])
         if links:
-            if any(c.startswith("other elbow branch") for c in arc.conditions):
+            meeting = [c for c in arc.conditions if c.startswith("other elbow branch")]
+            if meeting and "locked)" in meeting[0]:
+                link_flux = _meeting_branches_link_flux(arc, int(meeting[0].split("(joint ")[1][0]))
+            elif meeting:
                 link_flux = _flipped_elbow_link_flux(arc, n)
             for k in range(n):
                 grad[f"link{k + 1}"] += float(link_flux[k])

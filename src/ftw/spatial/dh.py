@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ftw._compat import import_uninterrupted
 from ftw._validation import FtwInputError, check_arm, check_finite_array
 from ftw.spatial.reduce import PLANAR_TOLERANCE_DEG, ChainJoint, SpatialChain, reduce_chain
 
@@ -42,7 +43,7 @@ _TABLE_KEYS = {"name", "convention", "tool", "nominal", "joints"}
 
 def _rtb():
     try:
-        import roboticstoolbox
+        roboticstoolbox = import_uninterrupted("roboticstoolbox")
     except ImportError:
         raise FtwInputError(
             "dh", 'Denavit-Hartenberg models need the Robotics Toolbox for Python: pip install "ftw[rtb]"'
@@ -159,6 +160,8 @@ def dh_chain(robot, source: str | None = None, names=None) -> SpatialChain:
         lower = upper = None
         if qlim is not None:
             lower, upper = (float(v) for v in np.asarray(qlim, dtype=float).reshape(2))
+            if math.isnan(lower) or math.isnan(upper) or lower > upper:
+                raise FtwInputError("dh", f"joint {name}: qlim must be [lower, upper], got {[lower, upper]}")
             lower = None if not math.isfinite(lower) else lower
             upper = None if not math.isfinite(upper) else upper
         if kind == "revolute" and lower is None and upper is None:
@@ -215,8 +218,20 @@ def from_dh(
     """
     table_tool = table_nominal = names = None
     if isinstance(model, (str, Path)):
+        if not str(model).strip():
+            raise FtwInputError(
+                "dh", "expected a DH table (path) or a Robotics Toolbox model name, got an empty string"
+            )
         path = Path(model)
-        if path.exists() or path.suffix.lower() == ".toml" or "/" in str(model):
+        try:
+            is_file = path.exists()
+        except (OSError, ValueError):  # a name too long for a path, say
+            is_file = False
+        if "\n" in str(model) or len(str(model)) > 255 and not is_file:
+            raise FtwInputError(
+                "dh", "expected a DH table (path) or a Robotics Toolbox model name, not a table's text"
+            )
+        if is_file or path.suffix.lower() == ".toml" or "/" in str(model):
             robot, names, table_tool, table_nominal = load_dh(path)
             source = path.name
         else:
@@ -228,21 +243,27 @@ def from_dh(
     if lock is not None and not isinstance(lock, Mapping):
         raise FtwInputError("lock", f"expected a mapping of joint name to angle in degrees, got {lock!r}")
     locked = {} if lock is None else dict(lock)
+    given_nominal = nominal
     if nominal is None:
         every = table_nominal
         if every is None and "qn" in getattr(robot, "configs", {}):
             every = np.degrees(np.asarray(robot.configs["qn"], dtype=float))
         if every is not None:
             nominal = [float(every[k]) for k, name in enumerate(names) if name not in locked]
-    arm, reduction = reduce_chain(
-        chain,
-        lock=lock,
-        nominal=nominal,
-        tool=table_tool if tool is None else tool,
-        failures=failures,
-        tolerate=tolerate,
-        planar_tolerance=planar_tolerance,
-    )
+    try:
+        arm, reduction = reduce_chain(
+            chain,
+            lock=lock,
+            nominal=nominal,
+            tool=table_tool if tool is None else tool,
+            failures=failures,
+            tolerate=tolerate,
+            planar_tolerance=planar_tolerance,
+        )
+    except FtwInputError as error:
+        if error.argument == "nominal" and given_nominal is None:  # the table's own nominal
+            raise FtwInputError("dh", f"{source}: nominal: {error.message}") from None
+        raise
     return (arm, reduction) if details else arm
 
 
@@ -250,7 +271,9 @@ def to_dh(arm):
     """The planar arm as a toolbox ``DHRobot`` (standard DH: a_i = l_i, α_i = d_i = 0).
 
     The physical limits become ``qlim`` (radians) and θ* the configuration ``qn``, so that
-    :func:`from_dh` gives the arm back.
+    :func:`from_dh` gives the arm back (pass ``failures=`` and ``tolerate=`` again: a DH model
+    has no failure set; a joint whose range spans a full turn comes back without limits, which
+    reaches the same angles).
 
     Examples
     --------

@@ -34,6 +34,7 @@ __all__ = ["ChainJoint", "PlanarReduction", "SpatialChain", "reduce_chain"]
 PLANAR_TOLERANCE_DEG = 0.01  # default: free axes this close to parallel count as parallel
 MAX_PLANAR_TOLERANCE_DEG = 1.0  # beyond this a chain is not planar, whatever the user asks
 WARN_MISALIGNMENT_DEG = 1e-6  # axes further apart than this are reported as only nearly parallel
+MAX_NOMINAL_DEG = 3600.0  # larger angles lose the digits of their remainder modulo a turn
 LIMIT_SLACK = 1e-6  # rad: models round their limits; θ* this far outside is on them
 NO_LENGTH = 1e-9  # m: joints closer than this in the plane share an axis
 ROUNDING = 1e-9  # of the reach: what the self-check allows for rounding
@@ -152,7 +153,10 @@ def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
                 f"(its movable joints: {movable})",
             )
         joint = names[name]
-        number = float(check_finite_array(value, f"lock {name}", shape=()))
+        try:
+            number = float(check_finite_array(value, "lock", shape=()))
+        except FtwInputError as error:
+            raise FtwInputError("lock", f"joint {name}: {error.message}") from None
         model = number if joint.kind == "prismatic" else math.radians(number)
         low = -math.inf if joint.lower is None else joint.lower
         high = math.inf if joint.upper is None else joint.upper
@@ -160,8 +164,8 @@ def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
             unit, scale = ("m", 1.0) if joint.kind == "prismatic" else ("deg", 180.0 / math.pi)
             raise FtwInputError(
                 "lock",
-                f"joint {name}: {number:g} {unit} is outside its limits "
-                f"[{low * scale:g}, {high * scale:g}] {unit}",
+                f"joint {name}: {number:.10g} {unit} is outside its limits "
+                f"[{low * scale:.10g}, {high * scale:.10g}] {unit}",
             )
         values[name] = min(max(model, low), high)
     return values
@@ -258,6 +262,10 @@ def _nominal(chain, free, nominal) -> np.ndarray:
                 f"give {len(free)} angles in degrees, one per free joint ({', '.join(names)}), "
                 f"got {q_star.size}",
             )
+        if (np.abs(q_star) > MAX_NOMINAL_DEG).any():
+            raise FtwInputError(
+                "nominal", f"angles are in degrees, at most ±{MAX_NOMINAL_DEG:g}; got {q_star.tolist()}"
+            )
         q_star = np.radians(q_star)
     for i, k in enumerate(free):
         joint = chain.joints[k]
@@ -268,8 +276,8 @@ def _nominal(chain, free, nominal) -> np.ndarray:
         if not low - LIMIT_SLACK <= q_star[i] <= high + LIMIT_SLACK:
             raise FtwInputError(
                 "nominal",
-                f"joint {joint.name}: {math.degrees(q_star[i]):.6g} deg is outside its limits "
-                f"[{math.degrees(low):.6g}, {math.degrees(high):.6g}] deg",
+                f"joint {joint.name}: {math.degrees(q_star[i]):.10g} deg is outside its limits "
+                f"[{math.degrees(low):.10g}, {math.degrees(high):.10g}] deg",
             )
         q_star[i] = min(max(q_star[i], low), high)  # a model's limits are rounded: 1e-6 rad is on them
     return q_star

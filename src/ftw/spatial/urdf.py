@@ -8,12 +8,15 @@ joints about parallel axes: :func:`ftw.spatial.reduce.reduce_chain` does the red
 from __future__ import annotations
 
 import contextlib
+import io
 import logging
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 
+from ftw._compat import import_uninterrupted
 from ftw._validation import FtwInputError
 from ftw.spatial.reduce import PLANAR_TOLERANCE_DEG, ChainJoint, SpatialChain, reduce_chain
 
@@ -24,26 +27,53 @@ _MOVABLE = {"revolute", "continuous", "prismatic"}
 
 def _yourdfpy():
     try:
-        import yourdfpy
+        yourdfpy = import_uninterrupted("yourdfpy")
+        import_uninterrupted("lxml.etree")
     except ImportError:
         raise FtwInputError("urdf", 'reading URDF files needs yourdfpy: pip install "ftw[urdf]"') from None
     return yourdfpy
 
 
+MAX_URDF_BYTES = 256 * 1024**2  # a URDF larger than this is not a robot description
+
+
+def _shown(path) -> str:
+    """The path as the user gave it, on one line and not too long, for messages."""
+    text = " ".join(os.fspath(path).split()) if isinstance(path, (str, os.PathLike)) else repr(path)
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def _read(path: Path) -> bytes:
+    try:
+        with open(path, "rb") as file:  # once: a FIFO or <(...) cannot be read twice
+            data = file.read(MAX_URDF_BYTES + 1)
+    except OSError as error:
+        raise FtwInputError("urdf", f"{_shown(path)}: cannot read it ({error.strerror or error})") from None
+    if len(data) > MAX_URDF_BYTES:
+        raise FtwInputError(
+            "urdf", f"{_shown(path)}: more than {MAX_URDF_BYTES // 1024**2} MiB: not a URDF file"
+        )
+    if not data.strip():
+        raise FtwInputError("urdf", f"{_shown(path)}: the file is empty")
+    return data
+
+
 def _load(path: Path):
     yourdfpy = _yourdfpy()
-    try:
-        text = path.read_bytes()
-    except OSError as error:
-        raise FtwInputError("urdf", f"{path}: cannot read it ({error.strerror or error})") from None
-    if not text.strip():
-        raise FtwInputError("urdf", f"{path}: the file is empty")
+    data = _read(path)
+    from lxml import etree
+
+    try:  # strict first: yourdfpy's parser recovers from broken XML and reads what is left
+        etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False))
+    except etree.XMLSyntaxError as error:
+        detail = " ".join(str(error).split())[:200]
+        raise FtwInputError("urdf", f"{_shown(path)}: not well-formed XML ({detail})") from None
     quiet = logging.getLogger("yourdfpy")
     level = quiet.level
     quiet.setLevel(logging.CRITICAL)
     try:
         robot = yourdfpy.URDF.load(
-            str(path),
+            io.BytesIO(data),
             build_scene_graph=True,
             load_meshes=False,
             build_collision_scene_graph=False,
@@ -51,11 +81,31 @@ def _load(path: Path):
         )
     except Exception as error:  # lxml, KeyError, ValueError ...: every parse failure is the file's
         detail = " ".join(str(error).split()) or error.__class__.__name__
-        raise FtwInputError("urdf", f"{path}: not a URDF file ftw can read ({detail[:200]})") from None
+        raise FtwInputError(
+            "urdf", f"{_shown(path)}: not a URDF file ftw can read ({detail[:200]})"
+        ) from None
     finally:
         quiet.setLevel(level)
     if not robot.robot.links:
-        raise FtwInputError("urdf", f"{path}: the file describes no links")
+        raise FtwInputError("urdf", f"{_shown(path)}: the file describes no links")
+    names = [j.name for j in robot.robot.joints]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise FtwInputError("urdf", f"{_shown(path)}: joint names must be unique; {', '.join(twice)} repeats")
+    links = [link.name for link in robot.robot.links]
+    twice = sorted({name for name in links if links.count(name) > 1})
+    if twice:
+        raise FtwInputError("urdf", f"{_shown(path)}: link names must be unique; {', '.join(twice)} repeats")
+    children = [j.child for j in robot.robot.joints]
+    twice = sorted({name for name in children if children.count(name) > 1})
+    if twice:
+        raise FtwInputError("urdf", f"{_shown(path)}: link {twice[0]} is the child of two joints (a loop)")
+    for joint in robot.robot.joints:
+        values = [joint.origin] + ([] if joint.axis is None else [joint.axis])
+        if not all(np.isfinite(np.asarray(v, dtype=float)).all() for v in values if v is not None):
+            raise FtwInputError(
+                "urdf", f"joint {joint.name} of {_shown(path)} has a non-finite origin or axis"
+            )
     return robot
 
 
@@ -97,6 +147,13 @@ def urdf_chain(path, *, base: str | None = None, tip: str | None = None) -> Spat
 
     ``tip`` may be left out when only one leaf link lies below the base.
     """
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
+        raise FtwInputError("urdf", f"expected the path of a URDF file, got {type(path).__name__}")
+    if not os.fspath(path).strip():
+        raise FtwInputError("urdf", "expected a path, got an empty string")
+    for name, value in (("base", base), ("tip", tip)):
+        if value is not None and not isinstance(value, str):
+            raise FtwInputError(name, f"expected a link name, got {value!r}")
     path = Path(path)
     robot = _load(path)
     links = set(robot.link_map)
