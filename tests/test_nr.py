@@ -302,3 +302,16 @@ def test_forward_and_jacobian_use_every_link(n):
     if n != 3:
         with pytest.raises(ftw.FtwInputError, match=r"^arm: the canonical null vector"):
             ftw.null_vector(arm, q)
+
+
+def test_nsga2_on_a_4r_arm_with_grid_areas(capsys):
+    from ftw.optimize import optimise_limits
+    from hostile_helpers import assert_user_error, run_inprocess
+
+    result = optimise_limits(
+        ftw.preset("planar4r"), method="grid", resolution=30, population=6, generations=2, workers=1
+    )
+    assert result.lower.shape[1] == 4 and (result.lower <= result.upper).all()
+    assert np.isfinite(result.objectives).all() and (result.objectives >= 0).all()
+    run = run_inprocess(capsys, "optimize", "--robot", "planar4r")
+    assert_user_error(run, "--method", "3-joint")

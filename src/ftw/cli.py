@@ -1346,10 +1346,11 @@ def optimize(
             f"lattice ({compare}): hypervolume {c['lattice_hypervolume']:.5f}; "
             f"best min {c['lattice_best_min_ratio']:.5f}"
         )
-    click.echo(f"{'lower (deg)':>26}  {'upper (deg)':>26}{'A0/A0max':>10}{'AF/A0':>10}")
+    width = max(26, 9 * arm.n - 1)
+    click.echo(f"{'lower (deg)':>{width}}  {'upper (deg)':>{width}}{'A0/A0max':>10}{'AF/A0':>10}")
     for lo, hi, o in zip(result.lower, result.upper, result.objectives, strict=True):
         click.echo(
-            f"{' '.join(f'{v:8.3f}' for v in lo):>26}  {' '.join(f'{v:8.3f}' for v in hi):>26}"
+            f"{' '.join(f'{v:8.3f}' for v in lo):>{width}}  {' '.join(f'{v:8.3f}' for v in hi):>{width}}"
             f"{o[0]:>10.4f}{o[1]:>10.4f}"
         )
 

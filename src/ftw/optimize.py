@@ -122,7 +122,9 @@ def optimise_limits(
     Parameters
     ----------
     symmetric : bool, keyword-only
-        Optimise Δθ (3 variables) or [a_i, ā_i] (6 variables, each inside the physical range).
+        Optimise Δθ (n variables) or [a_i, ā_i] (2n variables, each inside the physical range; a
+        joint without limits within a turn of θ*).  Arms of any n with ``method="grid"``; exact
+        areas need 3 joints.
     population, generations, seed : int, keyword-only
     method : {"exact", "grid"}, keyword-only
         How each design's areas are computed (``resolution`` for the grid).
@@ -138,11 +140,12 @@ def optimise_limits(
     except ImportError:
         raise FtwInputError("ftw optimize", 'needs pymoo: pip install ".[optimize]"') from None
     check_arm(arm)
-    if arm.n != 3:
-        raise FtwInputError(
-            "robot", f"ftw optimize handles 3-joint arms for now; this arm has {arm.n} joints"
-        )
     method = check_choice(method, Method, "method")
+    if arm.n != 3 and method == "exact":
+        raise FtwInputError(
+            "method",
+            f"exact post-failure areas exist for 3-joint arms; this arm has {arm.n} joints: use grid",
+        )
     population = check_integer(population, "population", minimum=4)
     generations = check_integer(generations, "generations", minimum=1)
     seed = check_integer(seed, "seed", minimum=0, maximum=2**32 - 1)
@@ -152,11 +155,15 @@ def optimise_limits(
         from ftw.measure.grid import check_grid_resolution
 
         resolution = check_grid_resolution(resolution)  # here, not in a worker
-    physical = arm.physical.array
+    n = arm.n
     nominal = arm.nominal
+    # a joint without limits is searched over one turn about θ*
+    physical = np.stack(
+        [np.maximum(arm.lower, nominal - np.pi), np.minimum(arm.upper, nominal + np.pi)], axis=1
+    )
     if symmetric:
         most = np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal)
-        lower_bound, upper_bound = np.full(3, np.radians(0.5)), most
+        lower_bound, upper_bound = np.minimum(np.full(n, np.radians(0.5)), most), most
     else:
         lower_bound = np.concatenate([physical[:, 0], physical[:, 0]])
         upper_bound = np.concatenate([physical[:, 1], physical[:, 1]])
@@ -164,7 +171,7 @@ def optimise_limits(
     def to_limits(x):
         if symmetric:
             return np.stack([nominal - x, nominal + x], axis=1)
-        a, b = x[:3], x[3:]
+        a, b = x[:n], x[n:]
         return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
 
     stack = contextlib.ExitStack()
