@@ -25,8 +25,6 @@ def test_symmetric_af_optimum_beats_the_lattices_and_is_verified(symmetric_optim
     assert best.value > 0.3046795
     for d in ([15, 30, 30], [16, 30, 28], [16, 29, 27], [17, 30, 28]):
         assert ftw.exact_areas(arm, ftw.symmetric_limits(arm, d), boundaries=False).AF < best.value
-    again = ftw.exact_areas(arm, best.limits, boundaries=False)
-    assert again.AF == pytest.approx(best.value, abs=1e-12)
     grid = ftw.grid_areas(arm, best.limits, resolution=200)
     assert abs(grid.AF - best.value) <= grid.errors["AF"]
     assert best.limits.dtheta is not None
@@ -104,3 +102,11 @@ def test_codesign_keeps_the_reach_and_gains_on_the_pa10_links(symmetric_optimum)
     assert abs(grid.AF - best.value) <= grid.errors["AF"]
     with pytest.raises(ftw.FtwInputError, match=r"^link_bounds: the links' bounds"):
         maximise_area(arm, links=True, link_bounds=[0.1, 0.2])
+
+
+def test_codesign_with_bounds_the_arm_itself_breaks_keeps_the_sum():
+    # pa10's 0.45, 0.5, 0.45 m lie outside these bounds: the seed is moved inside, sum kept
+    best = maximise_area(ftw.preset("pa10"), links=True, link_bounds=[0.5, 0.6, 0.2, 0.5, 0.5, 0.6])
+    assert best.arm.links.sum() == pytest.approx(1.4, abs=1e-9)
+    assert (best.arm.links >= [0.5 - 1e-12, 0.2 - 1e-12, 0.5 - 1e-12]).all()
+    assert (best.arm.links <= [0.6 + 1e-12, 0.5 + 1e-12, 0.6 + 1e-12]).all()

@@ -110,3 +110,39 @@ def test_cli_gradient_json_per_degree(capsys):
 def test_cli_gradient_needs_exact(capsys):
     run = run_inprocess(capsys, "area", "--dtheta", "24.4", "45.1", "40.9", "--gradient")
     assert_user_error(run, "--gradient", "--method exact")
+
+
+@pytest.mark.parametrize(
+    ("links", "lower", "upper", "nominal", "dtheta"),
+    [
+        # a W2 corner curve ends where its two circles become tangent (square-root end): link
+        # derivatives were 22 % off before the quadrature's change of variable
+        (
+            [0.48769, 0.60183, 0.34096],
+            [-154.14, -146.23, -141.49],
+            [166.05, 124.68, 123.21],
+            [0, 30.74, 53.61],
+            [23.43, 41.83, 16.50],
+        ),
+        # W3 and W2 notches bounded by circles where the elbow branches meet at a lock
+        (
+            [0.32906333945932836, 0.30715656835879007, 0.5319880722256378],
+            [-105.2888218768, -168.0426382741, -98.5981782709],
+            [126.1671030662, 121.5727837657, 108.5849180228],
+            [0.0, 39.8009160006, 22.9927619328],
+            [44.917, 9.5545, 24.401],
+        ),
+        (
+            [0.5547846749285816, 0.4079146855055481, 0.31638940957447786],
+            [-91.3222108423, -155.061619136, -163.0204461822],
+            [138.5308620614, 148.3597248787, 133.4899993172],
+            [0.0, 69.611587806, 50.5365686594],
+            [5.150617509358145, 52.157235212316316, 6.84720664180054],
+        ),
+    ],
+)
+def test_link_derivatives_on_corner_ends_and_meeting_branches(links, lower, upper, nominal, dtheta):
+    arm = ftw.Arm.from_degrees("hard", links, lower, upper, nominal)
+    limits = ftw.symmetric_limits(arm, dtheta)
+    g = area_gradients(arm, limits, links=True, check_structure=False)
+    assert_matches(g, arm, limits, ["link1", "link2", "link3", "lower2", "upper3"])

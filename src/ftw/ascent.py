@@ -8,8 +8,8 @@ Every evaluation is one exact design (:func:`ftw.exact_areas`) and its exact gra
   smooth everywhere: its gradient jumps where the boundary of WF changes structure (one region's
   curve takes over from another's), and the optimum of AF typically sits on such a ridge.  So:
   the designs of a coarse exact lattice seed SLSQP (scipy), which handles the ridge as well as a
-  smooth quasi-Newton method can, from the best few seeds; the best result is kept, and is never
-  worse than the best lattice design.
+  smooth quasi-Newton method can, from the best seed; the result is kept only if it is feasible
+  and better, so it is never worse than the best lattice design.
 - :func:`exact_front` traces the continuous Pareto front of (A0/A0max, AF/A0) by the
   ε-constraint method: maximise AF/A0 subject to A0/A0max ≥ t for t on a grid, each solve
   started from the previous one's design and from the best lattice design that meets the
@@ -123,9 +123,18 @@ class _Problem:
             half = _Problem(self.arm, True, self.failures).seeds()
             out = np.concatenate([nominal - half, nominal + half], axis=1)
         if self.link_bounds is not None:
-            start = np.clip(self.arm.links, *np.array(self.link_bounds).T)
+            start = _links_within(self.arm.links, np.array(self.link_bounds), float(np.sum(self.arm.links)))
             out = np.concatenate([out, np.tile(start, (len(out), 1))], axis=1)
         return out
+
+    def feasible(self, x) -> bool:
+        """Whether x keeps a̲ ≤ ā and the links' sum (what SLSQP may end slightly outside of)."""
+        limits = self.limits(x)
+        if (limits[:, 0] > limits[:, 1] + 1e-12).any():
+            return False
+        if self.link_bounds is not None:
+            return abs(float(np.sum(np.asarray(x)[self.size :])) - float(np.sum(self.arm.links))) < 1e-9
+        return True
 
     def constraints(self):
         out = []
@@ -195,6 +204,20 @@ class _Area:
 
     def gradient(self, values, grads):
         return grads[self.key]
+
+
+def _links_within(links, bounds, reach) -> np.ndarray:
+    """The arm's links moved into their bounds with their sum kept at the reach (a feasible seed)."""
+    links = np.clip(np.asarray(links, dtype=float), bounds[:, 0], bounds[:, 1])
+    for _ in range(len(links) + 1):  # spread what is missing over the links that have room
+        gap = reach - links.sum()
+        room = bounds[:, 1] - links if gap > 0 else links - bounds[:, 0]
+        if abs(gap) < 1e-15 or room.sum() <= 0:
+            break
+        links = np.clip(
+            links + np.sign(gap) * room * min(1.0, abs(gap) / room.sum()), bounds[:, 0], bounds[:, 1]
+        )
+    return links
 
 
 def _to_limits(problem: _Problem, x, arm=None) -> Limits:
@@ -279,7 +302,7 @@ def maximise_area(
     for _, start in scored[:SEEDS]:
         x = _solve(problem, start, goal)
         found = problem.evaluate(x)
-        if found is not None and goal(found[0]) > best_value:
+        if found is not None and problem.feasible(x) and goal(found[0]) > best_value:
             best_value, best_x = goal(found[0]), x
     best_arm = problem.arm_at(best_x)
     limits = _to_limits(problem, best_x, best_arm)

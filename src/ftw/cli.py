@@ -537,6 +537,8 @@ def _gradient_table(out: dict, n: int) -> str:
     for area_key, table in out["gradient"].items():
         lines.append(f"{area_key:<8}" + "".join(f"{table[name]:>11.6f}" for name in names))
     for name, sides in out["one_sided"].items():
+        if not any(abs(sides["left"][a] - sides["right"][a]) > 1e-12 for a in sides["left"]):
+            continue
         lines.append(
             f"{name}: the boundary changes structure at this design; one-sided derivatives "
             + ", ".join(
@@ -1240,7 +1242,7 @@ def reproduce(out, resolution, force):
     "5 %% to 90 %% of the reach).",
 )
 @_force_option
-@click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (6 variables) instead of Δθ (3).")
+@click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (2n variables) instead of Δθ (n).")
 @click.option(
     "--population",
     type=click.IntRange(4, 100_000),

@@ -15,8 +15,10 @@ theorem, the joints that sit on a singular line contribute nothing to first orde
   radii move with l_k, so x' solves (x - c_m)·x' = (x - c_m)·c_m' + r_m r_m'.
 
 Along each curve the flux ∫ v·n ds is integrated by 32-point Gauss-Legendre quadrature in the
-turning joint's angle (the integrand is a trigonometric polynomial of low degree on arcs, smooth
-on corner curves), to rounding error.  ``docs/exact-gradients.md`` derives each case.
+turning joint's angle (the integrand is a trigonometric polynomial of low degree on arcs); on
+corner curves, whose ends can be square-root singular where the two circles become tangent, in
+u with θ = start + (end - start)(1 - cos u)/2, as for their areas.  ``docs/exact-gradients.md``
+derives each case.
 
 Where the boundary changes structure at the design itself (an arc vanishes or appears, or WF
 switches from one region's curve to another's), the area is not differentiable there;
@@ -150,10 +152,17 @@ def _meeting_branches_link_flux(arc, locked: int) -> np.ndarray:
 
 
 def _corner_link_flux(arc, n: int) -> np.ndarray:
-    """∫ ∂x/∂l_k · n ds along a corner curve (crossing of two circles that move with the links)."""
+    """∫ ∂x/∂l_k · n ds along a corner curve (crossing of two circles that move with the links).
+
+    Where the two circles become tangent at an end of the curve, x' and dx/dθ grow like
+    (θ_end - θ)^(-1/2); as for the area (:func:`ftw.boundary.corners._corner_area_terms`) the
+    quadrature runs in u with θ = start + (end - start)(1 - cos u)/2, which removes it.
+    """
     corner = arc.source
-    half = 0.5 * (arc.end - arc.start)
-    theta = 0.5 * (arc.end + arc.start) + half * _NODES
+    u = 0.5 * np.pi * (_NODES + 1.0)
+    theta = arc.start + (arc.end - arc.start) * 0.5 * (1.0 - np.cos(u))
+    # ∫ f dθ = ∫ f (dθ/du) du; du over [0, π] is (π/2) × the nodes' interval [-1, 1]
+    half = 0.5 * np.pi * (arc.end - arc.start) * 0.5 * np.sin(u)
     coefficients = np.asarray(corner.coefficients, dtype=complex)[None, :]
     sign = np.array([corner.sign])
     x = _corner_geometry(coefficients, sign, theta[None, :])[0].reshape(-1)
@@ -186,7 +195,7 @@ def _corner_link_flux(arc, n: int) -> np.ndarray:
         vx = (rhs[0] * m22 - m12 * rhs[1]) / det
         vy = (m11 * rhs[1] - m21 * rhs[0]) / det
         velocity = vx + 1j * vy
-        out[k] = half * float(_WEIGHTS @ (np.conj(velocity) * normal).real.ravel())
+        out[k] = float(_WEIGHTS @ (half * (np.conj(velocity) * normal).real.ravel()))
     return out
 
 
@@ -277,7 +286,7 @@ def _moved(arm, limits, key, step):
         k = int(key[4:]) - 1
         lengths = np.array(arm.links, dtype=float)
         lengths[k] += step
-        moved_arm = Arm(arm.name, lengths, arm.lower, arm.upper, arm.nominal, arm.failures)
+        moved_arm = Arm(arm.name, lengths, arm.lower, arm.upper, arm.nominal, arm.failures, arm.tolerate)
         return moved_arm, values
     j = int(key[5:]) - 1
     side = 0 if key.startswith("lower") else 1
