@@ -110,3 +110,50 @@ def test_codesign_with_bounds_the_arm_itself_breaks_keeps_the_sum():
     assert best.arm.links.sum() == pytest.approx(1.4, abs=1e-9)
     assert (best.arm.links >= [0.5 - 1e-12, 0.2 - 1e-12, 0.5 - 1e-12]).all()
     assert (best.arm.links <= [0.6 + 1e-12, 0.5 + 1e-12, 0.6 + 1e-12]).all()
+
+
+@pytest.mark.slow
+def test_cli_front_writes_its_csv_and_figure(capsys, tmp_path):
+    out, plot = tmp_path / "front.csv", tmp_path / "front.png"
+    run = run_inprocess(
+        capsys,
+        "optimize",
+        "--algorithm",
+        "gradient",
+        "--objective",
+        "front",
+        "--points",
+        "4",
+        "--out",
+        out,
+        "--plot",
+        plot,
+    )
+    assert run.code == 0, run.err
+    rows = out.read_text().splitlines()
+    assert rows[0].startswith("lower1,") and 2 <= len(rows) <= 5
+    assert len(set(rows[1:])) == len(rows) - 1  # no design twice
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    again = run_inprocess(
+        capsys,
+        "optimize",
+        "--algorithm",
+        "gradient",
+        "--objective",
+        "front",
+        "--points",
+        "4",
+        "--out",
+        tmp_path / "other.csv",
+        "--plot",
+        tmp_path / "x.csv.png",
+        "--asymmetric",
+    )
+    assert again.code == 0 or "--plot" in again.err
+
+
+def test_front_options_are_refused_elsewhere(capsys, tmp_path):
+    assert_user_error(
+        run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--plot", tmp_path / "f.png"), "--plot"
+    )
+    assert_user_error(run_inprocess(capsys, "optimize", "--plot", tmp_path / "f.png"), "--plot")

@@ -336,6 +336,7 @@ class ExactFront:
     AF: np.ndarray
     A0max: float
     evaluations: int
+    lattice: object = dataclasses.field(default=None, repr=False)  # the seeding SweepResult
 
     @property
     def objectives(self) -> np.ndarray:
@@ -421,7 +422,7 @@ def exact_front(
     problem = _Problem(arm, symmetric, failures)
     a0max = exact_a0max(arm)
     ratio = _Ratio()
-    seeds, seed_objectives, _ = _lattice_front(arm, failures, workers)
+    seeds, seed_objectives, lattice = _lattice_front(arm, failures, workers)
     if not symmetric:
         nominal = np.asarray(arm.nominal, dtype=float)
         seeds = np.concatenate([nominal - seeds, nominal + seeds], axis=1)
@@ -455,6 +456,10 @@ def exact_front(
     af = np.array([v["AF"] for v in values])
     objectives = np.stack([a0 / a0max, np.where(a0 > 0, af / np.maximum(a0, 1e-300), 0.0)], axis=1)
     keep = pareto_mask(objectives)
+    _, first = np.unique(np.round(limits.reshape(len(limits), -1), 12), axis=0, return_index=True)
+    once = np.zeros(len(limits), dtype=bool)
+    once[first] = True  # two targets can end at one design: keep it once
+    keep &= once
     chosen = np.flatnonzero(keep)[np.argsort(-objectives[keep, 0])]
     return ExactFront(
         arm,
@@ -465,6 +470,7 @@ def exact_front(
         af[chosen],
         a0max,
         problem.evaluations,
+        lattice,
     )
 
 

@@ -1226,6 +1226,13 @@ def reproduce(out, resolution, force):
     help="With --objective front: write the front's designs and areas to this CSV file.",
 )
 @click.option(
+    "--plot",
+    type=click.Path(dir_okay=False, path_type=Path),
+    callback=_nonempty,
+    default=None,
+    help="With --objective front: draw the front over Fig. 3 (the exact 5-degree lattice) to this image.",
+)
+@click.option(
     "--links",
     type=click.Choice(["fixed", "free"]),
     default="fixed",
@@ -1290,6 +1297,7 @@ def optimize(
     objective,
     points,
     out,
+    plot,
     links,
     link_bounds,
     force,
@@ -1310,10 +1318,11 @@ def optimize(
     arm = _load_robot(robot)
     if algorithm == "gradient":
         codesign = {"links": links == "free", "link_bounds": link_bounds}
-        _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json, codesign)
+        _gradient_optimum(arm, objective, points, (out, plot), force, asymmetric, workers, as_json, codesign)
         return
     for name, value in (
         ("out", out),
+        ("plot", plot),
         ("link_bounds", link_bounds),
         ("links", None if links == "fixed" else links),
     ):
@@ -1357,10 +1366,13 @@ def optimize(
         )
 
 
-def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, as_json, codesign):
-    """``ftw optimize --algorithm gradient``: one optimum, or the exact front (and its CSV)."""
+def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers, as_json, codesign):
+    """``ftw optimize --algorithm gradient``: one optimum, or the exact front (its CSV, its figure)."""
     from ftw.ascent import exact_front, maximise_area
 
+    out, plot = files
+    if plot is not None and objective != "front":
+        raise FtwInputError("plot", "applies to --objective front")
     if codesign["link_bounds"] is not None and not codesign["links"]:
         raise FtwInputError("link_bounds", "applies with --links free")
     if objective != "front":
@@ -1399,16 +1411,27 @@ def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, a
         raise FtwInputError("links", "free link lengths apply to --objective AF or A0 (not yet to the front)")
     from ftw._io import OutputGuard, check_output_path, config_key
 
-    guard = None
+    key = config_key(["front", arm.to_dict(), points, asymmetric])
+    guard = plot_guard = None
     if out is not None:
         check_output_path(out, "out")
-        guard = OutputGuard(config_key(["front", arm.to_dict(), points, asymmetric]), force=force)
+        guard = OutputGuard(key, force=force)
         guard.check(out)
+    if plot is not None:
+        kind = _check_figure_path(plot)
+        plot_guard = OutputGuard(key, force=force, argument="plot")
+        plot_guard.check(plot)
     bar = _progress_bar("front")
     front = exact_front(arm, points=points, symmetric=not asymmetric, workers=workers, progress=bar)
     if guard is not None:
         with guard.write(out) as file:
             file.write(front.to_csv())
+    if plot_guard is not None:
+        from ftw.figures import plot_exact_front
+
+        artists = plot_exact_front(front)
+        with plot_guard.write(plot, "wb") as file:
+            artists["ax"].figure.savefig(file, format=kind, dpi=150, bbox_inches="tight", pad_inches=0.05)
     objectives = front.objectives
     data = {
         "robot": arm.to_dict(),
@@ -1428,8 +1451,9 @@ def _gradient_optimum(arm, objective, points, out, force, asymmetric, workers, a
         f"{len(objectives)} designs, hypervolume {front.hypervolume:.6f}, "
         f"{_plural(front.evaluations, 'exact evaluation')}"
     )
-    if out is not None:
-        click.echo(f"wrote {out}")
+    for path in (out, plot):
+        if path is not None:
+            click.echo(f"wrote {path}")
 
 
 def _short_helps() -> None:

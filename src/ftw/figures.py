@@ -12,6 +12,7 @@ import numpy as np
 
 __all__ = [
     "paper_boundary_figures",
+    "plot_exact_front",
     "plot_boundary",
     "plot_segment",
     "plot_tradeoff",
@@ -91,6 +92,43 @@ def plot_tradeoff(result, *, normalised: bool = False, ax=None) -> dict:
     )
     ax.title.set_fontsize(10)
     ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return artists
+
+
+def plot_exact_front(front, lattice=None, *, ax=None) -> dict:
+    """The exact Pareto front (:func:`ftw.exact_front`) drawn over Fig. 3 (a lattice and its front).
+
+    Parameters
+    ----------
+    front : ExactFront
+    lattice : SweepResult, optional
+        Default: the exact 5° lattice the front was seeded from.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    dict
+        ``front`` (Line2D), ``designs`` and ``pareto`` (PathCollections of the lattice), ``ax``.
+    """
+    lattice = front.lattice if lattice is None else lattice
+    artists = plot_tradeoff(lattice, normalised=True, ax=ax) if lattice is not None else {"ax": _axes(ax)}
+    ax = artists["ax"]
+    objectives = front.objectives
+    (line,) = ax.plot(
+        objectives[:, 0],
+        objectives[:, 1],
+        "-o",
+        color="tab:blue",
+        markersize=3,
+        linewidth=1.2,
+        label=f"exact front, gradients ({len(objectives)} designs; hypervolume {front.hypervolume:.4f})",
+    )
+    artists["front"] = line
+    kind = "symmetric" if front.symmetric else "asymmetric"
+    ax.set_title(
+        f"Exact Pareto front ({kind} limits) over Fig. 3\n({front.arm.name}, exact areas)", fontsize=10
+    )
     ax.legend(loc="best", fontsize=8)
     return artists
 
