@@ -315,3 +315,26 @@ def test_nsga2_on_a_4r_arm_with_grid_areas(capsys):
     assert np.isfinite(result.objectives).all() and (result.objectives >= 0).all()
     run = run_inprocess(capsys, "optimize", "--robot", "planar4r")
     assert_user_error(run, "--method", "3-joint")
+
+
+@pytest.mark.parametrize("name", ["planar4r", "five"])
+def test_manifold_slices_of_an_nr_arm_reach_the_point(name, tmp_path, capsys):
+    from ftw.figures import _manifold_slices
+    from hostile_helpers import run_inprocess
+
+    arm = (
+        ftw.preset("planar4r")
+        if name == "planar4r"
+        else ftw.Arm.from_degrees("five", [0.3] * 5, [-150] * 5, [150] * 5, [0, 20, 20, 20, 20])
+    )
+    point = [0.6, 0.5]
+    found = list(_manifold_slices(arm, point, None, 4))
+    assert found
+    for _, _, manifold, held in found:
+        assert len(held) == arm.n - 3
+        q = np.concatenate([np.tile(held, (len(manifold.q), 1)), manifold.q], axis=1)
+        assert np.abs(ftw.forward(arm, q) - point).max() < 1e-12
+    run = run_inprocess(
+        capsys, "manifold", "--robot", "planar4r", "--point", "0.6", "0.5", "--plot", tmp_path / "m.png"
+    )
+    assert run.code == 0 and (tmp_path / "m.png").stat().st_size > 1000

@@ -1082,8 +1082,6 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
     limits = _load_limits(arm, dtheta, lower, upper) if (dtheta or lower or upper) else None
     failures = _failures(arm, fail)
     if plot is not None:
-        if arm.n != 3:
-            raise FtwInputError("plot", f"manifolds are drawn for 3-joint arms; this arm has {arm.n} joints")
         kind = _check_figure_path(plot)
         limits_dict = None if limits is None else limits.to_dict()
         guard = OutputGuard(config_key([arm.to_dict(), point, limits_dict]), force=force, argument="plot")
@@ -1101,7 +1099,7 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
         shape = (
             _plural(len(manifolds), "self-motion manifold")
             if manifolds is not None
-            else f"a {arm.n - 2}-dimensional self-motion manifold (drawn for 3-joint arms only)"
+            else f"a {arm.n - 2}-dimensional self-motion manifold (--plot draws slices of it)"
         )
         click.echo(
             f"x = ({point[0]:g}, {point[1]:g}) m: {shape}"

@@ -359,14 +359,19 @@ def plot_arm(arm, q=None, *, ax=None) -> dict:
     return {"ax": ax, "links": links, "joints": joints}
 
 
-def plot_manifolds(arm, point, limits=None, *, axes=None) -> dict:
+def plot_manifolds(arm, point, limits=None, *, axes=None, slices: int = 5) -> dict:
     """A point's self-motion manifolds in joint space, projected on (θ1, θ2), (θ1, θ3), (θ2, θ3).
 
-    The artificial-limit box is drawn dashed in red, the physical limits solid in grey.
+    The artificial-limit box is drawn dashed in red, the physical limits solid in grey.  For an
+    arm of n > 3 joints the manifold has n - 2 dimensions: it is drawn as ``slices`` slices, θ1
+    held at values across its artificial range (physical without limits) and joints 2 ... n - 3
+    at θ*, each slice the 3R manifold of the last three joints, projected on their pairs.
 
     Parameters
     ----------
     axes : sequence of three matplotlib Axes, optional
+    slices : int
+        Slices of θ1 for n > 3.
 
     Returns
     -------
@@ -375,7 +380,6 @@ def plot_manifolds(arm, point, limits=None, *, axes=None) -> dict:
     """
     from matplotlib.patches import Rectangle
 
-    from ftw.manifolds import self_motion_manifolds
     from ftw.membership import limits_array
 
     if axes is None:
@@ -385,16 +389,19 @@ def plot_manifolds(arm, point, limits=None, *, axes=None) -> dict:
         figure, axes = plt.subplots(1, 3, figsize=(13, 4.3), layout="constrained")
     physical = arm.physical.array
     box = None if limits is None else limits_array(limits, arm)
-    manifolds = self_motion_manifolds(arm, point)
-    pairs = [(0, 1), (0, 2), (1, 2)]
+    n = arm.n
+    first = n - 3  # the last three joints are drawn; for n > 3 the ones before are held
+    pairs = [(first, first + 1), (first, first + 2), (first + 1, first + 2)]
     curves, boxes = [], []
-    for m, manifold in enumerate(manifolds):
-        q = np.degrees(manifold.wrapped(physical[:, 0] + 0.5 * (physical[:, 1] - physical[:, 0]) - np.pi))
+    physical_window = physical[first:, 0] + 0.5 * (physical[first:, 1] - physical[first:, 0]) - np.pi
+    for label, colour, manifold, _ in _manifold_slices(arm, point, box, slices):
+        q = np.degrees(manifold.wrapped(np.where(np.isfinite(physical_window), physical_window, -np.pi)))
         lines = []
         for ax, (i, j) in zip(axes, pairs, strict=True):
-            (line,) = ax.plot(q[:, i], q[:, j], color=f"C{m}", label=f"$M_{m + 1}$")
+            (line,) = ax.plot(q[:, i - first], q[:, j - first], color=colour, label=label)
             lines.append(line)
         curves.append(lines)
+    manifolds = curves
     for ax, (i, j) in zip(axes, pairs, strict=True):
         lo, hi = np.degrees(physical[[i, j], 0]), np.degrees(physical[[i, j], 1])
         boxes.append(
@@ -411,7 +418,37 @@ def plot_manifolds(arm, point, limits=None, *, axes=None) -> dict:
             )
         ax.set(xlabel=f"θ{i + 1} (deg)", ylabel=f"θ{j + 1} (deg)")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=8)
+    handles, names = axes[0].get_legend_handles_labels()
+    unique = dict(zip(names, handles, strict=True))
+    axes[0].legend(unique.values(), unique.keys(), fontsize=8)
     x, y = np.asarray(point, dtype=float)
-    axes[1].set_title(f"Self-motion manifolds of x = ({x:g}, {y:g}) m: {len(manifolds)} component(s)")
+    title = f"Self-motion manifolds of x = ({x:g}, {y:g}) m: {len(manifolds)} component(s)"
+    if n > 3:
+        held = ", ".join(f"θ{j + 1} = θ*" for j in range(1, n - 3))
+        title = f"Slices of the {n - 2}-D self-motion manifold of x = ({x:g}, {y:g}) m at θ1 values" + (
+            f" ({held})" if held else ""
+        )
+    axes[1].set_title(title, fontsize=9)
     return {"axes": list(axes), "curves": curves, "boxes": boxes}
+
+
+def _manifold_slices(arm, point, box, slices):
+    """(label, colour, Manifold of the last three joints, angles held before them) per component."""
+    from ftw.manifolds import self_motion_manifolds
+    from ftw.robot import Arm
+
+    if arm.n == 3:
+        for m, manifold in enumerate(self_motion_manifolds(arm, point)):
+            yield f"$M_{m + 1}$", f"C{m}", manifold, np.zeros(0)
+        return
+    window = box[0] if box is not None else arm.physical.array[0]
+    window = np.clip(window, arm.nominal[0] - np.pi, arm.nominal[0] + np.pi)
+    tail = Arm("tail", arm.links[-3:], arm.lower[-3:], arm.upper[-3:], arm.nominal[-3:])
+    z = complex(*np.asarray(point, dtype=float))
+    for k, theta1 in enumerate(np.linspace(window[0], window[1], slices)):
+        held = np.concatenate([[theta1], arm.nominal[1 : arm.n - 3]])
+        angles = np.cumsum(held)
+        base = complex(np.sum(arm.links[: arm.n - 3] * np.exp(1j * angles)))
+        local = (z - base) * np.exp(-1j * angles[-1])
+        for manifold in self_motion_manifolds(tail, [local.real, local.imag]):
+            yield f"θ1 = {np.degrees(theta1):.1f}°", f"C{k}", manifold, held
