@@ -242,7 +242,7 @@ def test_4r_commands_end_to_end(capsys, tmp_path):
     [
         (lambda: ftw.preset("planar4r"), [27.3, 14.4, 6.4, 5.6]),
         (arm4, [33.5, 36.9, 26.2, 30.5]),
-        (arm5, [25] * 5),
+        pytest.param(arm5, [25] * 5, marks=pytest.mark.slow),  # 135 s: a 5R grid at 160²
     ],
 )
 def test_exact_w0_of_any_arm_against_a_fine_grid(make, dtheta):
