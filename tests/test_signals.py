@@ -124,3 +124,25 @@ def test_killed_parent_takes_its_workers_along(tmp_path, start, signum):
     left = sorted(pid for pid in workers if alive(pid))
     assert not left, f"workers {left} outlived their parent (killed with {signal.Signals(signum).name})"
     assert sweep.proc.poll() is not None, "the parent is still running 5 s after SIGTERM"
+
+
+@pytest.mark.parametrize(
+    ("signum", "code", "word"), [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")]
+)
+def test_a_signal_while_ftw_is_still_importing_is_one_line(signum, code, word):
+    # the first tenths of a second go to importing numpy, matplotlib and ftw itself
+    proc = subprocess.Popen(
+        [*FTW, "area", "--dtheta", "24.4", "45.1", "40.9"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=ftw_env(),
+        start_new_session=True,
+    )
+    try:
+        time.sleep(0.05)
+        proc.send_signal(signum)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        kill_group(proc.pid)
+    assert proc.returncode == code, err
+    assert err.decode().strip() == f"ftw: {word}" and b"Traceback" not in err

@@ -1,0 +1,34 @@
+"""The ``ftw`` console script: Ctrl-C is handled from the first instant, before ftw is imported.
+
+Importing ftw (numpy, matplotlib, click) takes a few tenths of a second; a SIGINT or SIGTERM in
+that time would otherwise print a KeyboardInterrupt traceback.  Here it exits quietly with the
+usual status (130, 143); once :func:`ftw.cli.main` runs, its own handlers take over.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+
+
+def _early_stop(signum, frame):
+    terminated = signum == signal.SIGTERM
+    try:
+        sys.stderr.write(f"ftw: {'terminated' if terminated else 'interrupted'}\n")
+    except (OSError, ValueError, AttributeError):
+        pass
+    raise SystemExit(143 if terminated else 130)
+
+
+def main():
+    """Entry point of the ``ftw`` console script."""
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(signum) is not signal.SIG_IGN:  # ignored by our parent: keep it so
+            signal.signal(signum, _early_stop)
+    from ftw.cli import main as cli_main
+
+    return cli_main()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
