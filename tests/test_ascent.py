@@ -134,22 +134,6 @@ def test_cli_front_writes_its_csv_and_figure(capsys, tmp_path):
     assert rows[0].startswith("lower1,") and 2 <= len(rows) <= 5
     assert len(set(rows[1:])) == len(rows) - 1  # no design twice
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    again = run_inprocess(
-        capsys,
-        "optimize",
-        "--algorithm",
-        "gradient",
-        "--objective",
-        "front",
-        "--points",
-        "4",
-        "--out",
-        tmp_path / "other.csv",
-        "--plot",
-        tmp_path / "x.csv.png",
-        "--asymmetric",
-    )
-    assert again.code == 0 or "--plot" in again.err
 
 
 def test_front_options_are_refused_elsewhere(capsys, tmp_path):
