@@ -341,9 +341,7 @@ class ExactFront:
     @property
     def objectives(self) -> np.ndarray:
         """(k, 2) A0/A0max and AF/A0."""
-        return np.stack(
-            [self.A0 / self.A0max, np.where(self.A0 > 0, self.AF / np.maximum(self.A0, 1e-300), 0)], 1
-        )
+        return _ratios(self.A0, self.AF, self.A0max)
 
     @property
     def hypervolume(self) -> float:
@@ -454,7 +452,7 @@ def exact_front(
     values = [problem.evaluate(x)[0] for x in designs]
     a0 = np.array([v["A0"] for v in values])
     af = np.array([v["AF"] for v in values])
-    objectives = np.stack([a0 / a0max, np.where(a0 > 0, af / np.maximum(a0, 1e-300), 0.0)], axis=1)
+    objectives = _ratios(a0, af, a0max)
     keep = pareto_mask(objectives)
     _, first = np.unique(np.round(limits.reshape(len(limits), -1), 12), axis=0, return_index=True)
     once = np.zeros(len(limits), dtype=bool)
@@ -472,6 +470,12 @@ def exact_front(
         problem.evaluations,
         lattice,
     )
+
+
+def _ratios(a0, af, a0max) -> np.ndarray:
+    """(k, 2) A0/A0max and AF/A0 (0 where A0 = 0, the worst)."""
+    a0, af = np.asarray(a0, dtype=float), np.asarray(af, dtype=float)
+    return np.stack([a0 / a0max, np.where(a0 > 0, af / np.maximum(a0, 1e-300), 0.0)], axis=1)
 
 
 def _value(problem, x, objective) -> float:

@@ -59,6 +59,15 @@ def _link_vectors(links, q):
     return np.asarray(links, dtype=float) * np.exp(1j * np.cumsum(np.asarray(q, dtype=float), axis=-1))
 
 
+def chain_columns(links, q) -> tuple[np.ndarray, np.ndarray]:
+    """Link vectors and Jacobian columns of a chain, as complex numbers, shape (..., n) each.
+
+    Column j is i × (end − position of joint j): each joint swings everything beyond it.
+    """
+    vectors = _link_vectors(links, q)
+    return vectors, 1j * np.flip(np.cumsum(np.flip(vectors, axis=-1), axis=-1), axis=-1)
+
+
 def _forward_complex(links, q):
     return _link_vectors(links, q).sum(axis=-1)
 
@@ -99,10 +108,7 @@ def jacobian(arm: Arm, q) -> np.ndarray:
     (..., 2, n) array
         ∂f/∂q_j in column j.
     """
-    q = _configurations(arm, q)
-    # Column j is i * (end - position of joint j): each joint swings everything beyond it.
-    links = _link_vectors(arm.links, q)
-    columns = 1j * np.flip(np.cumsum(np.flip(links, axis=-1), axis=-1), axis=-1)
+    _, columns = chain_columns(arm.links, _configurations(arm, q))
     return np.stack([columns.real, columns.imag], axis=-2)
 
 

@@ -32,10 +32,11 @@ import math
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_arm
+from ftw._validation import check_arm
 from ftw.boundary import Boundary
 from ftw.boundary._shared import _limit_name
 from ftw.boundary.corners import _columns, _corner_geometry, _corner_velocity, _slice_coefficients
+from ftw.kinematics import chain_columns
 from ftw.membership import failure_set, limits_array
 from ftw.robot import Arm, Limits
 
@@ -70,8 +71,7 @@ def _arc_configurations(arc, n: int):
 def _arc_flux(arc, n: int, links: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """∫ ∂x/∂q_j · n ds for every joint j, and ∫ ∂x/∂l_k · n ds for every link k, along one arc."""
     q, half = _arc_configurations(arc, n)
-    link_vectors = np.asarray(arc.links, dtype=float) * np.exp(1j * np.cumsum(q, axis=1))
-    columns = 1j * np.flip(np.cumsum(np.flip(link_vectors, axis=1), axis=1), axis=1)  # J_j as complex
+    link_vectors, columns = chain_columns(arc.links, q)  # columns: J_j as complex numbers
     normal = -1j * columns[:, arc.joint - 1]  # dx/dφ turned -90°: outward, times ds/dφ
     joints = half * (_WEIGHTS @ (np.conj(columns) * normal[:, None]).real)
     if not links:
@@ -97,12 +97,9 @@ def _flipped_elbow_link_flux(arc, n: int) -> np.ndarray:
     held_joint = 2 if arc.conditions[1].rstrip().endswith("2") else 3
     free_b = 3 if held_joint == 2 else 2
 
-    def columns(config):
-        vectors = lengths * np.exp(1j * np.cumsum(config, axis=1))
-        return vectors / lengths, 1j * np.flip(np.cumsum(np.flip(vectors, axis=1), axis=1), axis=1)
-
-    units_a, jac_a = columns(q)
-    units_b, jac_b = columns(flipped)
+    vectors_a, jac_a = chain_columns(lengths, q)
+    vectors_b, jac_b = chain_columns(lengths, flipped)
+    units_a, units_b = vectors_a / lengths, vectors_b / lengths
     tangent_a, tangent_b = jac_a[:, 2], jac_b[:, free_b - 1]
     normal = -1j * jac_a[:, arc.joint - 1]
     out = np.zeros(n)
@@ -352,9 +349,3 @@ def area_gradients(arm: Arm, limits, *, failures=None, links: bool = False, chec
                 for area in values:
                     values[area][key] = 0.5 * (sides["left"][area] + sides["right"][area])
     return Gradients(values, one_sided)
-
-
-def _check_links_option(links) -> bool:
-    if not isinstance(links, bool):
-        raise FtwInputError("links", f"expected True or False, got {links!r}")
-    return links

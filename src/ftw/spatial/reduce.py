@@ -158,17 +158,25 @@ def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
         except FtwInputError as error:
             raise FtwInputError("lock", f"joint {name}: {error.message}") from None
         model = number if joint.kind == "prismatic" else math.radians(number)
-        low = -math.inf if joint.lower is None else joint.lower
-        high = math.inf if joint.upper is None else joint.upper
-        if not low - LIMIT_SLACK <= model <= high + LIMIT_SLACK:
-            unit, scale = ("m", 1.0) if joint.kind == "prismatic" else ("deg", 180.0 / math.pi)
-            raise FtwInputError(
-                "lock",
-                f"joint {name}: {number:.10g} {unit} is outside its limits "
-                f"[{low * scale:.10g}, {high * scale:.10g}] {unit}",
-            )
-        values[name] = min(max(model, low), high)
+        values[name] = _on_joint(joint, model, "lock")
     return values
+
+
+def _on_joint(joint: ChainJoint, value: float, argument: str) -> float:
+    """``value`` (model units) checked against the joint's limits; within LIMIT_SLACK it is put on them.
+
+    A model's limits are rounded (1.57079632679 for π/2), so a value 1e-6 rad outside is on them.
+    """
+    low = -math.inf if joint.lower is None else joint.lower
+    high = math.inf if joint.upper is None else joint.upper
+    if not low - LIMIT_SLACK <= value <= high + LIMIT_SLACK:
+        unit, scale = ("m", 1.0) if joint.kind == "prismatic" else ("deg", 180.0 / math.pi)
+        raise FtwInputError(
+            argument,
+            f"joint {joint.name}: {value * scale:.10g} {unit} is outside its limits "
+            f"[{low * scale:.10g}, {high * scale:.10g}] {unit}",
+        )
+    return min(max(value, low), high)
 
 
 def _free_joints(chain: SpatialChain, locked: dict) -> list[int]:
@@ -268,18 +276,7 @@ def _nominal(chain, free, nominal) -> np.ndarray:
             )
         q_star = np.radians(q_star)
     for i, k in enumerate(free):
-        joint = chain.joints[k]
-        low = -math.inf if joint.lower is None else joint.lower
-        high = math.inf if joint.upper is None else joint.upper
-        if joint.kind == "continuous":
-            continue
-        if not low - LIMIT_SLACK <= q_star[i] <= high + LIMIT_SLACK:
-            raise FtwInputError(
-                "nominal",
-                f"joint {joint.name}: {math.degrees(q_star[i]):.10g} deg is outside its limits "
-                f"[{math.degrees(low):.10g}, {math.degrees(high):.10g}] deg",
-            )
-        q_star[i] = min(max(q_star[i], low), high)  # a model's limits are rounded: 1e-6 rad is on them
+        q_star[i] = _on_joint(chain.joints[k], q_star[i], "nominal")
     return q_star
 
 

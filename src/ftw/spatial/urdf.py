@@ -7,6 +7,7 @@ joints about parallel axes: :func:`ftw.spatial.reduce.reduce_chain` does the red
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import io
 import logging
@@ -58,6 +59,11 @@ def _read(path: Path) -> bytes:
     return data
 
 
+def _repeated(names) -> list[str]:
+    """The names that occur more than once, sorted."""
+    return sorted(name for name, count in collections.Counter(names).items() if count > 1)
+
+
 def _load(path: Path):
     yourdfpy = _yourdfpy()
     data = _read(path)
@@ -88,18 +94,17 @@ def _load(path: Path):
         quiet.setLevel(level)
     if not robot.robot.links:
         raise FtwInputError("urdf", f"{_shown(path)}: the file describes no links")
-    names = [j.name for j in robot.robot.joints]
-    twice = sorted({name for name in names if names.count(name) > 1})
-    if twice:
-        raise FtwInputError("urdf", f"{_shown(path)}: joint names must be unique; {', '.join(twice)} repeats")
-    links = [link.name for link in robot.robot.links]
-    twice = sorted({name for name in links if links.count(name) > 1})
-    if twice:
-        raise FtwInputError("urdf", f"{_shown(path)}: link names must be unique; {', '.join(twice)} repeats")
-    children = [j.child for j in robot.robot.joints]
-    twice = sorted({name for name in children if children.count(name) > 1})
-    if twice:
-        raise FtwInputError("urdf", f"{_shown(path)}: link {twice[0]} is the child of two joints (a loop)")
+    joints = _repeated(j.name for j in robot.robot.joints)
+    if joints:
+        raise FtwInputError(
+            "urdf", f"{_shown(path)}: joint names must be unique; {', '.join(joints)} repeats"
+        )
+    links = _repeated(link.name for link in robot.robot.links)
+    if links:
+        raise FtwInputError("urdf", f"{_shown(path)}: link names must be unique; {', '.join(links)} repeats")
+    children = _repeated(j.child for j in robot.robot.joints)
+    if children:
+        raise FtwInputError("urdf", f"{_shown(path)}: link {children[0]} is the child of two joints (a loop)")
     for joint in robot.robot.joints:
         values = [joint.origin] + ([] if joint.axis is None else [joint.axis])
         if not all(np.isfinite(np.asarray(v, dtype=float)).all() for v in values if v is not None):
