@@ -127,6 +127,17 @@ def run_inprocess(capsys, *argv) -> Run:
     return Run(code, out, err, seconds)
 
 
+def as_from_a_terminal() -> None:
+    """``preexec_fn`` for a child that should take Ctrl-C as a user's shell gives it.
+
+    Run in the background of a non-interactive shell (``pytest &``, a CI runner), the test
+    process inherits an ignored SIGINT, and so would ftw: ftw keeps an ignored SIGINT ignored on
+    purpose, which is not what these tests are about.
+    """
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 def kill_group(pid: int) -> None:
     """SIGKILL the process group a test started (``start_new_session=True``), if still there."""
     try:

@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from hostile_helpers import FTW, alive, descendants, ftw_env, kill_group, wait_for
+from hostile_helpers import FTW, alive, as_from_a_terminal, descendants, ftw_env, kill_group, wait_for
 
 EXACT_SWEEP = ["sweep", "--method", "exact", "--workers", "2"]
 INTERRUPTED = "ftw: interrupted; rerun the same command to resume"
@@ -29,6 +29,7 @@ class Sweep:
             stderr=self.err,
             env=ftw_env(),
             start_new_session=True,
+            preexec_fn=as_from_a_terminal,
         )
 
     @property
@@ -137,6 +138,7 @@ def test_a_signal_while_ftw_is_still_importing_is_one_line(signum, code, word):
         stderr=subprocess.PIPE,
         env=ftw_env(),
         start_new_session=True,
+        preexec_fn=as_from_a_terminal,
     )
     try:
         time.sleep(0.05)
