@@ -1,5 +1,6 @@
 """Arms of any number of joints: exact membership against brute force and closed forms."""
 
+import itertools
 import math
 
 import numpy as np
@@ -199,12 +200,152 @@ def test_arm_size_and_zero_links_are_refused(links):
     assert info.value.argument == "links"
 
 
-def test_several_simultaneous_failures_are_refused_not_guessed():
+def brute_ws(arm, points, limits, joints, samples):
+    """Brute force of W_S with two joints left free: every lock of a lattice over the lock box,
+    the two free joints solved in closed form.  Misses bad locks between lattice points, so it
+    may only claim more members than the truth."""
+    n, locks = arm.n, [j - 1 for j in joints]
+    p, q = [k for k in range(n) if k not in locks]
+    box, physical, links = np.asarray(limits.array), arm.physical.array, arm.links
+    z = points[:, 0] + 1j * points[:, 1]
+    out = np.ones(len(z), dtype=bool)
+    for values in itertools.product(*[np.linspace(*box[k], samples) for k in locks]):
+        theta = np.zeros(n)
+        theta[locks] = values
+
+        def turn(a, b, theta=theta):
+            return np.exp(1j * theta[a : b + 1].sum())
+
+        # f = before + e^{iθ_p}(first + second e^{iθ_q}), θ_p and θ_q the free angles
+        before = sum(links[k] * turn(0, k) for k in range(p))
+        first = sum(links[k] * turn(p + 1, k) for k in range(p, q))
+        second = sum(links[k] * turn(p + 1, k) for k in range(q, n))
+        target = (z - before) / turn(0, p)
+        reach = np.zeros(len(z), dtype=bool)
+        for qa, qb in two_link_chain_angles(np.full(len(z), first), np.full(len(z), second), target):
+            reach |= np.isfinite(qb) & _inside(qa, *physical[p]) & _inside(qb, *physical[q])
+        out &= reach
+    return out
+
+
+@pytest.mark.parametrize(
+    "dtheta, joints",
+    [
+        ([20, 20, 20, 20], (2, 3)),
+        ([30, 40, 30, 50], (1, 3)),
+        pytest.param([40, 60, 60, 60], (2, 4), marks=pytest.mark.slow),
+        pytest.param([25, 35, 45, 30], (3, 4), marks=pytest.mark.slow),
+    ],
+)
+def test_two_locked_joints_against_brute_force(dtheta, joints):
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, dtheta)
+    points = ftw.measure.grid.make_grid(arm, 70).points
+    exact = ftw.in_ws(arm, points, limits, joints)
+    brute = brute_ws(arm, points, limits, joints, samples=41)
+    # The brute force checks fewer locks: it can only say "member" where ftw says not.
+    assert not (exact & ~brute).any()
+    assert exact.sum() > 100  # not a vacuous region
+    # Where they differ, a finer lattice of locks finds most of the bad locks the coarse one missed;
+    # the rest lie in lock intervals narrower than its spacing (test_a_witness_lock_...).
+    disagree = np.flatnonzero(brute & ~exact)
+    assert len(disagree) <= 0.03 * exact.sum()
+    finer = brute_ws(arm, points[disagree], limits, joints, samples=401)
+    assert finer.sum() <= max(2, 0.5 * len(disagree))
+
+
+def test_a_witness_lock_for_a_point_left_out():
+    # A point ftw puts outside W13 although a 41 x 41 lock lattice reaches it: the bad lock is real.
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [30, 40, 30, 50])
+    point = np.array([[-0.22166667, -0.15166667]])
+    assert not ftw.in_ws(arm, point, limits, [1, 3])[0]
+    assert brute_ws(arm, point, limits, [1, 3], samples=41)[0]
+    lock = limits.array.copy()
+    lock[0] = np.radians(29.775)
+    lock[2] = np.radians(3.9989)
+    assert not brute_ws(arm, point, type("L", (), {"array": lock})(), [1, 3], samples=1)[0]
+
+
+@pytest.mark.slow
+def test_two_failures_on_a_5r_arm_against_brute_force():
+    arm = arm5().with_tolerance(3)
+    limits = ftw.symmetric_limits(arm, [20, 25, 20, 25, 20])
+    points = ftw.measure.grid.make_grid(arm, 40).points
+    exact = ftw.in_ws(arm, points, limits, (1, 3, 5))
+    brute = brute_ws(arm, points, limits, (1, 3, 5), samples=9)
+    assert exact.sum() > 50 and not (exact & ~brute).any()
+    assert (brute & ~exact).sum() <= 0.05 * exact.sum()
+
+
+def test_locking_more_joints_only_shrinks_the_region():
+    arm = arm5()
+    limits = ftw.symmetric_limits(arm, [20, 25, 20, 25, 20])
+    points = ftw.measure.grid.make_grid(arm, 20).points
+    w13 = ftw.in_ws(arm, points, limits, [1, 3])
+    w135 = ftw.in_ws(arm, points, limits, [1, 3, 5])
+    assert w135.sum() > 0 and not (w135 & ~w13).any()
+    assert not (w13 & ~ftw.in_wi(arm, points, limits, 3)).any()
+    wide = ftw.symmetric_limits(arm, [20, 25, 30, 25, 20])
+    assert not (ftw.in_ws(arm, points, wide, [1, 3]) & ~w13).any()  # W_S shrinks as a lock range grows
+
+
+def test_a_lock_of_zero_width_is_one_joint_frozen():
+    # Locking joint 4 of a 4R arm at exactly 0 deg is the 3R arm with l3 + l4 (joint 4 frozen there).
+    arm = ftw.Arm.from_degrees(
+        "4r", [0.4, 0.35, 0.3, 0.25], [-150, -140, -150, 0], [150, 140, 150, 0], [0, 40, 50, 0]
+    )
+    three = ftw.Arm.from_degrees("3r", [0.4, 0.35, 0.55], [-150, -140, -150], [150, 140, 150], [0, 40, 50])
+    points = ftw.measure.grid.make_grid(three, 60).points
+    four = ftw.in_ws(arm, points, ftw.symmetric_limits(arm, [20, 30, 25, 0]), [2, 4])
+    assert four.sum() > 100
+    assert (four == ftw.in_wi(three, points, ftw.symmetric_limits(three, [20, 30, 25]), 2)).all()
+
+
+def test_tolerating_two_failures_end_to_end(capsys):
+    import json
+
     arm = ftw.preset("planar4r").with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    areas = ftw.grid_areas(arm, limits, resolution=60)
+    assert sorted(areas.sets) == ["A12", "A13", "A14", "A23", "A24", "A34"]
+    member = ftw.membership(arm, ftw.measure.grid.make_grid(arm, 60).points, limits)
+    assert areas.AF == pytest.approx(member.wf.sum() * (2 * arm.reach / 60) ** 2)
+    assert set(member.ws) == set(arm.failure_sets())
+    for joints, mask in member.ws.items():
+        assert not (mask & ~member.wi[[j - 1 for j in joints]].all(axis=0)).any()  # W_S ⊆ W_i, i ∈ S
+    assert not (member.wf & ~np.all(list(member.ws.values()), axis=0)).any()
+    assert 0 < areas.AF < min(areas.sets.values())
+    from common import run_cli
+
+    code, text, _ = run_cli(
+        capsys,
+        "area",
+        "--robot",
+        "planar4r",
+        "--dtheta",
+        *["20"] * 4,
+        "--tolerate",
+        "2",
+        "--resolution",
+        "60",
+        "--json",
+    )
+    out = json.loads(text)
+    assert code == 0
+    assert out["AF"] == areas.AF and out["A24"] == areas.sets["A24"] and "A24" in out["errors"]
     with pytest.raises(ftw.FtwInputError) as info:
-        ftw.in_wf(arm, [[0.5, 0.5]], ftw.symmetric_limits(arm, [20] * 4))
+        ftw.in_wf(ftw.preset("planar4r").with_tolerance(2).with_failures([3]), [[0.5, 0.5]], limits)
     assert info.value.argument == "tolerate"
-    assert len(arm.failure_sets()) == 6
+
+
+def test_a_4r_sweep_tolerating_two_equals_its_designs_one_at_a_time():
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    result = ftw.sweep(arm, [[10, 20], [10, 30], [15], [10, 25]], resolution=40, workers=1)
+    assert np.nanmax(result.areas[:, 1]) > 0
+    for k in range(8):
+        one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=40)
+        assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
 
 
 def test_4r_commands_end_to_end(capsys, tmp_path):

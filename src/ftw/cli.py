@@ -53,8 +53,11 @@ def _plural(count: int, word: str) -> str:
     return f"{count} {word}" if count == 1 else f"{count} {word}s"
 
 
-def _set_text(failures) -> str:
-    return "F = {" + ", ".join(str(f) for f in failures) + "}"
+def _set_text(failures, tolerate: int = 1) -> str:
+    text = "F = {" + ", ".join(str(f) for f in failures) + "}"
+    if tolerate > 1:
+        text += f", tolerating {tolerate} locked at once (WF = W0 ∩ every W_S, |S| = {tolerate})"
+    return text
 
 
 def _nonempty(ctx, param, value):
@@ -470,13 +473,15 @@ def _area_table(result: dict) -> str:
             for j, (lo, hi) in enumerate(zip(limits["lower"], limits["upper"], strict=True))
         )
     )
-    lines.append(f"failure set {_set_text(result['failures'])}")
+    lines.append(f"failure set {_set_text(result['failures'], result['robot'].get('tolerate', 1))}")
     if result["method"] == "grid":
         lines.append(
             f"grid {result['resolution']} x {result['resolution']}, cell {result['cell'] * 1000:.3f} mm"
         )
     grid = result["method"] == "grid"
-    keys = ("A0", "AF", *[f"A{j + 1}" for j in range(len(result["limits"]["lower"]))], "A0max")
+    singles = [f"A{j + 1}" for j in range(len(result["limits"]["lower"]))]
+    sets = [k for k in result if k[:1] == "A" and k[1:].isdigit() and k != "A0" and k not in singles]
+    keys = ("A0", "AF", *singles, *sets, "A0max")
     values = [result[k] for k in keys] + ([result["errors"][k] for k in keys] if grid else [])
     width = max([12] + [len(f"{v:.6f}") + 2 for v in values if v is not None and np.isfinite(v)])
     lines.append(f"{'area':<10}{'m^2':>{width}}" + (f"{'± bound':>{width}}" if grid else ""))
@@ -1142,10 +1147,10 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
     "--json",
     "as_json",
     is_flag=True,
-    help="Print one JSON object: failures, limits and a row per point (x, y, W0, W1-W3, WF).",
+    help="Print one JSON object: failures, limits and a row per point (x, y, W0, W1..Wn, each W_S, WF).",
 )
 def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
-    """Membership of each point in W0, W1-W3 and WF (library: ftw.membership)."""
+    """Membership of each point in W0, W1..Wn, each W_S (--tolerate) and WF (library: ftw.membership)."""
     from ftw.design import read_points
     from ftw.membership import membership
 
@@ -1154,8 +1159,9 @@ def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
     failures = _failures(arm, fail)
     xy = read_points(points, argument="points")
     result = membership(arm, xy, limits, failures=failures)
-    regions = ["W0", *[f"W{j + 1}" for j in range(arm.n)], "WF"]
-    masks = [result.w0, *result.wi, result.wf]
+    sets = ["W" + "".join(map(str, joints)) for joints in result.ws]
+    regions = ["W0", *[f"W{j + 1}" for j in range(arm.n)], *sets, "WF"]
+    masks = [result.w0, *result.wi, *result.ws.values(), result.wf]
     rows = [
         {
             "x": float(p[0]),
@@ -1167,10 +1173,11 @@ def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
     if as_json:
         click.echo(_json({"failures": list(failures), "limits": limits.to_dict(), "points": rows}, indent=2))
         return
-    click.echo(f"failure set {_set_text(failures)}")
-    click.echo(f"{'x':>10}{'y':>10}" + "".join(f"{name:>4}" for name in regions))
+    click.echo(f"failure set {_set_text(failures, arm.tolerate)}")
+    width = max(4, *[len(name) + 1 for name in regions])
+    click.echo(f"{'x':>10}{'y':>10}" + "".join(f"{name:>{width}}" for name in regions))
     for row in rows:
-        flags = "".join(f"{'yes' if row[k] else 'no':>4}" for k in regions)
+        flags = "".join(f"{'yes' if row[k] else 'no':>{width}}" for k in regions)
         click.echo(f"{_number(row['x'], 10, 4)}{_number(row['y'], 10, 4)}{flags}")
     click.echo(f"{int(result.wf.sum())} of {_plural(len(rows), 'point')} in WF")
 

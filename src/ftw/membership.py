@@ -18,6 +18,7 @@ sampling the manifold.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 
@@ -48,6 +49,8 @@ __all__ = [
     "feasible_intervals",
     "in_w0",
     "in_wi",
+    "in_ws",
+    "ws_half_widths",
     "in_wf",
     "membership",
     "limits_array",
@@ -104,17 +107,12 @@ def _within(arm: Arm, array) -> bool:
 def failure_set(arm: Arm, failures) -> tuple[int, ...]:
     """The failure index set F to use: ``failures`` checked, or the arm's own (1-based joints).
 
-    Refuses a tolerance k >= 2 (several joints locked at once): its exact membership needs the
-    corners where two critical strata meet, which ftw does not compute yet (docs/planar-nr.md);
-    a number from single failures would be wrong, so none is given.
+    With a tolerance k >= 2 the set must hold at least k joints (``arm.failure_sets``).
     """
+    failures = arm.failures if failures is None else check_failures(failures, arm.n)
     if arm.tolerate > 1:
-        raise FtwInputError(
-            "tolerate",
-            f"tolerating {arm.tolerate} simultaneous locked joints is not implemented yet; "
-            "ftw computes single failures (tolerate 1) for any number of joints",
-        )
-    return arm.failures if failures is None else check_failures(failures, arm.n)
+        arm.failure_sets(failures)
+    return failures
 
 
 def _turns(angle):
@@ -427,17 +425,270 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
     return intervals.covers(limits[index, 0], limits[index, 1])
 
 
+# --- Several joints locked at once (tolerance k >= 2) --------------------------------------
+#
+# x ∈ W_S iff every lock θ_S in the box of artificial ranges leaves x reachable.  The first locked
+# joint i is projected on: the set H of its angles after which every lock of the others still
+# leaves x reachable is closed, and A_i ⊆ H is decided by testing one angle inside each piece
+# between the closed-form critical angles of i (the strata of :func:`chain_strata` with each other
+# locked joint either held at an end of its range or turning freely), recursively on the chain
+# left.  Where two strata cross inside the lock box (a corner of the set of bad locks) the
+# critical angle has no closed form; pieces are also cut every LOCK_STEP so that such a corner
+# cannot hide a bad lock inside one piece (docs/planar-nr.md, "Several joints at once").
+
+#: Largest piece of a locked joint's range tested by one angle when several joints lock at once.
+LOCK_STEP = np.radians(0.25)
+
+
+def _hold(links, target, box, locks, joint, theta):
+    """The chain left when chain joint ``joint`` is held at ``theta`` (scalar or one per row)."""
+    theta = np.broadcast_to(np.asarray(theta, dtype=float), (links.shape[0],))
+    chain, moved = held_chain(links, target, joint, theta)
+    return chain, moved, np.delete(box, joint, axis=0), tuple(k - (k > joint) for k in locks if k != joint)
+
+
+def _lock_critical_angles(links, target, box, locks, ranges):
+    """(N, K) closed-form critical angles of the first locked joint (NaN where none).
+
+    For every face of the other locked joints' box (each one held at an end of its range, or
+    turning without limits), the breakpoints of the first one on the chain that face leaves.
+    """
+    out = []
+    others = range(1, len(locks))
+    for size in range(len(locks)):
+        for held in itertools.combinations(others, size):
+            for values in itertools.product(*[ranges[p] for p in held]):
+                chain, moved, bx, left = links, target, box.copy(), locks
+                for p in others:
+                    if p not in held:
+                        bx[locks[p]] = (-np.pi, np.pi)  # turning freely: a full turn of range
+                for p, value in sorted(zip(held, values, strict=True), key=lambda pv: -locks[pv[0]]):
+                    chain, moved, bx, left = _hold(chain, moved, bx, left, left[p], value)
+                out.append(chain_breakpoints(chain_strata(chain, bx, left[0]), moved))
+    return np.concatenate(out, axis=1)
+
+
+def _locks_covered(links, target, box, locks, ranges, anchors, step):
+    """(N,) bool: every lock of chain joints ``locks`` within ``ranges`` leaves ``target`` reachable.
+
+    ``box`` holds the physical limits of the joints that are not locked (one chain per row); the
+    pieces of each locked joint's range are also cut at ``anchors[k] + m step`` (m whole).
+    """
+    count = links.shape[0]
+    first = locks[0]
+    lo, hi = float(ranges[0][0]), float(ranges[0][1])
+    if len(locks) == 1:
+        window = np.array([lo, hi])
+        breaks, feasible, known = _chain_pieces(links, target, box, first, window)
+        return JointIntervals(breaks, feasible, known, window).covers(lo, hi)
+    if count == 0:
+        return np.zeros(0, dtype=bool)
+    if hi - lo <= 0:
+        return _held_angles_covered(links, target, box, locks, ranges, anchors, step, np.full((count, 1), lo))
+    critical = _lock_critical_angles(links, target, box, locks, ranges)
+    # First one angle per piece between the closed-form critical angles (most points that are not
+    # members fail here), then, for the others, the pieces cut every ``step`` as well.
+    out = _held_angles_covered(
+        links, target, box, locks, ranges, anchors, step, _piece_angles([critical], lo, hi)
+    )
+    rows = np.flatnonzero(out)
+    cuts = np.tile(_step_cuts(anchors[0], lo, hi, step), (len(rows), 1))
+    mids = _piece_angles([critical[rows], cuts], lo, hi)
+    out[rows] = _held_angles_covered(links[rows], target[rows], box, locks, ranges, anchors, step, mids)
+    return out
+
+
+def _step_cuts(anchor, lo, hi, step):
+    """The angles anchor + m step (m whole) inside [lo, hi]."""
+    m = np.arange(np.ceil((lo - anchor) / step), np.floor((hi - anchor) / step) + 1)
+    return anchor + m * step
+
+
+def _piece_angles(candidates, lo, hi):
+    """(N, M) one angle inside each piece of [lo, hi] cut at ``candidates``; NaN for no piece."""
+    breaks = _sorted_breaks(candidates, lo, hi)
+    return np.where(breaks[:, 1:] > breaks[:, :-1], 0.5 * (breaks[:, :-1] + breaks[:, 1:]), np.nan)
+
+
+def _held_angles_covered(links, target, box, locks, ranges, anchors, step, angles, *, per_angle=False):
+    """Whether, with the first locked joint held at each finite angle of its row, the rest are covered.
+
+    (N,) bool over rows (every angle passes), or with ``per_angle`` the (N, M) result per angle.
+    """
+    rows, cols = np.nonzero(np.isfinite(angles))
+    ok = np.ones(len(rows), dtype=bool)
+    for block in np.array_split(np.arange(len(rows)), max(1, len(rows) // _PIECES_AT_ONCE)):
+        chain, moved, smaller, left = _hold(
+            links[rows[block]], target[rows[block]], box, locks, locks[0], angles[rows[block], cols[block]]
+        )
+        ok[block] = _locks_covered(chain, moved, smaller, left, ranges[1:], anchors[1:], step)
+    if per_angle:
+        out = np.ones(angles.shape, dtype=bool)
+        out[rows, cols] = ok
+        return out
+    return np.bincount(rows[~ok], minlength=links.shape[0]) == 0
+
+
+def _lock_setup(arm: Arm, points, limits, joints):
+    """The chains (one per point) of W_S: links, targets, box and the locked joints' chain indices.
+
+    The box holds the physical limits, and the artificial ranges of the joints of S; joints that
+    cannot move are merged into rigid links (as for one lock: their angles would be isolated points).
+    """
+    joints = check_failures(joints, arm.n, "joints")
+    if len(joints) > arm.n - 2:
+        raise FtwInputError(
+            "joints",
+            f"a {arm.n}-joint arm with {len(joints)} joints locked has fewer than two left to move: "
+            "W_S has no area",
+        )
+    box = arm.physical.array.copy()
+    locks = [j - 1 for j in joints]
+    box[locks] = limits[locks]
+    links = np.broadcast_to(np.asarray(arm.links, dtype=complex), (len(points), arm.n)).copy()
+    target = _as_complex(points)
+    anchors = arm.nominal[locks]
+    for k in reversed(range(arm.n)):
+        if k not in locks and box[k, 1] - box[k, 0] <= 0:
+            links, target, box, shifted = _hold(links, target, box, tuple(locks), k, box[k, 0])
+            locks = list(shifted)
+    _check_joints(range(links.shape[1]))
+    return joints, links, target, box, tuple(locks), anchors
+
+
+def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
+    """(N,) bool: points in W_S, reachable after every joint of S locks anywhere in its range.
+
+    Parameters
+    ----------
+    arm : Arm
+    points : (N, 2) array
+        Workspace points, metres.
+    limits : Limits or (n, 2) array
+        Artificial limits (a bare array is in radians).
+    joints : sequence of int
+        The set S of joints that lock together, 1-based; one joint is :func:`in_wi`.
+    within : (N,) bool array, optional, keyword-only
+        Points already known to lie in W_i for every i of S (a caller that has them); the others
+        are not members (W_S ⊆ W_i) and are not tested again.
+
+    Returns
+    -------
+    (N,) bool array
+        Whether every lock θ_S in ∏_{i∈S} [a_i, ā_i] leaves the point reachable with the other
+        joints inside their physical limits.
+
+    Examples
+    --------
+    >>> from ftw.robot import preset, symmetric_limits
+    >>> arm = preset("planar4r")
+    >>> in_ws(arm, [[0.6, 0.6], [0.1, 0.0]], symmetric_limits(arm, [10, 10, 10, 10]), [2, 3]).tolist()
+    [True, False]
+    """
+    check_arm(arm)
+    limits = limits_array(limits, arm)
+    if len(check_failures(joints, arm.n, "joints")) == 1:
+        return in_wi(arm, points, limits, check_failures(joints, arm.n, "joints")[0])
+    points = check_points(points)
+    joints, links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
+    if within is None:
+        # W_S ⊆ W_i for every i of S: only points in each of those need the full test.
+        within = np.ones(len(points), dtype=bool)
+        for j in joints:
+            rows = np.flatnonzero(within)
+            within[rows] = in_wi(arm, points[rows], limits, j)
+    out = np.array(within, dtype=bool)
+    rows = np.flatnonzero(out)
+    for block in np.array_split(rows, max(1, -(-len(rows) // (_CHUNK >> 4)))):
+        out[block] = _locks_covered(
+            links[block], target[block], box, locks, box[list(locks)], anchors, LOCK_STEP
+        )
+    return out
+
+
+def ws_half_widths(arm: Arm, points, joints, first_values, rest_values) -> np.ndarray:
+    """Per point, the largest symmetric Δθ of S's first joint for which it is in W_S, for a lattice.
+
+    Parameters
+    ----------
+    arm : Arm
+    points : (N, 2) array
+    joints : sequence of int
+        The failure set S (1-based, |S| >= 2).
+    first_values : (K,) array
+        The lattice's half-widths Δθ (radians) of S's first joint: pieces are cut at each of them.
+    rest_values : sequence of arrays
+        The half-widths (radians) of each other joint of S.
+
+    Returns
+    -------
+    (N, K_2, ..., K_k) array
+        For each combination of the other joints' half-widths, the largest Δ (radians, at most
+        ``max(first_values)``) with x ∈ W_S for every Δθ_first <= Δ; -inf where not even Δ = 0.
+        With the same cuts as :func:`in_ws`, so a sweep and its designs one at a time agree.
+    """
+    check_arm(arm)
+    points = check_points(points)
+    joints = check_failures(joints, arm.n, "joints")
+    first_values = np.asarray(first_values, dtype=float)
+    rest_values = [np.asarray(v, dtype=float) for v in rest_values]
+    centre = arm.nominal
+    widest = float(first_values.max())
+    singles = wi_half_widths(arm, points)
+    out = np.full((len(points), *[len(v) for v in rest_values]), -np.inf)
+    for index in itertools.product(*[range(len(v)) for v in rest_values]):
+        limits = arm.physical.array.copy()
+        limits[joints[0] - 1] = centre[joints[0] - 1] + np.array([-widest, widest])
+        within = singles[joints[0] - 1] >= 0
+        for joint, values, k in zip(joints[1:], rest_values, index, strict=True):
+            limits[joint - 1] = centre[joint - 1] + np.array([-values[k], values[k]])
+            within &= singles[joint - 1] >= values[k] - _TOL
+        rows = np.flatnonzero(within)
+        _, links, target, box, locks, anchors = _lock_setup(arm, points[rows], limits, joints)
+        lo, hi = box[locks[0]]
+        cuts = np.concatenate(
+            [_step_cuts(anchors[0], lo, hi, LOCK_STEP), anchors[0] + first_values, anchors[0] - first_values]
+        )
+        halves = np.full(len(rows), -np.inf)
+        for block in np.array_split(np.arange(len(rows)), max(1, -(-len(rows) // (_CHUNK >> 4)))):
+            critical = _lock_critical_angles(links[block], target[block], box, locks, box[list(locks)])
+            breaks = _sorted_breaks([critical, np.tile(cuts, (len(block), 1))], lo, hi)
+            mids = np.where(breaks[:, 1:] > breaks[:, :-1], 0.5 * (breaks[:, :-1] + breaks[:, 1:]), np.nan)
+            ok = _held_angles_covered(
+                links[block],
+                target[block],
+                box,
+                locks,
+                box[list(locks)],
+                anchors,
+                LOCK_STEP,
+                mids,
+                per_angle=True,
+            )
+            start, end = breaks[:, :-1], breaks[:, 1:]
+            gap = np.maximum(np.maximum(start - anchors[0], anchors[0] - end), 0.0)
+            width = np.where(np.isfinite(mids) & ~ok, gap, np.inf).min(axis=1)
+            halves[block] = np.minimum(np.minimum(width, widest), singles[joints[0] - 1][rows[block]])
+        out[(rows, *index)] = halves
+    return out
+
+
 @dataclasses.dataclass(frozen=True)
 class Membership:
-    """Membership of N points: ``w0`` (N,), ``wi`` (n, N) for W1..Wn, ``wf`` (N,)."""
+    """Membership of N points: ``w0`` (N,), ``wi`` (n, N) for W1..Wn, ``wf`` (N,).
+
+    With a tolerance k >= 2, ``ws`` maps each failure set S (a sorted tuple of 1-based joints,
+    |S| = k) to its (N,) mask, and WF = W0 ∩ ⋂ W_S; otherwise ``ws`` is empty.
+    """
 
     w0: np.ndarray
     wi: np.ndarray
     wf: np.ndarray
+    ws: dict = dataclasses.field(default_factory=dict)
 
 
 def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
-    """Membership of ``points`` in W0, W1, W2, W3 and WF at once (Eqs. 4, 6, 7).
+    """Membership of ``points`` in W0, each Wi, each W_S of the arm's tolerance and WF (Eqs. 4, 6, 7).
 
     Parameters
     ----------
@@ -452,7 +703,8 @@ def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
     Returns
     -------
     Membership
-        ``w0`` (N,), ``wi`` (3, N) for W1..W3 and ``wf`` (N,) bool arrays.
+        ``w0`` (N,), ``wi`` (n, N) for W1..Wn and ``wf`` (N,) bool arrays; with ``arm.tolerate``
+        k >= 2 also ``ws``, one (N,) array per failure set S ⊆ F with |S| = k.
 
     Examples
     --------
@@ -469,12 +721,20 @@ def membership(arm: Arm, points, limits, *, failures=None) -> Membership:
     arm.check_tolerate()
     w0 = in_w0(arm, points, limits)
     wi = np.stack([in_wi(arm, points, limits, j) for j in range(1, arm.n + 1)])
-    wf = w0 & wi[[f - 1 for f in failures]].all(axis=0)
-    return Membership(w0, wi, wf)
+    if arm.tolerate == 1:
+        return Membership(w0, wi, w0 & wi[[f - 1 for f in failures]].all(axis=0))
+    ws = {}
+    for joints in arm.failure_sets(failures):
+        within = wi[[j - 1 for j in joints]].all(axis=0)
+        ws[joints] = in_ws(arm, points, limits, joints, within=within)
+    wf = w0 & np.all(list(ws.values()), axis=0)
+    return Membership(w0, wi, wf, ws)
 
 
 def in_wf(arm: Arm, points, limits, *, failures=None) -> np.ndarray:
     """(N,) bool: points in the failure-tolerant workspace WF = W0 ∩ (∩_{i∈F} Wi), Eq. (7).
+
+    With ``arm.tolerate`` k >= 2, WF = W0 ∩ (∩ W_S) over every S ⊆ F with |S| = k.
 
     Parameters
     ----------
@@ -621,7 +881,25 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
                 "limits reaches it"
             )
         out[f"W{j + 1}"] = {"member": member, "why": why, "uncovered": uncovered}
-    wf = w0 and all(out[f"W{j}"]["member"] for j in failures)
-    missing = [name for name in ["W0"] + [f"W{j}" for j in failures] if not out[name]["member"]]
-    out["WF"] = {"member": wf, "why": "in W0 and in every Wi of F" if wf else f"not in {', '.join(missing)}"}
+    needed = [f"W{j}" for j in failures]
+    if arm.tolerate > 1:
+        needed = []
+        for joints in arm.failure_sets(failures):
+            name = "W" + "".join(map(str, joints))
+            member = bool(in_ws(arm, point, limits, joints)[0])
+            locks = ", ".join(
+                f"θ{j} in [{np.degrees(limits[j - 1, 0]):g}, {np.degrees(limits[j - 1, 1]):g}]"
+                for j in joints
+            )
+            out[name] = {
+                "member": member,
+                "why": f"for every lock {locks} deg the other joints reach it within their physical limits"
+                if member
+                else f"some lock {locks} deg leaves it out of reach of the other joints",
+            }
+            needed.append(name)
+    wf = w0 and all(out[name]["member"] for name in needed)
+    missing = [name for name in ["W0", *needed] if not out[name]["member"]]
+    every = "every Wi of F" if arm.tolerate == 1 else f"every W_S (S ⊆ F, |S| = {arm.tolerate})"
+    out["WF"] = {"member": wf, "why": f"in W0 and in {every}" if wf else f"not in {', '.join(missing)}"}
     return out

@@ -43,6 +43,7 @@ from ftw.membership import (
     membership,
     w0_distance_table,
     wi_half_widths,
+    ws_half_widths,
 )
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits, symmetric_limits
@@ -422,14 +423,17 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
     expand = (slice(None),) + (None,) * (n - 1)
     everything = np.broadcast_to(n1, first.shape)
     w0 = runs(first, everything, first < n1)
-    stop = np.minimum(last[0][expand], n1) if 1 in failures else everything
-    stop = np.broadcast_to(stop, first.shape)
-    valid = first < stop
-    for j in range(2, n + 1):
-        if j in failures:
-            index = [None] * n
-            index[j - 1] = slice(None)
-            valid = valid & (np.arange(sizes[j - 1])[tuple(index)] < last[j - 1][expand])
+    if arm.tolerate > 1:
+        stop, valid = _set_constraints(arm, points, axes_radians, failures, first)
+    else:
+        stop = np.minimum(last[0][expand], n1) if 1 in failures else everything
+        stop = np.broadcast_to(stop, first.shape)
+        valid = first < stop
+        for j in range(2, n + 1):
+            if j in failures:
+                index = [None] * n
+                index[j - 1] = slice(None)
+                valid = valid & (np.arange(sizes[j - 1])[tuple(index)] < last[j - 1][expand])
     wf = runs(first, stop, valid)
     counts = np.empty((*sizes, n + 2), dtype=np.int64)
     counts[..., 0] = w0
@@ -442,6 +446,32 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
         counts[..., 2 + j] = np.broadcast_to(inside.reshape(shape), sizes)
     full = int(in_w0(arm, points, arm.physical).sum())
     return counts.reshape(-1, n + 2), full
+
+
+def _set_constraints(arm: Arm, points, axes_radians, failures, first):
+    """With a tolerance k >= 2: per point and (Δθ2 ... Δθn) the end of the run of Δθ1 indices in WF.
+
+    For each failure set S, :func:`~ftw.membership.ws_half_widths` gives the largest Δθ of S's
+    first joint per combination of its other joints' Δθ; S then bounds the run (S holds joint 1)
+    or removes combinations (it does not).  Returns (stop, valid) as the single-failure case does.
+    """
+    n, sizes = arm.n, [len(axis) for axis in axes_radians]
+    stop = np.full(first.shape, sizes[0])
+    valid = np.ones(first.shape, dtype=bool)
+    for joints in arm.failure_sets(failures):
+        lead, rest = joints[0] - 1, [j - 1 for j in joints[1:]]
+        half = ws_half_widths(arm, points, joints, axes_radians[lead], [axes_radians[r] for r in rest])
+        count = np.searchsorted(axes_radians[lead], half + _TOL, side="right")  # (N, K_rest...)
+        shape = [len(points)] + [sizes[t] if t in rest else 1 for t in range(1, n)]
+        count = count.reshape(shape)
+        if lead == 0:
+            stop = np.minimum(stop, count)
+        else:
+            index = [1] * n
+            index[lead] = sizes[lead]
+            valid &= np.arange(sizes[lead]).reshape(index) < count
+    valid &= first < stop
+    return np.broadcast_to(stop, first.shape), valid
 
 
 def _w0_table(arm: Arm, points, axes_radians) -> np.ndarray:

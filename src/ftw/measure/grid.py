@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 
 from ftw._validation import check_arm, check_resolution
-from ftw.measure.result import Areas
+from ftw.measure.result import Areas, set_key
 from ftw.membership import Membership, failure_set, in_w0, limits_array, membership
 from ftw.robot import Arm
 
@@ -136,11 +136,14 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
         np.concatenate([p.w0 for p in parts]),
         np.concatenate([p.wi for p in parts], axis=1),
         np.concatenate([p.wf for p in parts]),
+        {joints: np.concatenate([p.ws[joints] for p in parts]) for joints in parts[0].ws},
     )
     full = np.concatenate(full_parts)
     cell_area = grid.cell_area
     masks = {"A0": member.w0, "AF": member.wf, "A0max": full}
     masks.update({f"A{j + 1}": member.wi[j] for j in range(arm.n)})
+    sets = {set_key(joints): mask for joints, mask in member.ws.items()}
+    masks.update(sets)
     return Areas(
         A0=float(member.w0.sum() * cell_area),
         AF=float(member.wf.sum() * cell_area),
@@ -149,4 +152,5 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
         method="grid",
         errors={name: _error(grid, mask) for name, mask in masks.items()},
         details={"resolution": grid.resolution, "cell": grid.cell},
+        sets={name: float(mask.sum() * cell_area) for name, mask in sets.items()},
     )

@@ -6,11 +6,16 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["Areas"]
+__all__ = ["Areas", "set_key"]
 
 
 def _ratio(numerator: float, denominator: float) -> float:
     return float(numerator / denominator) if denominator > 0 else float("nan")
+
+
+def set_key(joints) -> str:
+    """The area key of a failure set: ``"A"`` and its 1-based joints in increasing order (``"A13"``)."""
+    return "A" + "".join(str(j) for j in sorted(joints))
 
 
 def _or_none(value: float):
@@ -28,6 +33,9 @@ class Areas:
         Areas of W0, WF and of W0 with physical limits only.
     Ai : (n,) tuple of float
         Areas of W1 ... Wn (Eq. 6), each on its own (not intersected with W0).
+    sets : dict
+        With a tolerance k >= 2: the area of each W_S (S ⊆ F, |S| = k), keyed ``"A" + joints``
+        (``"A13"``); empty otherwise.
     method : str
         ``"grid"`` or ``"exact"``.
     errors : dict
@@ -43,6 +51,7 @@ class Areas:
     method: str
     errors: dict = dataclasses.field(default_factory=dict)
     details: dict = dataclasses.field(default_factory=dict)
+    sets: dict = dataclasses.field(default_factory=dict)
 
     @property
     def A0_over_A0max(self) -> float:
@@ -61,6 +70,7 @@ class Areas:
             "AF": self.AF,
             "A0max": self.A0max,
             **{f"A{j + 1}": area for j, area in enumerate(self.Ai)},
+            **self.sets,
             "A0_over_A0max": _or_none(self.A0_over_A0max),
             "AF_over_A0": _or_none(self.AF_over_A0),
             "method": self.method,
