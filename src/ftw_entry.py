@@ -7,17 +7,21 @@ usual status (130, 143); once :func:`ftw.cli.main` runs, its own handlers take o
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
 
 def _early_stop(signum, frame):
+    # Nothing has been started yet, so there is nothing to clean up: leave at once.  Raising here
+    # instead would unwind through whatever is being imported, and some imports turn any error
+    # into their own ImportError with a traceback (numpy's C extension did, for SIGTERM).
     terminated = signum == signal.SIGTERM
     try:
-        sys.stderr.write(f"ftw: {'terminated' if terminated else 'interrupted'}\n")
-    except (OSError, ValueError, AttributeError):
+        os.write(2, f"ftw: {'terminated' if terminated else 'interrupted'}\n".encode())
+    except OSError:
         pass
-    raise SystemExit(143 if terminated else 130)
+    os._exit(143 if terminated else 130)
 
 
 def main():

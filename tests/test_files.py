@@ -120,7 +120,12 @@ def test_sweep_and_figure_files_follow_the_umask(tmp_path, umask, mode):
     assert {p.name: oct(_mode(p)) for p in paths} == {p.name: oct(mode) for p in paths}
 
 
-@pytest.mark.parametrize("umask, mode", MODES, ids=["022", "077"])
+@pytest.mark.parametrize(
+    "umask, mode",
+    # a whole reproduce run each (~20 s): the strict umask in the default run, the usual one with the slow tests
+    [pytest.param(*MODES[0], marks=pytest.mark.slow), MODES[1]],
+    ids=["022", "077"],
+)
 def test_report_follows_the_umask(tmp_path, umask, mode):
     run = run_ftw(
         "reproduce",

@@ -875,7 +875,7 @@ def sweep(
     click.echo(
         f"{_plural(len(result.designs), 'design')}, {int(result.pareto.sum())} Pareto optimal"
         + (f", {unresolved} unresolved (NaN)" if unresolved else "")
-        + f"; {_set_text(failures)}; A0max = {result.A0max:.6f} m^2"
+        + f"; {_set_text(failures, arm.tolerate)}; A0max = {result.A0max:.6f} m^2"
     )
     click.echo("wrote " + ", ".join(map(str, result.paths)))
 
@@ -1042,7 +1042,7 @@ def design(
         return
     click.echo(
         f"task: {_plural(len(points), 'point')}; {result.covering} of {_plural(result.designs, 'design')} "
-        f"keep all of them in WF ({_set_text(failures)})"
+        f"keep all of them in WF ({_set_text(failures, arm.tolerate)})"
     )
     if result.recommended is None:
         click.echo(
@@ -1116,7 +1116,7 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
         )
         click.echo(
             f"x = ({point[0]:g}, {point[1]:g}) m: {shape}"
-            + (f"; failure set {_set_text(failures)}" if limits is not None else "")
+            + (f"; failure set {_set_text(failures, arm.tolerate)}" if limits is not None else "")
         )
         for name, entry in out.get("membership", {}).items():
             click.echo(f"  {name}: {'yes' if entry['member'] else 'no '}  {entry['why']}")
