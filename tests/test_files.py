@@ -122,7 +122,7 @@ def test_sweep_and_figure_files_follow_the_umask(tmp_path, umask, mode):
 
 @pytest.mark.parametrize(
     "umask, mode",
-    # a whole reproduce run each (~20 s): the strict umask in the default run, the usual one with the slow tests
+    # a whole reproduce run each (~20 s): the strict umask runs by default, the usual one with the slow tests
     [pytest.param(*MODES[0], marks=pytest.mark.slow), MODES[1]],
     ids=["022", "077"],
 )
