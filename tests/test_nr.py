@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import ftw
@@ -167,6 +167,30 @@ def test_invariants_on_random_arms(links, widths, grow):
     assert not (m_small.wf & ~m_small.w0).any()  # WF ⊆ W0
     assert not (m_small.w0 & ~m_large.w0).any()  # W0 grows with the artificial box
     assert not (m_large.wi & ~m_small.wi).any()  # Wi shrinks as [a_i, ā_i] grows
+
+
+@settings(max_examples=4, deadline=None)
+@given(
+    links=st.lists(st.floats(0.15, 0.6), min_size=4, max_size=5),
+    widths=st.lists(st.floats(5, 40), min_size=5, max_size=5),
+    grow=st.integers(0, 4),
+)
+def test_invariants_of_two_locks_on_random_arms(links, widths, grow):
+    n = len(links)
+    arm = ftw.Arm.from_degrees("r", links, [-150] * n, [150] * n, [0] + [35] * (n - 1), tolerate=2)
+    small = ftw.symmetric_limits(arm, widths[:n])
+    bigger = np.array(widths[:n])
+    bigger[grow % n] += 10
+    large = ftw.symmetric_limits(arm, bigger)
+    points = np.random.default_rng(n).uniform(-arm.reach, arm.reach, (80, 2)) * 0.8
+    m_small = ftw.membership(arm, points, small)
+    m_large = ftw.membership(arm, points, large)
+    assert len(m_small.ws) == n * (n - 1) // 2
+    assert not (m_small.wf & ~m_small.w0).any()  # WF ⊆ W0
+    for joints, mask in m_small.ws.items():
+        assert not (mask & ~m_small.wi[[j - 1 for j in joints]].all(axis=0)).any()  # W_S ⊆ W_T, T ⊂ S
+        assert not (m_large.ws[joints] & ~mask).any()  # W_S shrinks as a lock range grows
+    assert not (m_small.wf & ~np.all(list(m_small.ws.values()), axis=0)).any()
 
 
 @pytest.mark.parametrize(
