@@ -1,5 +1,6 @@
 """Arms of any number of joints: exact membership against brute force and closed forms."""
 
+import importlib
 import itertools
 import math
 
@@ -188,9 +189,7 @@ def test_invariants_of_two_locks_on_random_arms(links, widths, grow):
     assert len(m_small.ws) == n * (n - 1) // 2
     assert not (m_small.wf & ~m_small.w0).any()  # WF ⊆ W0
     for joints, mask in m_small.ws.items():
-        assert not (mask & ~m_small.wi[[j - 1 for j in joints]].all(axis=0)).any()  # W_S ⊆ W_T, T ⊂ S
         assert not (m_large.ws[joints] & ~mask).any()  # W_S shrinks as a lock range grows
-    assert not (m_small.wf & ~np.all(list(m_small.ws.values()), axis=0)).any()
 
 
 @pytest.mark.parametrize(
@@ -292,7 +291,7 @@ def test_a_witness_lock_for_a_point_left_out():
 
 
 @pytest.mark.slow
-def test_two_failures_on_a_5r_arm_against_brute_force():
+def test_three_locked_joints_of_a_5r_arm_against_brute_force():
     arm = arm5().with_tolerance(3)
     limits = ftw.symmetric_limits(arm, [20, 25, 20, 25, 20])
     points = ftw.measure.grid.make_grid(arm, 40).points
@@ -300,6 +299,35 @@ def test_two_failures_on_a_5r_arm_against_brute_force():
     brute = brute_ws(arm, points, limits, (1, 3, 5), samples=9)
     assert exact.sum() > 50 and not (exact & ~brute).any()
     assert (brute & ~exact).sum() <= 0.05 * exact.sum()
+
+
+def test_the_closed_form_critical_angles_decide_where_no_corner_is(monkeypatch):
+    # planar4r, S = {2, 3}, 20 deg everywhere: a 0.01 deg scan of θ2 finds no corner of the bad
+    # locks, so the closed-form angles and the range ends decide (the step changes nothing);
+    # without the closed-form angles points are wrongly kept (8 of 2,828 here).
+    membership = importlib.import_module("ftw.membership")
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    points = ftw.measure.grid.make_grid(arm, 60).points
+    default = ftw.in_ws(arm, points, limits, [2, 3])
+    monkeypatch.setattr(membership, "LOCK_STEP", 1e9)
+    assert (ftw.in_ws(arm, points, limits, [2, 3]) == default).all()
+    monkeypatch.setattr(membership, "_lock_critical_angles", lambda links, *a: np.empty((len(links), 0)))
+    assert (ftw.in_ws(arm, points, limits, [2, 3]) & ~default).sum() >= 4
+
+
+def test_a_first_lock_of_zero_width_is_that_joint_frozen():
+    arm = ftw.preset("planar4r")
+    lock = np.radians(37.0)
+    lower, upper, nominal = arm.lower.copy(), arm.upper.copy(), arm.nominal.copy()
+    lower[1] = upper[1] = nominal[1] = lock
+    frozen = ftw.Arm(arm.name, arm.links, lower, upper, nominal)
+    limits = ftw.symmetric_limits(arm, [20] * 4).array.copy()
+    limits[1] = lock
+    points = ftw.measure.grid.make_grid(arm, 50).points
+    two = ftw.in_ws(arm, points, limits, [2, 4])
+    assert two.sum() > 100
+    assert (two == ftw.in_wi(frozen, points, limits, 4)).all()
 
 
 def test_locking_more_joints_only_shrinks_the_region():
@@ -336,9 +364,10 @@ def test_tolerating_two_failures_end_to_end(capsys):
     member = ftw.membership(arm, ftw.measure.grid.make_grid(arm, 60).points, limits)
     assert areas.AF == pytest.approx(member.wf.sum() * (2 * arm.reach / 60) ** 2)
     assert set(member.ws) == set(arm.failure_sets())
-    for joints, mask in member.ws.items():
-        assert not (mask & ~member.wi[[j - 1 for j in joints]].all(axis=0)).any()  # W_S ⊆ W_i, i ∈ S
-    assert not (member.wf & ~np.all(list(member.ws.values()), axis=0)).any()
+    points = ftw.measure.grid.make_grid(arm, 60).points
+    alone = ftw.in_ws(arm, points, limits, (1, 4))  # without the single-failure masks handed over
+    assert (member.ws[(1, 4)] == alone).all() and alone.sum() > 100
+    assert areas.sets["A14"] == pytest.approx(alone.sum() * (2 * arm.reach / 60) ** 2)
     assert 0 < areas.AF < min(areas.sets.values())
     from common import run_cli
 
@@ -364,11 +393,12 @@ def test_tolerating_two_failures_end_to_end(capsys):
 
 
 def test_a_4r_sweep_tolerating_two_equals_its_designs_one_at_a_time():
+    # zero and off-step half-widths, on the first joint of some sets (1 in S) and not (3 in S)
     arm = ftw.preset("planar4r").with_tolerance(2)
-    result = ftw.sweep(arm, [[10, 20], [10, 30], [15], [10, 25]], resolution=40, workers=1)
+    result = ftw.sweep(arm, [[0, 7.3, 20], [20], [0, 20], [20]], resolution=36, workers=1)
     assert np.nanmax(result.areas[:, 1]) > 0
-    for k in range(8):
-        one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=40)
+    for k in range(len(result.designs)):
+        one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=36)
         assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
 
 

@@ -50,7 +50,7 @@ __all__ = [
     "in_w0",
     "in_wi",
     "in_ws",
-    "ws_half_widths",
+    "ws_lattice_counts",
     "in_wf",
     "membership",
     "limits_array",
@@ -486,28 +486,36 @@ def _locks_covered(links, target, box, locks, ranges, anchors, step):
     if hi - lo <= 0:
         return _held_angles_covered(links, target, box, locks, ranges, anchors, step, np.full((count, 1), lo))
     critical = _lock_critical_angles(links, target, box, locks, ranges)
-    # First one angle per piece between the closed-form critical angles (most points that are not
-    # members fail here), then, for the others, the pieces cut every ``step`` as well.
-    out = _held_angles_covered(
-        links, target, box, locks, ranges, anchors, step, _piece_angles([critical], lo, hi)
-    )
+    # First the two ends of the range and one angle inside each piece between closed-form critical
+    # angles (most points that are not members fail here), then, for the others, one angle inside
+    # each piece cut at the critical angles and every ``step``.  Only whole pieces (both ends cuts)
+    # are tested, so the angles tested do not depend on where the range ends (a sweep shares them).
+    coarse = _whole_pieces(_cuts([critical], lo, hi))[2]
+    angles = np.concatenate([np.tile([lo, hi], (count, 1)), coarse], axis=1)
+    out = _held_angles_covered(links, target, box, locks, ranges, anchors, step, angles)
     rows = np.flatnonzero(out)
-    cuts = np.tile(_step_cuts(anchors[0], lo, hi, step), (len(rows), 1))
-    mids = _piece_angles([critical[rows], cuts], lo, hi)
-    out[rows] = _held_angles_covered(links[rows], target[rows], box, locks, ranges, anchors, step, mids)
+    fine = _whole_pieces(_cuts([critical[rows], _step_cuts(anchors[0], lo, hi, step, len(rows))], lo, hi))[2]
+    out[rows] = _held_angles_covered(links[rows], target[rows], box, locks, ranges, anchors, step, fine)
     return out
 
 
-def _step_cuts(anchor, lo, hi, step):
-    """The angles anchor + m step (m whole) inside [lo, hi]."""
-    m = np.arange(np.ceil((lo - anchor) / step), np.floor((hi - anchor) / step) + 1)
-    return anchor + m * step
+def _step_cuts(anchor, lo, hi, step, rows):
+    """(rows, M): the angles anchor + m step (m whole) inside [lo, hi], the same on every row."""
+    m = np.arange(np.ceil((lo - _TOL - anchor) / step), np.floor((hi + _TOL - anchor) / step) + 1)
+    return np.tile(anchor + m * step, (rows, 1))
 
 
-def _piece_angles(candidates, lo, hi):
-    """(N, M) one angle inside each piece of [lo, hi] cut at ``candidates``; NaN for no piece."""
-    breaks = _sorted_breaks(candidates, lo, hi)
-    return np.where(breaks[:, 1:] > breaks[:, :-1], 0.5 * (breaks[:, :-1] + breaks[:, 1:]), np.nan)
+def _cuts(candidates, lo, hi):
+    """(N, M) the candidate angles (taken mod 2π) inside [lo, hi], sorted, NaN-padded at the end."""
+    cand = lo - _TOL + _turns(np.concatenate(candidates, axis=-1) - (lo - _TOL))
+    return np.sort(np.where(cand <= hi + _TOL, cand, np.nan), axis=1)
+
+
+def _whole_pieces(cuts):
+    """(start, end, middle) of each piece between consecutive cuts of a row; NaN where none."""
+    start, end = cuts[:, :-1], cuts[:, 1:]
+    middle = np.where(end > start, 0.5 * (start + end), np.nan)
+    return start, end, middle
 
 
 def _held_angles_covered(links, target, box, locks, ranges, anchors, step, angles, *, per_angle=False):
@@ -606,8 +614,8 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
     return out
 
 
-def ws_half_widths(arm: Arm, points, joints, first_values, rest_values) -> np.ndarray:
-    """Per point, the largest symmetric Δθ of S's first joint for which it is in W_S, for a lattice.
+def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np.ndarray:
+    """Per point, how many of a lattice's half-widths of S's first joint keep it in W_S.
 
     Parameters
     ----------
@@ -616,61 +624,64 @@ def ws_half_widths(arm: Arm, points, joints, first_values, rest_values) -> np.nd
     joints : sequence of int
         The failure set S (1-based, |S| >= 2).
     first_values : (K,) array
-        The lattice's half-widths Δθ (radians) of S's first joint: pieces are cut at each of them.
+        The lattice's symmetric half-widths Δθ (radians) of S's first joint, increasing.
     rest_values : sequence of arrays
         The half-widths (radians) of each other joint of S.
 
     Returns
     -------
-    (N, K_2, ..., K_k) array
-        For each combination of the other joints' half-widths, the largest Δ (radians, at most
-        ``max(first_values)``) with x ∈ W_S for every Δθ_first <= Δ; -inf where not even Δ = 0.
-        With the same cuts as :func:`in_ws`, so a sweep and its designs one at a time agree.
+    (N, K_2, ..., K_k) int array
+        For each combination of the other joints' half-widths, the number c of leading values of
+        ``first_values`` for which the point is in W_S (the designs 0 .. c - 1).  Each design is
+        decided on the angles :func:`in_ws` tests for it (both range ends and one angle inside
+        each whole piece), so a sweep equals its designs one at a time, except that a design is
+        also counted out where a smaller one of the lattice has a bad lock inside its range.
     """
     check_arm(arm)
     points = check_points(points)
     joints = check_failures(joints, arm.n, "joints")
-    first_values = np.asarray(first_values, dtype=float)
+    values = np.asarray(first_values, dtype=float)
     rest_values = [np.asarray(v, dtype=float) for v in rest_values]
-    centre = arm.nominal
-    widest = float(first_values.max())
+    lead = joints[0] - 1
+    centre = arm.nominal[lead]
     singles = wi_half_widths(arm, points)
-    out = np.full((len(points), *[len(v) for v in rest_values]), -np.inf)
+    out = np.zeros((len(points), *[len(v) for v in rest_values]), dtype=np.int64)
     for index in itertools.product(*[range(len(v)) for v in rest_values]):
         limits = arm.physical.array.copy()
-        limits[joints[0] - 1] = centre[joints[0] - 1] + np.array([-widest, widest])
-        within = singles[joints[0] - 1] >= 0
-        for joint, values, k in zip(joints[1:], rest_values, index, strict=True):
-            limits[joint - 1] = centre[joint - 1] + np.array([-values[k], values[k]])
-            within &= singles[joint - 1] >= values[k] - _TOL
+        limits[lead] = centre + np.array([-values.max(), values.max()])
+        within = singles[lead] >= values.min() - _TOL
+        for joint, axis, k in zip(joints[1:], rest_values, index, strict=True):
+            limits[joint - 1] = arm.nominal[joint - 1] + np.array([-axis[k], axis[k]])
+            within &= singles[joint - 1] >= axis[k] - _TOL
         rows = np.flatnonzero(within)
-        _, links, target, box, locks, anchors = _lock_setup(arm, points[rows], limits, joints)
-        lo, hi = box[locks[0]]
-        cuts = np.concatenate(
-            [_step_cuts(anchors[0], lo, hi, LOCK_STEP), anchors[0] + first_values, anchors[0] - first_values]
-        )
-        halves = np.full(len(rows), -np.inf)
-        for block in np.array_split(np.arange(len(rows)), max(1, -(-len(rows) // (_CHUNK >> 4)))):
-            critical = _lock_critical_angles(links[block], target[block], box, locks, box[list(locks)])
-            breaks = _sorted_breaks([critical, np.tile(cuts, (len(block), 1))], lo, hi)
-            mids = np.where(breaks[:, 1:] > breaks[:, :-1], 0.5 * (breaks[:, :-1] + breaks[:, 1:]), np.nan)
-            ok = _held_angles_covered(
-                links[block],
-                target[block],
-                box,
-                locks,
-                box[list(locks)],
-                anchors,
-                LOCK_STEP,
-                mids,
-                per_angle=True,
+        for block in np.array_split(rows, max(1, -(-len(rows) // (_CHUNK >> 4)))):
+            out[(block, *index)] = _lattice_count(
+                arm, points[block], limits, joints, values, singles[lead][block]
             )
-            start, end = breaks[:, :-1], breaks[:, 1:]
-            gap = np.maximum(np.maximum(start - anchors[0], anchors[0] - end), 0.0)
-            width = np.where(np.isfinite(mids) & ~ok, gap, np.inf).min(axis=1)
-            halves[block] = np.minimum(np.minimum(width, widest), singles[joints[0] - 1][rows[block]])
-        out[(rows, *index)] = halves
     return out
+
+
+def _lattice_count(arm: Arm, points, limits, joints, values, single):
+    """:func:`ws_lattice_counts` for one combination of the other locks' ranges."""
+    _, links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
+    ranges = box[list(locks)]
+    lo, hi = ranges[0]
+    centre = anchors[0]
+    rows = len(points)
+    critical = _lock_critical_angles(links, target, box, locks, ranges)
+    ends = np.tile(np.concatenate([centre - values, centre + values]), (rows, 1))
+    ok = _held_angles_covered(links, target, box, locks, ranges, anchors, LOCK_STEP, ends, per_angle=True)
+    member = ok[:, : len(values)] & ok[:, len(values) :] & (values <= single[:, None] + _TOL)
+    for fine in (False, True):
+        cand = [critical] + ([_step_cuts(centre, lo, hi, LOCK_STEP, rows)] if fine else [])
+        start, end, middle = _whole_pieces(_cuts(cand, lo, hi))
+        passed = _held_angles_covered(
+            links, target, box, locks, ranges, anchors, LOCK_STEP, middle, per_angle=True
+        )
+        reach = np.maximum(centre - start, end - centre)  # a piece lies in the range of half-width >= reach
+        nearest = np.where(np.isfinite(middle) & ~passed, reach, np.inf).min(axis=1, initial=np.inf)
+        member &= values < nearest[:, None] - _TOL
+    return np.cumprod(member, axis=1).sum(axis=1)
 
 
 @dataclasses.dataclass(frozen=True)

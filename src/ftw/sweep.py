@@ -43,7 +43,7 @@ from ftw.membership import (
     membership,
     w0_distance_table,
     wi_half_widths,
-    ws_half_widths,
+    ws_lattice_counts,
 )
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits, symmetric_limits
@@ -451,17 +451,17 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
 def _set_constraints(arm: Arm, points, axes_radians, failures, first):
     """With a tolerance k >= 2: per point and (Δθ2 ... Δθn) the end of the run of Δθ1 indices in WF.
 
-    For each failure set S, :func:`~ftw.membership.ws_half_widths` gives the largest Δθ of S's
-    first joint per combination of its other joints' Δθ; S then bounds the run (S holds joint 1)
-    or removes combinations (it does not).  Returns (stop, valid) as the single-failure case does.
+    For each failure set S, :func:`~ftw.membership.ws_lattice_counts` gives how many Δθ of S's
+    first joint keep the point in W_S per combination of its other joints' Δθ; S then bounds the
+    run (S holds joint 1) or removes combinations (it does not).  Returns (stop, valid) as the
+    single-failure case does.
     """
     n, sizes = arm.n, [len(axis) for axis in axes_radians]
     stop = np.full(first.shape, sizes[0])
     valid = np.ones(first.shape, dtype=bool)
     for joints in arm.failure_sets(failures):
         lead, rest = joints[0] - 1, [j - 1 for j in joints[1:]]
-        half = ws_half_widths(arm, points, joints, axes_radians[lead], [axes_radians[r] for r in rest])
-        count = np.searchsorted(axes_radians[lead], half + _TOL, side="right")  # (N, K_rest...)
+        count = ws_lattice_counts(arm, points, joints, axes_radians[lead], [axes_radians[r] for r in rest])
         shape = [len(points)] + [sizes[t] if t in rest else 1 for t in range(1, n)]
         count = count.reshape(shape)
         if lead == 0:
