@@ -135,7 +135,7 @@ def _robot_options(function):
             "--robot-file",
             type=click.Path(dir_okay=False, path_type=Path),
             default=None,
-            help="TOML robot file (links in m; lower, upper, nominal in degrees; optional failures).",
+            help="TOML robot file (links in m; lower, upper, nominal in deg; failures, tolerate optional)",
         ),
         click.option(
             "--urdf",
@@ -517,7 +517,7 @@ def _area_table(result: dict) -> str:
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradient, as_json):
-    """Areas A0, AF, A1-A3 and A0max of one design (library: ftw.areas)."""
+    """Areas A0, AF, A1..An (and each A_S with --tolerate) and A0max of one design (library: ftw.areas)."""
     from ftw.measure import areas
 
     arm = _load_robot(robot, tolerate)
@@ -525,7 +525,8 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
     failures = _failures(arm, fail)
     if gradient and method != "exact":
         raise FtwInputError("gradient", "needs --method exact (grid areas have no exact derivatives)")
-    progress = _progress_bar("grid") if method == "grid" and resolution >= 1000 else None
+    slow = resolution >= 1000 or (arm.tolerate > 1 and resolution >= 100)  # several locks: minutes
+    progress = _progress_bar("grid") if method == "grid" and slow else None
     result = areas(arm, limits, method=method, resolution=resolution, failures=failures, progress=progress)
     out = result.to_dict()
     out.update({"robot": arm.to_dict(), "limits": limits.to_dict(), "failures": list(failures)})
@@ -1038,6 +1039,7 @@ def design(
     if as_json:
         out = result.to_dict()
         out["task_points"] = len(points)
+        out["tolerate"] = arm.tolerate
         click.echo(_json(out, indent=2))
         return
     click.echo(
@@ -1105,6 +1107,7 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
         out.update({"components": len(manifolds), "branches": [m.branches for m in manifolds]})
     if limits is not None:
         out["failures"] = list(failures)
+        out["tolerate"] = arm.tolerate
         out["membership"] = explain_point(arm, point, limits, failures=failures)
     if as_json:
         click.echo(_json(out, indent=2))
@@ -1118,8 +1121,9 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
             f"x = ({point[0]:g}, {point[1]:g}) m: {shape}"
             + (f"; failure set {_set_text(failures, arm.tolerate)}" if limits is not None else "")
         )
+        width = max((len(name) for name in out.get("membership", {})), default=2) + 1
         for name, entry in out.get("membership", {}).items():
-            click.echo(f"  {name}: {'yes' if entry['member'] else 'no '}  {entry['why']}")
+            click.echo(f"  {name + ':':<{width}} {'yes' if entry['member'] else 'no '}  {entry['why']}")
     if plot is not None:
         import matplotlib.pyplot as plt
 
@@ -1171,7 +1175,17 @@ def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
         for k, p in enumerate(xy)
     ]
     if as_json:
-        click.echo(_json({"failures": list(failures), "limits": limits.to_dict(), "points": rows}, indent=2))
+        click.echo(
+            _json(
+                {
+                    "failures": list(failures),
+                    "tolerate": arm.tolerate,
+                    "limits": limits.to_dict(),
+                    "points": rows,
+                },
+                indent=2,
+            )
+        )
         return
     click.echo(f"failure set {_set_text(failures, arm.tolerate)}")
     width = max(4, *[len(name) + 1 for name in regions])
@@ -1436,6 +1450,7 @@ def optimize(
         workers=workers,
     )
     out = result.to_dict()
+    out.setdefault("tolerate", arm.tolerate)
     if lattice is not None:
         out["comparison"] = compare_fronts(result.objectives, lattice.objectives)
     if as_json:
@@ -1443,7 +1458,7 @@ def optimize(
         return
     kind = "asymmetric [a_i, ā_i]" if asymmetric else "symmetric Δθ"
     click.echo(
-        f"NSGA-II, {kind}, {method} areas, seed {seed}, {_set_text(arm.failures)}: "
+        f"NSGA-II, {kind}, {method} areas, seed {seed}, {_set_text(arm.failures, arm.tolerate)}: "
         f"{_plural(result.evaluations, 'design')} evaluated, {len(result.objectives)} on the front"
     )
     click.echo(f"hypervolume {result.hypervolume:.5f}; best min(A0/A0max, AF/A0) {result.best_balanced:.5f}")
@@ -1484,7 +1499,7 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
             return
         click.echo(
             f"gradient (SLSQP on exact areas), {'asymmetric' if asymmetric else 'symmetric'} limits, "
-            f"maximise {objective}, {_set_text(arm.failures)}: "
+            f"maximise {objective}, {_set_text(arm.failures, arm.tolerate)}: "
             f"{_plural(result.evaluations, 'exact evaluation')}"
         )
         limits = data["lower"], data["upper"]
@@ -1553,7 +1568,7 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     else:
         kind += " limits"
     click.echo(
-        f"exact front, {kind}, {_set_text(arm.failures)}: "
+        f"exact front, {kind}, {_set_text(arm.failures, arm.tolerate)}: "
         f"{len(objectives)} designs, hypervolume {front.hypervolume:.6f}, "
         f"{_plural(front.evaluations, 'exact evaluation')}"
     )

@@ -599,7 +599,14 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
         return in_wi(arm, points, limits, check_failures(joints, arm.n, "joints")[0])
     points = check_points(points)
     joints, links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
-    if within is None:
+    if within is not None:
+        within = np.asarray(within)
+        if within.shape != (len(points),) or within.dtype != bool:
+            raise FtwInputError(
+                "within",
+                f"expected {len(points)} booleans, one per point, got shape {within.shape} of {within.dtype}",
+            )
+    else:
         # W_S ⊆ W_i for every i of S: only points in each of those need the full test.
         within = np.ones(len(points), dtype=bool)
         for j in joints:
@@ -640,8 +647,16 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
     check_arm(arm)
     points = check_points(points)
     joints = check_failures(joints, arm.n, "joints")
-    values = np.asarray(first_values, dtype=float)
-    rest_values = [np.asarray(v, dtype=float) for v in rest_values]
+    if len(joints) < 2:
+        raise FtwInputError("joints", f"expected a set of at least 2 joints, got {list(joints)}")
+    values = check_finite_array(first_values, "first_values", shape=(-1,), nonnegative=True)
+    if not len(values) or (np.diff(values) <= 0).any():
+        raise FtwInputError("first_values", "expected increasing half-widths >= 0 (radians), at least one")
+    if isinstance(rest_values, np.ndarray) or len(rest_values) != len(joints) - 1:
+        raise FtwInputError(
+            "rest_values", f"expected {len(joints) - 1} arrays of half-widths, one per other joint"
+        )
+    rest_values = [check_finite_array(v, "rest_values", shape=(-1,), nonnegative=True) for v in rest_values]
     lead = joints[0] - 1
     centre = arm.nominal[lead]
     singles = wi_half_widths(arm, points)

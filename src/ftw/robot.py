@@ -143,7 +143,10 @@ class Arm:
         k = self.check_tolerate(tolerate)
         if k > len(failures):
             raise FtwInputError(
-                "tolerate", f"cannot lock {k} joints at once from a failure set of {len(failures)}"
+                "tolerate",
+                f"cannot lock {k} joints at once from a failure set of {len(failures)} "
+                f"(F = {{{', '.join(map(str, failures))}}}): give a tolerance of at most {len(failures)} "
+                f"or a failure set of at least {k} joints",
             )
         return list(itertools.combinations(failures, k))
 
