@@ -150,6 +150,15 @@ def test_a_4r_sweep_equals_its_designs_one_at_a_time():
         assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
 
 
+def random_design(links, widths, grow, tolerate=1):
+    """A random 4R/5R arm, a design, and the same design with one range 10 deg wider."""
+    n = len(links)
+    arm = ftw.Arm.from_degrees("r", links, [-150] * n, [150] * n, [0] + [35] * (n - 1), tolerate=tolerate)
+    bigger = np.array(widths[:n])
+    bigger[grow % n] += 10
+    return arm, ftw.symmetric_limits(arm, widths[:n]), ftw.symmetric_limits(arm, bigger)
+
+
 @given(
     links=st.lists(st.floats(0.15, 0.6), min_size=4, max_size=5),
     widths=st.lists(st.floats(5, 40), min_size=5, max_size=5),
@@ -157,11 +166,7 @@ def test_a_4r_sweep_equals_its_designs_one_at_a_time():
 )
 def test_invariants_on_random_arms(links, widths, grow):
     n = len(links)
-    arm = ftw.Arm.from_degrees("r", links, [-150] * n, [150] * n, [0] + [35] * (n - 1))
-    small = ftw.symmetric_limits(arm, widths[:n])
-    bigger = np.array(widths[:n])
-    bigger[grow % n] += 10
-    large = ftw.symmetric_limits(arm, bigger)
+    arm, small, large = random_design(links, widths, grow)
     points = np.random.default_rng(n).uniform(-arm.reach, arm.reach, (300, 2))
     m_small = ftw.membership(arm, points, small)
     m_large = ftw.membership(arm, points, large)
@@ -178,11 +183,7 @@ def test_invariants_on_random_arms(links, widths, grow):
 )
 def test_invariants_of_two_locks_on_random_arms(links, widths, grow):
     n = len(links)
-    arm = ftw.Arm.from_degrees("r", links, [-150] * n, [150] * n, [0] + [35] * (n - 1), tolerate=2)
-    small = ftw.symmetric_limits(arm, widths[:n])
-    bigger = np.array(widths[:n])
-    bigger[grow % n] += 10
-    large = ftw.symmetric_limits(arm, bigger)
+    arm, small, large = random_design(links, widths, grow, tolerate=2)
     points = np.random.default_rng(n).uniform(-arm.reach, arm.reach, (80, 2)) * 0.8
     m_small = ftw.membership(arm, points, small)
     m_large = ftw.membership(arm, points, large)
