@@ -106,6 +106,19 @@ def nr_benchmarks():
     )
 
 
+def tolerance_benchmarks():
+    """Several joints locking at once (tolerance 2) beside single failures, same 4R design and grid."""
+    four = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(four, [20] * 4)
+    resolution = 200
+    t1, one = timed(lambda: ftw.grid_areas(four, limits, resolution=resolution))
+    t2, two = timed(lambda: ftw.grid_areas(four.with_tolerance(2), limits, resolution=resolution))
+    print(
+        f"tolerate: 4R design, resolution {resolution}, every pair locking   {t2:8.2f} s"
+        f"  = {t2 / t1:5.1f} x single failures ({t1:.2f} s); AF {two.AF:.6f} vs {one.AF:.6f} m^2"
+    )
+
+
 def gradient_benchmarks():
     """Exact gradients and gradient optimisation beside one exact design (issue: exact Pareto front)."""
     from ftw.measure import exact as exact_module
@@ -195,7 +208,7 @@ def explore_benchmarks():
 
 
 def main(argv):
-    which = set(argv) or {"grid", "exact", "nr", "gradient", "explore"}
+    which = set(argv) or {"grid", "exact", "nr", "tolerate", "gradient", "explore"}
     if "explore" in which:
         explore_benchmarks()
     if "gradient" in which:
@@ -205,6 +218,8 @@ def main(argv):
         exact_benchmarks(one_400)
     if "nr" in which:
         nr_benchmarks()
+    if "tolerate" in which:
+        tolerance_benchmarks()
     if "cluster" in which or not argv:
         cluster_benchmarks()
 
