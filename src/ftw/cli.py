@@ -1112,10 +1112,14 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
     if as_json:
         click.echo(_json(out, indent=2))
     else:
+        distance = float(np.hypot(*point))
+        inner = max(0.0, 2 * float(arm.links.max()) - arm.reach)
         shape = (
             _plural(len(manifolds), "self-motion manifold")
             if manifolds is not None
             else f"a {arm.n - 2}-dimensional self-motion manifold (--plot draws slices of it)"
+            if inner <= distance <= arm.reach
+            else "no self-motion manifold (out of the arm's reach)"
         )
         click.echo(
             f"x = ({point[0]:g}, {point[1]:g}) m: {shape}"
