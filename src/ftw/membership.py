@@ -429,12 +429,13 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
 #
 # x ∈ W_S iff every lock θ_S in the box of artificial ranges leaves x reachable.  The first locked
 # joint i is projected on: the set H of its angles after which every lock of the others still
-# leaves x reachable is closed, and A_i ⊆ H is decided by testing one angle inside each piece
-# between the closed-form critical angles of i (the strata of :func:`chain_strata` with each other
-# locked joint either held at an end of its range or turning freely), recursively on the chain
-# left.  Where two strata cross inside the lock box (a corner of the set of bad locks) the
-# critical angle has no closed form; pieces are also cut every LOCK_STEP so that such a corner
-# cannot hide a bad lock inside one piece (docs/planar-nr.md, "Several joints at once").
+# leaves x reachable is closed, and A_i ⊆ H is decided by testing both ends of A_i and one angle
+# inside each whole piece between the closed-form critical angles of i (the strata of
+# :func:`chain_strata` with each other locked joint either held at an end of its range or turning
+# freely), recursively on the chain left.  Where two strata cross inside the lock box (a corner of
+# the set of bad locks) the critical angle has no closed form; pieces are also cut every
+# LOCK_STEP, which makes a bad interval hidden inside one piece narrower than the step, but does
+# not rule it out (docs/planar-nr.md, "Several joints at once", says what can be missed).
 
 #: Largest piece of a locked joint's range tested by one angle when several joints lock at once.
 LOCK_STEP = np.radians(0.25)
