@@ -1113,12 +1113,11 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
         click.echo(_json(out, indent=2))
     else:
         distance = float(np.hypot(*point))
-        inner = max(0.0, 2 * float(arm.links.max()) - arm.reach)
         shape = (
             _plural(len(manifolds), "self-motion manifold")
             if manifolds is not None
             else f"a {arm.n - 2}-dimensional self-motion manifold (--plot draws slices of it)"
-            if inner <= distance <= arm.reach
+            if arm.inner_reach <= distance <= arm.reach
             else "no self-motion manifold (out of the arm's reach)"
         )
         click.echo(
@@ -1160,14 +1159,14 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
 def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
     """Membership of each point in W0, W1..Wn, each W_S (--tolerate) and WF (library: ftw.membership)."""
     from ftw.design import read_points
-    from ftw.membership import membership
+    from ftw.membership import membership, region_name
 
     arm = _load_robot(robot, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     xy = read_points(points, argument="points")
     result = membership(arm, xy, limits, failures=failures)
-    sets = ["W" + "".join(map(str, joints)) for joints in result.ws]
+    sets = [region_name(joints) for joints in result.ws]
     regions = ["W0", *[f"W{j + 1}" for j in range(arm.n)], *sets, "WF"]
     masks = [result.w0, *result.wi, *result.ws.values(), result.wf]
     rows = [

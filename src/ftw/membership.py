@@ -51,6 +51,7 @@ __all__ = [
     "in_wi",
     "in_ws",
     "ws_lattice_counts",
+    "region_name",
     "in_wf",
     "membership",
     "limits_array",
@@ -441,6 +442,16 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
 LOCK_STEP = np.radians(0.25)
 
 
+def region_name(joints) -> str:
+    """The region key of a failure set: ``"W"`` and its 1-based joints in increasing order (``"W13"``)."""
+    return "W" + "".join(str(j) for j in sorted(joints))
+
+
+def _blocks(rows, size):
+    """``rows`` cut into consecutive blocks of at most about ``size``."""
+    return np.array_split(rows, max(1, -(-len(rows) // size)))
+
+
 def _hold(links, target, box, locks, joint, theta):
     """The chain left when chain joint ``joint`` is held at ``theta`` (scalar or one per row)."""
     theta = np.broadcast_to(np.asarray(theta, dtype=float), (links.shape[0],))
@@ -448,17 +459,18 @@ def _hold(links, target, box, locks, joint, theta):
     return chain, moved, np.delete(box, joint, axis=0), tuple(k - (k > joint) for k in locks if k != joint)
 
 
-def _lock_critical_angles(links, target, box, locks, ranges):
+def _lock_critical_angles(links, target, box, locks):
     """(N, K) closed-form critical angles of the first locked joint (NaN where none).
 
     For every face of the other locked joints' box (each one held at an end of its range, or
     turning without limits), the breakpoints of the first one on the chain that face leaves.
+    Later locks are held first (descending chain index), so the earlier ones keep their indices.
     """
     out = []
     others = range(1, len(locks))
     for size in range(len(locks)):
         for held in itertools.combinations(others, size):
-            for values in itertools.product(*[ranges[p] for p in held]):
+            for values in itertools.product(*[box[locks[p]] for p in held]):
                 chain, moved, bx, left = links, target, box.copy(), locks
                 for p in others:
                     if p not in held:
@@ -469,15 +481,16 @@ def _lock_critical_angles(links, target, box, locks, ranges):
     return np.concatenate(out, axis=1)
 
 
-def _locks_covered(links, target, box, locks, ranges, anchors, step):
-    """(N,) bool: every lock of chain joints ``locks`` within ``ranges`` leaves ``target`` reachable.
+def _locks_covered(links, target, box, locks, anchors, step):
+    """(N,) bool: every lock of chain joints ``locks`` within their ranges leaves ``target`` reachable.
 
-    ``box`` holds the physical limits of the joints that are not locked (one chain per row); the
-    pieces of each locked joint's range are also cut at ``anchors[k] + m step`` (m whole).
+    ``box`` holds the artificial ranges of the locked joints and the physical limits of the others
+    (one chain per row); the pieces of each locked joint's range are also cut at
+    ``anchors[k] + m step`` (m whole).
     """
     count = links.shape[0]
     first = locks[0]
-    lo, hi = float(ranges[0][0]), float(ranges[0][1])
+    lo, hi = float(box[first, 0]), float(box[first, 1])
     if len(locks) == 1:
         window = np.array([lo, hi])
         breaks, feasible, known = _chain_pieces(links, target, box, first, window)
@@ -485,18 +498,18 @@ def _locks_covered(links, target, box, locks, ranges, anchors, step):
     if count == 0:
         return np.zeros(0, dtype=bool)
     if hi - lo <= 0:
-        return _held_angles_covered(links, target, box, locks, ranges, anchors, step, np.full((count, 1), lo))
-    critical = _lock_critical_angles(links, target, box, locks, ranges)
+        return _held_angles_covered(links, target, box, locks, anchors, step, np.full((count, 1), lo))
+    critical = _lock_critical_angles(links, target, box, locks)
     # First the two ends of the range and one angle inside each piece between closed-form critical
     # angles (most points that are not members fail here), then, for the others, one angle inside
     # each piece cut at the critical angles and every ``step``.  Only whole pieces (both ends cuts)
     # are tested, so the angles tested do not depend on where the range ends (a sweep shares them).
     coarse = _whole_pieces(_cuts([critical], lo, hi))[2]
     angles = np.concatenate([np.tile([lo, hi], (count, 1)), coarse], axis=1)
-    out = _held_angles_covered(links, target, box, locks, ranges, anchors, step, angles)
+    out = _held_angles_covered(links, target, box, locks, anchors, step, angles)
     rows = np.flatnonzero(out)
     fine = _whole_pieces(_cuts([critical[rows], _step_cuts(anchors[0], lo, hi, step, len(rows))], lo, hi))[2]
-    out[rows] = _held_angles_covered(links[rows], target[rows], box, locks, ranges, anchors, step, fine)
+    out[rows] = _held_angles_covered(links[rows], target[rows], box, locks, anchors, step, fine)
     return out
 
 
@@ -519,18 +532,18 @@ def _whole_pieces(cuts):
     return start, end, middle
 
 
-def _held_angles_covered(links, target, box, locks, ranges, anchors, step, angles, *, per_angle=False):
+def _held_angles_covered(links, target, box, locks, anchors, step, angles, *, per_angle=False):
     """Whether, with the first locked joint held at each finite angle of its row, the rest are covered.
 
     (N,) bool over rows (every angle passes), or with ``per_angle`` the (N, M) result per angle.
     """
     rows, cols = np.nonzero(np.isfinite(angles))
     ok = np.ones(len(rows), dtype=bool)
-    for block in np.array_split(np.arange(len(rows)), max(1, len(rows) // _PIECES_AT_ONCE)):
+    for block in _blocks(np.arange(len(rows)), _PIECES_AT_ONCE):
         chain, moved, smaller, left = _hold(
             links[rows[block]], target[rows[block]], box, locks, locks[0], angles[rows[block], cols[block]]
         )
-        ok[block] = _locks_covered(chain, moved, smaller, left, ranges[1:], anchors[1:], step)
+        ok[block] = _locks_covered(chain, moved, smaller, left, anchors[1:], step)
     if per_angle:
         out = np.ones(angles.shape, dtype=bool)
         out[rows, cols] = ok
@@ -539,12 +552,12 @@ def _held_angles_covered(links, target, box, locks, ranges, anchors, step, angle
 
 
 def _lock_setup(arm: Arm, points, limits, joints):
-    """The chains (one per point) of W_S: links, targets, box and the locked joints' chain indices.
+    """The chains (one per point) of W_S: links, targets, box, the locked joints' chain indices, θ*.
 
-    The box holds the physical limits, and the artificial ranges of the joints of S; joints that
-    cannot move are merged into rigid links (as for one lock: their angles would be isolated points).
+    ``joints`` is a checked failure set S.  The box holds the physical limits, and the artificial
+    ranges of the joints of S; joints that cannot move are merged into rigid links (as for one
+    lock: their angles would be isolated points).
     """
-    joints = check_failures(joints, arm.n, "joints")
     if len(joints) > arm.n - 2:
         raise FtwInputError(
             "joints",
@@ -562,7 +575,7 @@ def _lock_setup(arm: Arm, points, limits, joints):
             links, target, box, shifted = _hold(links, target, box, tuple(locks), k, box[k, 0])
             locks = list(shifted)
     _check_joints(range(links.shape[1]))
-    return joints, links, target, box, tuple(locks), anchors
+    return links, target, box, tuple(locks), anchors
 
 
 def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
@@ -596,10 +609,11 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
-    if len(check_failures(joints, arm.n, "joints")) == 1:
-        return in_wi(arm, points, limits, check_failures(joints, arm.n, "joints")[0])
+    joints = check_failures(joints, arm.n, "joints")
+    if len(joints) == 1:
+        return in_wi(arm, points, limits, joints[0])
     points = check_points(points)
-    joints, links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
+    links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
     if within is not None:
         within = np.asarray(within)
         if within.shape != (len(points),) or within.dtype != bool:
@@ -614,11 +628,8 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
             rows = np.flatnonzero(within)
             within[rows] = in_wi(arm, points[rows], limits, j)
     out = np.array(within, dtype=bool)
-    rows = np.flatnonzero(out)
-    for block in np.array_split(rows, max(1, -(-len(rows) // (_CHUNK >> 4)))):
-        out[block] = _locks_covered(
-            links[block], target[block], box, locks, box[list(locks)], anchors, LOCK_STEP
-        )
+    for block in _blocks(np.flatnonzero(out), _CHUNK >> 4):
+        out[block] = _locks_covered(links[block], target[block], box, locks, anchors, LOCK_STEP)
     return out
 
 
@@ -669,8 +680,7 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
         for joint, axis, k in zip(joints[1:], rest_values, index, strict=True):
             limits[joint - 1] = arm.nominal[joint - 1] + np.array([-axis[k], axis[k]])
             within &= singles[joint - 1] >= axis[k] - _TOL
-        rows = np.flatnonzero(within)
-        for block in np.array_split(rows, max(1, -(-len(rows) // (_CHUNK >> 4)))):
+        for block in _blocks(np.flatnonzero(within), _CHUNK >> 4):
             out[(block, *index)] = _lattice_count(
                 arm, points[block], limits, joints, values, singles[lead][block]
             )
@@ -679,24 +689,24 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
 
 def _lattice_count(arm: Arm, points, limits, joints, values, single):
     """:func:`ws_lattice_counts` for one combination of the other locks' ranges."""
-    _, links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
-    ranges = box[list(locks)]
-    lo, hi = ranges[0]
+    links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
+    lo, hi = box[locks[0]]
     centre = anchors[0]
-    rows = len(points)
-    critical = _lock_critical_angles(links, target, box, locks, ranges)
-    ends = np.tile(np.concatenate([centre - values, centre + values]), (rows, 1))
-    ok = _held_angles_covered(links, target, box, locks, ranges, anchors, LOCK_STEP, ends, per_angle=True)
+    critical = _lock_critical_angles(links, target, box, locks)
+    ends = np.tile(np.concatenate([centre - values, centre + values]), (len(points), 1))
+    ok = _held_angles_covered(links, target, box, locks, anchors, LOCK_STEP, ends, per_angle=True)
     member = ok[:, : len(values)] & ok[:, len(values) :] & (values <= single[:, None] + _TOL)
     for fine in (False, True):
-        cand = [critical] + ([_step_cuts(centre, lo, hi, LOCK_STEP, rows)] if fine else [])
+        # Only rows in W_S at the smallest value can count any design (as in_ws tests only those).
+        rows = np.flatnonzero(member[:, 0])
+        cand = [critical[rows]] + ([_step_cuts(centre, lo, hi, LOCK_STEP, len(rows))] if fine else [])
         start, end, middle = _whole_pieces(_cuts(cand, lo, hi))
         passed = _held_angles_covered(
-            links, target, box, locks, ranges, anchors, LOCK_STEP, middle, per_angle=True
+            links[rows], target[rows], box, locks, anchors, LOCK_STEP, middle, per_angle=True
         )
         reach = np.maximum(centre - start, end - centre)  # a piece lies in the range of half-width >= reach
         nearest = np.where(np.isfinite(middle) & ~passed, reach, np.inf).min(axis=1, initial=np.inf)
-        member &= values < nearest[:, None] - _TOL
+        member[rows] &= values < nearest[:, None] - _TOL
     return np.cumprod(member, axis=1).sum(axis=1)
 
 
@@ -912,8 +922,9 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
     if arm.tolerate > 1:
         needed = []
         for joints in arm.failure_sets(failures):
-            name = "W" + "".join(map(str, joints))
-            member = bool(in_ws(arm, point, limits, joints)[0])
+            name = region_name(joints)
+            within = np.array([all(out[f"W{j}"]["member"] for j in joints)])
+            member = bool(in_ws(arm, point, limits, joints, within=within)[0])
             locks = ", ".join(
                 f"θ{j} in [{np.degrees(limits[j - 1, 0]):g}, {np.degrees(limits[j - 1, 1]):g}]"
                 for j in joints

@@ -174,6 +174,11 @@ class Arm:
         return float(self.links.sum())
 
     @property
+    def inner_reach(self) -> float:
+        """Smallest distance from the base the arm can reach without joint limits (m): 2 max l - Σ l, or 0."""
+        return max(0.0, float(2 * self.links.max() - self.links.sum()))
+
+    @property
     def physical(self) -> Limits:
         """The physical limits B as a :class:`Limits`; a joint without limits spans 2π around θ*."""
         return Limits(self, self.lower, self.upper, _check=False)

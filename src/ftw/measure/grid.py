@@ -66,8 +66,7 @@ def make_grid(arm: Arm, resolution: int) -> Grid:
     centres = -half_width + cell * (np.arange(resolution) + 0.5)
     x, y = np.meshgrid(centres, centres)
     radius = np.hypot(x, y).ravel()
-    inner = max(0.0, 2 * arm.links.max() - arm.links.sum())
-    index = np.flatnonzero((radius <= half_width) & (radius >= inner))
+    index = np.flatnonzero((radius <= half_width) & (radius >= arm.inner_reach))
     points = np.stack([x.ravel()[index], y.ravel()[index]], axis=1)
     return Grid(resolution, half_width, points, index)
 

@@ -6,6 +6,8 @@ import dataclasses
 
 import numpy as np
 
+from ftw.membership import region_name
+
 __all__ = ["Areas", "set_key"]
 
 
@@ -15,7 +17,7 @@ def _ratio(numerator: float, denominator: float) -> float:
 
 def set_key(joints) -> str:
     """The area key of a failure set: ``"A"`` and its 1-based joints in increasing order (``"A13"``)."""
-    return "A" + "".join(str(j) for j in sorted(joints))
+    return "A" + region_name(joints)[1:]
 
 
 def _or_none(value: float):
