@@ -589,7 +589,7 @@ def exact_front(
         column = 0 if kind == "A0" else 1
         feasible = seed_objectives[:, column] >= t - 1e-12
         start = seeds[feasible][np.argmax(seed_objectives[feasible, 1 - column])]
-        objective, bound = (ratio, share) if kind == "A0" else (share, ratio)
+        objective, bound = _roles(kind, ratio, share)
         if (
             previous is not None
             and _value(problem, previous, bound) >= t - 1e-12
@@ -642,7 +642,7 @@ def _front_point(problem, kind: str, t: float, start, ratio, share):
     ``kind`` "A0": the most AF/A0 with A0/A0max >= t (where the front is flat); "AF": the most
     A0/A0max with AF/A0 >= t (where it is steep).  The bound holds to BOUND_SLACK.
     """
-    objective, bound = (ratio, share) if kind == "A0" else (share, ratio)
+    objective, bound = _roles(kind, ratio, share)
     constraint = {
         "type": "ineq",
         "fun": lambda x: _bound_value(problem, x, bound) - t,
@@ -657,6 +657,11 @@ def _front_point(problem, kind: str, t: float, start, ratio, share):
     ):
         return start  # never worse than where it started
     return x
+
+
+def _roles(kind: str, ratio, share):
+    """(objective, bound) of a front target: "A0" bounds A0/A0max and maximises AF/A0, "AF" the reverse."""
+    return (ratio, share) if kind == "A0" else (share, ratio)
 
 
 def _front_targets(objectives, points: int) -> list[tuple[str, float]]:
