@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 import ftw
 from common import PA10
 from ftw.kinematics import two_link_chain_angles
-from ftw.membership import _inside, feasible_intervals
+from ftw.membership import _inside, feasible_intervals, wi_half_widths
 
 
 def arm4(links=(0.4, 0.35, 0.3, 0.25)):
@@ -111,6 +111,19 @@ def test_4r_without_limits_is_the_annulus():
     exact = math.pi * (outer**2 - inner**2)
     cell = 2 * arm.reach / 300
     assert abs(area - exact) < 2 * math.pi * (outer + inner) * cell
+
+
+def test_points_where_a_stratum_is_tangent():
+    # At full reach (1.4, 0) only θ1 = 0 reaches: a lock anywhere else in ±20° loses the point.  The
+    # breakpoint there is a tangency (|cos| = 1 up to rounding); dropped, the whole range was one
+    # reachable piece.  (0.35, 1.05) is reached at θ1 = 0 only on a tangent stratum too: in W1 for
+    # a lock of zero width, for a sweep (half-width 0) as for the one design.
+    arm = ftw.preset("planar4r")
+    wide, zero = ftw.symmetric_limits(arm, [20] * 4), ftw.symmetric_limits(arm, [0, 20, 20, 20])
+    assert not ftw.in_wi(arm, [[1.4, 0.0]], wide, 1)[0]
+    assert ftw.in_wi(arm, [[1.4, 0.0], [0.35, 1.05]], zero, 1).all()
+    half = wi_half_widths(arm, [[0.35, 1.05]])
+    assert half[0, 0] == 0.0
 
 
 def test_a_frozen_last_joint_makes_the_3r_arm_with_a_longer_last_link():

@@ -375,7 +375,9 @@ def _chain_breakpoints(strata, target):
             product = near * np.conj(far)
             cosine = (length**2 - np.abs(near) ** 2 - np.abs(far) ** 2) / (2 * np.abs(product))
             centre = np.angle(product)
-        spread = np.arccos(np.where(np.abs(cosine) <= 1, cosine, np.nan))
+        # A tangency (|cos| = 1 up to rounding) is a breakpoint too: dropped, a point at the edge
+        # of a stratum (e.g. at full reach) would make one piece of an isolated feasible angle.
+        spread = np.arccos(np.where(np.abs(cosine) <= _REACH, np.clip(cosine, -1.0, 1.0), np.nan))
         out += [centre + spread, centre - spread]
     if not out:  # a chain of the held joint alone has no strata
         return np.empty((np.shape(target)[0], 0))

@@ -166,8 +166,16 @@ class JointIntervals:
         return inside & ~(relevant & ~self.feasible).any(axis=1) & relevant.any(axis=1)
 
     def meets(self, lower, upper) -> np.ndarray:
-        """(N,) bool: some angle in [lower, upper] is feasible (the W0 test)."""
-        return (self._relevant(lower, upper) & self.feasible).any(axis=1)
+        """(N,) bool: some angle in [lower, upper] is feasible (the W0 test).
+
+        A single angle meets a feasible piece that ends within rounding of it: a breakpoint computed
+        1e-17 rad to the wrong side of the angle must not hide a configuration that holds there.
+        """
+        lower = np.asarray(lower, dtype=float)
+        upper = np.asarray(upper, dtype=float)
+        slack = np.where(upper - lower <= 0, _TOL, 0.0)
+        relevant = self._relevant(lower - slack, upper + slack)
+        return (relevant & self.feasible).any(axis=1)
 
     def half_width(self, centre) -> np.ndarray:
         """(N,) largest Δ with [centre - Δ, centre + Δ] feasible; -inf if centre is not.
