@@ -151,7 +151,13 @@ class JointIntervals:
     known: np.ndarray
     window: np.ndarray
 
-    def _relevant(self, lower, upper):
+    def _relevant(self, lower, upper, *, widen_single=False):
+        if widen_single:
+            # A single angle meets a feasible piece that ends within rounding of it: a breakpoint
+            # computed 1e-17 rad to the wrong side must not hide a configuration that holds there.
+            lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+            slack = np.where(upper - lower <= 0, _TOL, 0.0)
+            lower, upper = lower - slack, upper + slack
         start, end = self.breaks[:, :-1], self.breaks[:, 1:]
         lower = np.asarray(lower, dtype=float)[..., None]
         upper = np.asarray(upper, dtype=float)[..., None]
@@ -159,23 +165,19 @@ class JointIntervals:
         point = (upper - lower <= 0) & (start <= lower) & (lower <= end)
         return self.known & ((overlap > 0) | point)
 
+    def inside(self, lower, upper):
+        """Whether [lower, upper] lies in the window (else it cannot be covered)."""
+        return (lower >= self.window[0] - _TOL) & (upper <= self.window[1] + _TOL)
+
     def covers(self, lower, upper) -> np.ndarray:
         """(N,) bool: every angle in [lower, upper] is feasible (a Wi test)."""
-        inside = (lower >= self.window[0] - _TOL) & (upper <= self.window[1] + _TOL)
+        inside = self.inside(lower, upper)
         relevant = self._relevant(lower, upper)
         return inside & ~(relevant & ~self.feasible).any(axis=1) & relevant.any(axis=1)
 
     def meets(self, lower, upper) -> np.ndarray:
-        """(N,) bool: some angle in [lower, upper] is feasible (the W0 test).
-
-        A single angle meets a feasible piece that ends within rounding of it: a breakpoint computed
-        1e-17 rad to the wrong side of the angle must not hide a configuration that holds there.
-        """
-        lower = np.asarray(lower, dtype=float)
-        upper = np.asarray(upper, dtype=float)
-        slack = np.where(upper - lower <= 0, _TOL, 0.0)
-        relevant = self._relevant(lower - slack, upper + slack)
-        return (relevant & self.feasible).any(axis=1)
+        """(N,) bool: some angle in [lower, upper] is feasible (the W0 test)."""
+        return (self._relevant(lower, upper, widen_single=True) & self.feasible).any(axis=1)
 
     def half_width(self, centre) -> np.ndarray:
         """(N,) largest Δ with [centre - Δ, centre + Δ] feasible; -inf if centre is not.
@@ -254,12 +256,12 @@ def _chain_reach(links, target, box) -> np.ndarray:
         for qa, qb in two_link_chain_angles(links[:, 0], links[:, 1], target):
             out |= np.isfinite(qb) & _inside(qa, *box[0]) & _inside(qb, *box[1])
         return out
-    breaks, feasible, known = _chain_pieces(links, target, box, 0, box[0])
-    return (feasible & known).any(axis=1)
+    breaks, mids, known = _chain_breaks(links, target, box, 0, box[0])
+    return _decide(links, target, box, 0, mids, known, any_piece=True)
 
 
-def _chain_pieces(links, target, box, joint, window):
-    """Breakpoints of θ_joint in ``window`` and, per piece, whether the others (in ``box``) reach."""
+def _chain_breaks(links, target, box, joint, window):
+    """Sorted breakpoints of θ_joint in ``window``, one angle inside each piece, and which exist."""
     count = links.shape[0]
     lo, hi = float(window[0]), float(window[1])
     if hi - lo > TWO_PI:
@@ -273,22 +275,83 @@ def _chain_pieces(links, target, box, joint, window):
         breaks = breaks[:, np.isfinite(breaks).any(axis=0)]
         mids = 0.5 * (breaks[:, :-1] + breaks[:, 1:])
     known = np.isfinite(mids) & (breaks[:, 1:] >= breaks[:, :-1])
-    rows, cols = np.nonzero(known)
-    rest, moved = held_chain(links[rows], target[rows], joint, mids[rows, cols])
-    # Without limits the shorter chain reaches an annulus: a piece outside it needs no deeper test.
-    lengths = np.abs(rest)
-    outer = lengths.sum(axis=1)
-    inner = np.maximum(0.0, 2 * lengths.max(axis=1, initial=0.0) - outer)
-    distance = np.abs(moved)
-    slack = 1e-12 * (1.0 + outer)
-    possible = (distance <= outer + slack) & (distance >= inner - slack)
-    feasible = np.zeros(mids.shape, dtype=bool)
-    deeper = np.flatnonzero(possible)
+    return breaks, mids, known
+
+
+def _pieces_reached(links, target, box, joint, rows, theta):
+    """(len(rows),) bool: with ``joint`` held at ``theta``, the others (in ``box``) reach ``target``."""
+    out = np.zeros(len(rows), dtype=bool)
+    possible = np.flatnonzero(_in_annulus(links, target, joint, rows, theta))
     smaller = np.delete(box, joint, axis=0)
     # In blocks, so that the pieces of every level never hold more than a few hundred MB at once.
-    for block in np.array_split(deeper, max(1, len(deeper) // _PIECES_AT_ONCE)):
-        feasible[rows[block], cols[block]] = _chain_reach(rest[block], moved[block], smaller)
+    for block in np.array_split(possible, max(1, len(possible) // _PIECES_AT_ONCE)):
+        rest, moved = held_chain(links[rows[block]], target[rows[block]], joint, theta[block])
+        out[block] = _chain_reach(rest, moved, smaller)
+    return out
+
+
+def _chain_pieces(links, target, box, joint, window):
+    """Breakpoints of θ_joint in ``window`` and, per piece, whether the others (in ``box``) reach."""
+    breaks, mids, known = _chain_breaks(links, target, box, joint, window)
+    rows, cols = np.nonzero(known)
+    feasible = np.zeros(mids.shape, dtype=bool)
+    feasible[rows, cols] = _pieces_reached(links, target, box, joint, rows, mids[rows, cols])
     return breaks, feasible, known
+
+
+def _decide(links, target, box, joint, mids, relevant, *, any_piece: bool):
+    """(N,) bool: some relevant piece is feasible (``any_piece``), or every one is (else).
+
+    The same pieces and tests as :func:`_chain_pieces`, but a row stops being tested once its
+    answer is known: the pieces are taken in groups of growing size (1, 2, 4, ... columns), so that
+    most rows are settled by the first few groups with a handful of array passes per level.
+    """
+    count, width = relevant.shape
+    answer = np.full(count, not any_piece)
+    open_ = relevant.any(axis=1)
+    start, size = 0, 1
+    while start < width and open_.any():
+        cols = np.arange(start, min(width, start + size))
+        rows, k = np.nonzero(relevant[:, cols] & open_[:, None])
+        reached = _pieces_reached(links, target, box, joint, rows, mids[rows, cols[k]])
+        settled = rows[reached] if any_piece else rows[~reached]
+        answer[settled] = any_piece
+        open_[settled] = False
+        start, size = start + size, 2 * size
+    return answer
+
+
+def _in_annulus(links, target, joint, rows, theta):
+    """Whether the chain left after holding ``joint`` at ``theta`` could reach without its limits.
+
+    Without limits the shorter chain reaches an annulus: a piece outside it needs no deeper test.
+    Its link lengths and the moved target are found without building the shorter chain (holding
+    a joint turns the links after it, which leaves their lengths; only a merged link changes), from
+    per-point sums and one cosine and sine per piece.
+    """
+    lengths = np.abs(links)
+    c, s = np.cos(theta), np.sin(theta)
+    if joint == 0:
+        # |t - L0 e^{iθ}|² = |t|² + |L0|² - 2 Re(t conj(L0) e^{-iθ}); the other links keep their lengths
+        p = target * np.conj(links[:, 0])
+        square = (np.abs(target) ** 2 + lengths[:, 0] ** 2)[rows] - 2 * (p.real[rows] * c + p.imag[rows] * s)
+        others = lengths[:, 1:]
+        outer = others.sum(axis=1)[rows]
+        inner = np.maximum(0.0, 2 * others.max(axis=1, initial=0.0)[rows] - outer)
+    else:
+        # the merged link |L_{j-1} + L_j e^{iθ}|; the target stays
+        p = links[:, joint - 1] * np.conj(links[:, joint])
+        merged2 = (lengths[:, joint - 1] ** 2 + lengths[:, joint] ** 2)[rows] + 2 * (
+            p.real[rows] * c + p.imag[rows] * s
+        )
+        merged = np.sqrt(np.maximum(merged2, 0.0))
+        others = np.delete(lengths, [joint - 1, joint], axis=1)
+        outer = others.sum(axis=1)[rows] + merged
+        inner = np.maximum(0.0, 2 * np.maximum(others.max(axis=1, initial=0.0)[rows], merged) - outer)
+        square = (np.abs(target) ** 2)[rows]
+    distance = np.sqrt(np.maximum(square, 0.0))
+    slack = 1e-12 * (1.0 + outer)
+    return (distance <= outer + slack) & (distance >= inner - slack)
 
 
 def _without_frozen_joints(links, z, limits, joint):
@@ -347,16 +410,8 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
     """
     limits = limits_array(limits, arm)
     window = limits[joint] if window is None else check_finite_array(window, "window", shape=(2,))
-    if window[1] - window[0] > TWO_PI:
-        window = np.array([window[0], window[0] + TWO_PI])
-    points = check_points(points)
-    z = _as_complex(points)
-    links, z, limits, joint = _without_frozen_joints(arm.links, z, limits, joint)
-    _check_joints(links)
-    # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
-    three = len(links) == 3 and np.isrealobj(links)
+    links, z, limits, joint, window, three, chunk = _projection(arm, points, joint, limits, window)
     kernel = _feasible_chunk if three else _generic_chunk
-    chunk = _CHUNK if three else max(256, _CHUNK >> (2 * max(0, len(links) - 3)))
     parts = [kernel(links, z[s : s + chunk], joint, limits, window) for s in range(0, max(len(z), 1), chunk)]
     if len(z) == 0:
         parts = [(np.zeros((0, 2)), np.zeros((0, 1), bool), np.zeros((0, 1), bool))]
@@ -372,6 +427,44 @@ def feasible_intervals(arm: Arm, points, joint: int, limits, *, window=None) -> 
     feasible = np.concatenate([pad(p[1], False, width - 1) for p in parts])
     known = np.concatenate([pad(p[2], False, width - 1) for p in parts])
     return JointIntervals(breaks, feasible, known, np.asarray(window, dtype=float))
+
+
+def _projection(arm: Arm, points, joint, limits, window):
+    """What projecting on ``joint`` needs: the chain without frozen joints, its 3R-ness, chunk size."""
+    if window[1] - window[0] > TWO_PI:
+        window = np.array([window[0], window[0] + TWO_PI])
+    z = _as_complex(check_points(points))
+    links, z, limits, joint = _without_frozen_joints(arm.links, z, limits, joint)
+    _check_joints(links)
+    # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
+    three = len(links) == 3 and np.isrealobj(links)
+    chunk = _CHUNK if three else max(256, _CHUNK >> (2 * max(0, len(links) - 3)))
+    return links, z, limits, joint, np.asarray(window, dtype=float), three, chunk
+
+
+def _settled(arm: Arm, points, joint: int, limits, *, any_piece: bool):
+    """``feasible_intervals(...).meets`` (``any_piece``) or ``.covers`` over the whole window.
+
+    The same answer, from the same pieces and tests, but each row stops once settled (a W0 point
+    once one piece reaches, a Wi point once one fails).  None for the 3R kernels, which decide
+    every piece at once faster than they could skip any.
+    """
+    links, z, box, joint, window, three, chunk = _projection(arm, points, joint, limits, limits[joint])
+    if three:
+        return None
+    lo, hi = box[joint]
+    out = np.zeros(len(z), dtype=bool)
+    for s in range(0, len(z), chunk):
+        target = z[s : s + chunk]
+        chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(target), len(links))).copy()
+        breaks, mids, known = _chain_breaks(chain, target, box, joint, window)
+        intervals = JointIntervals(breaks, known, known, window)
+        relevant = intervals._relevant(lo, hi, widen_single=any_piece)
+        decided = _decide(chain, target, box, joint, mids, relevant, any_piece=any_piece)
+        if not any_piece:
+            decided &= intervals.inside(lo, hi) & relevant.any(axis=1)
+        out[s : s + chunk] = decided
+    return out
 
 
 def _wi_limits(arm: Arm, limits: np.ndarray, joint: int) -> np.ndarray:
@@ -405,6 +498,9 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
             return np.abs(z) <= 1e-12
         chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(z), len(links))).copy()
         return _chain_reach(chain, z, box)
+    settled = _settled(arm, points, 0, limits, any_piece=True)
+    if settled is not None:
+        return settled
     return feasible_intervals(arm, points, 0, limits).meets(limits[0, 0], limits[0, 1])
 
 
@@ -430,8 +526,11 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
     check_arm(arm)
     limits = limits_array(limits, arm)
     index = check_joint(joint, arm.n) - 1
-    intervals = feasible_intervals(arm, points, index, _wi_limits(arm, limits, index))
-    return intervals.covers(limits[index, 0], limits[index, 1])
+    box = _wi_limits(arm, limits, index)
+    settled = _settled(arm, points, index, box, any_piece=False)
+    if settled is not None:
+        return settled
+    return feasible_intervals(arm, points, index, box).covers(limits[index, 0], limits[index, 1])
 
 
 # --- Several joints locked at once (tolerance k >= 2) --------------------------------------
