@@ -154,6 +154,41 @@ def test_the_generic_engine_agrees_with_the_3r_kernels():
         assert (want == got).all()
 
 
+def test_settling_a_point_early_changes_no_answer():
+    # in_w0 / in_wi / nearest_feasible stop testing a point once its answer is known; they must
+    # give what every piece, all tested, gives (feasible_intervals), frozen joints included.
+    import importlib
+
+    m = importlib.import_module("ftw.membership")
+    sweep = importlib.import_module("ftw.sweep")
+    arm = ftw.Arm.from_degrees(
+        "odd4", [0.5, 0.2, 0.4, 0.3], [-170, -100, -120, -60], [120, 140, 90, 170], [10, 40, -20, 50]
+    )
+    points = np.random.default_rng(4).uniform(-1.4, 1.4, (3000, 2))
+    for dtheta in ([30, 25, 40, 20], [0, 25, 0, 20]):
+        limits = ftw.symmetric_limits(arm, dtheta).array
+        whole = feasible_intervals(arm, points, 0, limits)
+        assert (ftw.in_w0(arm, points, limits) == whole.meets(*limits[0])).all()
+        for j in range(4):
+            box = m._wi_limits(arm, limits, j)
+            want = feasible_intervals(arm, points, j, box).covers(*limits[j])
+            assert (ftw.in_wi(arm, points, limits, j + 1) == want).all()
+        window = np.radians([-50.0, 70.0])
+        near = m.nearest_feasible(arm, points, 0, limits, window=window, centre=np.radians(10))
+        assert np.array_equal(
+            near, feasible_intervals(arm, points, 0, limits, window=window).distance(np.radians(10))
+        )
+    # the sweep's W0 table, filled by blocks where a point's corners agree, equals every entry computed
+    axes = [np.radians([0.0, 20.0])] + [np.radians([0.0, 10.0, 25.0])] * 3
+    table = sweep._w0_table(arm, points[:800], axes)
+    centre = arm.nominal
+    for index in itertools.product(range(3), repeat=3):
+        half = [axes[0][-1]] + [axes[j + 1][k] for j, k in enumerate(index)]
+        box = np.stack([centre - half, centre + half], axis=1)
+        direct = feasible_intervals(arm, points[:800], 0, box).distance(centre[0])
+        assert np.array_equal(table[(slice(None), *index)], direct)
+
+
 def test_a_4r_sweep_equals_its_designs_one_at_a_time():
     arm = ftw.preset("planar4r")
     result = ftw.sweep(arm, [[10, 20], [10, 20], [15], [10, 25]], resolution=50, workers=1)

@@ -57,6 +57,7 @@ __all__ = [
     "limits_array",
     "w0_distance_table",
     "wi_half_widths",
+    "nearest_feasible",
     "explain_point",
     "failure_set",
 ]
@@ -152,17 +153,17 @@ class JointIntervals:
     window: np.ndarray
 
     def _relevant(self, lower, upper, *, widen_single=False):
-        if widen_single:
-            # A single angle meets a feasible piece that ends within rounding of it: a breakpoint
-            # computed 1e-17 rad to the wrong side must not hide a configuration that holds there.
-            lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
-            slack = np.where(upper - lower <= 0, _TOL, 0.0)
-            lower, upper = lower - slack, upper + slack
         start, end = self.breaks[:, :-1], self.breaks[:, 1:]
         lower = np.asarray(lower, dtype=float)[..., None]
         upper = np.asarray(upper, dtype=float)[..., None]
+        single = upper - lower <= 0
+        point = single & (start <= lower) & (lower <= end)
+        if widen_single:
+            # A single angle also meets a piece that ends within rounding of it: a breakpoint
+            # computed 1e-17 rad to the wrong side must not hide a configuration that holds there.
+            slack = np.where(single, _TOL, 0.0)
+            lower, upper = lower - slack, upper + slack
         overlap = np.minimum(end, upper) - np.maximum(start, lower)
-        point = (upper - lower <= 0) & (start <= lower) & (lower <= end)
         return self.known & ((overlap > 0) | point)
 
     def inside(self, lower, upper):
@@ -464,6 +465,51 @@ def _settled(arm: Arm, points, joint: int, limits, *, any_piece: bool):
         if not any_piece:
             decided &= intervals.inside(lo, hi) & relevant.any(axis=1)
         out[s : s + chunk] = decided
+    return out
+
+
+def _nearest(links, target, box, joint, breaks, mids, known, centre):
+    """(N,) distance from ``centre`` to the nearest feasible piece (inf if none), settled early.
+
+    :meth:`JointIntervals.distance` from the same pieces and tests, taken nearest first (in
+    growing groups, as :func:`_decide`): a row stops at the first group with a feasible piece.
+    """
+    start, end = breaks[:, :-1], breaks[:, 1:]
+    gap = np.where(known, np.maximum(np.maximum(start - centre, centre - end), 0.0), np.inf)
+    order = np.argsort(gap, axis=1, kind="stable")
+    gap = np.take_along_axis(gap, order, axis=1)
+    mids = np.take_along_axis(mids, order, axis=1)
+    count, width = gap.shape
+    out = np.full(count, np.inf)
+    open_ = np.isfinite(gap[:, 0]) if width else np.zeros(count, dtype=bool)
+    first, size = 0, 1
+    while first < width and open_.any():
+        cols = np.arange(first, min(width, first + size))
+        rows, k = np.nonzero(np.isfinite(gap[:, cols]) & open_[:, None])
+        reached = _pieces_reached(links, target, box, joint, rows, mids[rows, cols[k]])
+        np.minimum.at(out, rows[reached], gap[rows[reached], cols[k[reached]]])
+        open_[rows[reached]] = False
+        first, size = first + size, 2 * size
+    return out
+
+
+def nearest_feasible(arm: Arm, points, joint: int, limits, *, window, centre: float) -> np.ndarray:
+    """``feasible_intervals(arm, points, joint, limits, window=window).distance(centre)``, faster.
+
+    For arms other than 3R the pieces are tested nearest first and each point stops at its first
+    feasible one (a sweep's W0 table asks this for every combination of the other joints' limits).
+    """
+    limits = limits_array(limits, arm)
+    window = check_finite_array(window, "window", shape=(2,))
+    links, z, box, index, window, three, chunk = _projection(arm, points, joint, limits, window)
+    if three:
+        return feasible_intervals(arm, points, joint, limits, window=window).distance(centre)
+    out = np.empty(len(z))
+    for s in range(0, len(z), chunk):
+        target = z[s : s + chunk]
+        chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(target), len(links))).copy()
+        breaks, mids, known = _chain_breaks(chain, target, box, index, window)
+        out[s : s + chunk] = _nearest(chain, target, box, index, breaks, mids, known, centre)
     return out
 
 

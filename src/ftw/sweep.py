@@ -38,9 +38,9 @@ from ftw.measure import Method
 from ftw.measure.grid import make_grid
 from ftw.membership import (
     failure_set,
-    feasible_intervals,
     in_w0,
     membership,
+    nearest_feasible,
     w0_distance_table,
     wi_half_widths,
     ws_lattice_counts,
@@ -475,20 +475,50 @@ def _set_constraints(arm: Arm, points, axes_radians, failures, first):
 
 
 def _w0_table(arm: Arm, points, axes_radians) -> np.ndarray:
-    """(N, K2, ..., Kn): how far joint 1 must reach for each point to be in W0 (see the 3R table)."""
+    """(N, K2, ..., Kn): how far joint 1 must reach for each point to be in W0 (see the 3R table).
+
+    For n > 3 the entries come from :func:`~ftw.membership.nearest_feasible`, one combination of
+    (Δθ2 ... Δθn) at a time, but not for every point: a larger box of the other joints only adds
+    feasible angles of joint 1, so an entry is non-increasing in each index.  Where a point's
+    entries at the two opposite corners of a block of combinations are equal, every entry of the
+    block is that value; other points are tested on the block's halves, down to single entries.
+    """
     v1, *rest = axes_radians
     if arm.n == 3:
         return w0_distance_table(arm, points, rest[0], rest[1], dtheta1_max=float(v1.max()))
     centre = arm.nominal
     window = np.array([centre[0] - float(v1.max()), centre[0] + float(v1.max())])
-    table = np.empty((len(points), *[len(v) for v in rest]))
-    for index in itertools.product(*[range(len(v)) for v in rest]):
-        box = np.empty((arm.n, 2))
-        box[0] = window
-        for j, k in enumerate(index, start=1):
-            box[j] = [centre[j] - rest[j - 1][k], centre[j] + rest[j - 1][k]]
-        intervals = feasible_intervals(arm, points, 0, box, window=window)
-        table[(slice(None), *index)] = intervals.distance(centre[0])
+    table = np.full((len(points), *[len(v) for v in rest]), np.nan)
+
+    def entry(index, rows):
+        """Fill (and return) table[rows, *index], computing only the entries not yet known."""
+        column = (slice(None), *index)
+        missing = rows[np.isnan(table[column][rows])]
+        if len(missing):
+            box = np.empty((arm.n, 2))
+            box[0] = window
+            for j, k in enumerate(index, start=1):
+                box[j] = [centre[j] - rest[j - 1][k], centre[j] + rest[j - 1][k]]
+            table[(missing, *index)] = nearest_feasible(
+                arm, points[missing], 0, box, window=window, centre=centre[0]
+            )
+        return table[column][rows]
+
+    def block(low, high, rows):
+        at_low, at_high = entry(low, rows), entry(high, rows)
+        same = at_low == at_high
+        span = tuple(slice(a, b + 1) for a, b in zip(low, high, strict=True))
+        table[(rows[same], *span)] = at_low[same].reshape(-1, *[1] * len(low))
+        rows = rows[~same]
+        widths = [b - a for a, b in zip(low, high, strict=True)]
+        if not len(rows) or max(widths) == 0:
+            return
+        axis = int(np.argmax(widths))
+        middle = (low[axis] + high[axis]) // 2
+        block(low, (*high[:axis], middle, *high[axis + 1 :]), rows)
+        block((*low[:axis], middle + 1, *low[axis + 1 :]), high, rows)
+
+    block(tuple(0 for _ in rest), tuple(len(v) - 1 for v in rest), np.arange(len(points)))
     return table
 
 
