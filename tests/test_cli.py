@@ -2,6 +2,7 @@ import json
 
 import pytest
 
+import ftw
 from common import run_cli
 
 
@@ -165,10 +166,30 @@ def test_unresolved_design_says_so_with_status_3(capsys, monkeypatch):
     exact = importlib.import_module("ftw.measure.exact")
     from ftw.boundary import BoundaryError
 
-    def unresolved(*args, **kwargs):
-        raise BoundaryError("W3: the boundary does not close near (1.0, 2.0) m")
+    found = exact._wi_boundary
 
-    monkeypatch.setattr(exact, "exact_boundaries", unresolved)
+    def unresolved(arm, limits, joint):
+        if joint == 3:
+            raise BoundaryError("W3: the boundary does not close near (1.0, 2.0) m")
+        return found(arm, limits, joint)
+
+    monkeypatch.setattr(exact, "_wi_boundary", unresolved)
+    exact._WI_CACHE.clear()
     code, out, err = run(capsys, "area", "--dtheta", "30", "30", "30", "--method", "exact")
-    assert code == 3 and out == "" and "cannot compute exact areas" in err and "Traceback" not in err
+    # what resolves is printed, what does not is named: no number for A3 or AF
+    assert code == 3 and "Traceback" not in err
+    assert "exact areas unresolved for W3, WF: W3: the boundary does not close" in err
+    rows = dict(line.split(None, 1) for line in out.splitlines() if line[:1] == "A")
+    assert rows["A3"].strip() == rows["AF"].strip() == rows["AF/A0"].strip() == "unresolved"
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [30] * 3)
+    assert rows["A0"].strip() == f"{ftw.region_boundary(arm, limits, 'W0').area:.6f}"
+    code, out, err = run(capsys, "area", "--dtheta", "30", "30", "30", "--method", "exact", "--json")
+    assert (
+        code == 3
+        and json.loads(out)["A3"] is None
+        and json.loads(out)["unresolved"]["WF"].startswith("WF needs W3")
+    )
     assert err.count("\n") == 1
+    with pytest.raises(BoundaryError):
+        ftw.exact_areas(arm, limits)

@@ -42,3 +42,22 @@ def test_boundary_figures_are_saved_tight_around_the_drawing(tmp_path):
         # Untrimmed, W_F's wide equal-aspect plot left a third of the page's height blank.
         assert blank_x < 0.06 and blank_y < 0.06, (path.name, blank_x, blank_y)
     assert (tmp_path / "fig6_wf.svg").read_text().startswith("<?xml")
+
+
+def test_region_cells_of_a_4r_arm_are_the_grid_areas_cells():
+    import pytest
+
+    import ftw
+    from ftw.figures import plot_region_cells
+
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    areas = ftw.grid_areas(arm, limits, resolution=60)
+    for region, area in (("WF", areas.AF), ("W0", areas.A0), ("W4", areas.Ai[3])):
+        artists = plot_region_cells(arm, limits, region, resolution=60)
+        drawn = (~np.ma.getmaskarray(artists["image"].get_array())).sum() * (2 * arm.reach / 60) ** 2
+        assert artists["area"] == area and drawn == pytest.approx(area, rel=1e-12)
+        plt.close(artists["ax"].figure)
+    with pytest.raises(ftw.FtwInputError) as info:
+        plot_region_cells(arm, limits, "W5", resolution=20)
+    assert info.value.argument == "region"

@@ -475,10 +475,29 @@ def test_4r_commands_end_to_end(capsys, tmp_path):
     assert code == 0 and all("d4" in row and "A4" in row for row in json.loads(out))
     code, out, _ = run_cli(capsys, "figures", str(sweep), "--out", str(tmp_path / "fig"))
     assert code == 0 and (tmp_path / "fig" / "fig3_tradeoff_normalised.png").exists()
+    from ftw.measure.exact import exact_a0max
+
+    # exact: W0's area and A0max are printed (exact for any n), the post-failure areas are named
+    # unresolved, exit status 3 (never a number that is not exact)
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [20] * 4)
     code, out, err = run_cli(
         capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact"
     )
-    assert code == 3 and "3-joint" in err
+    rows = dict(line.split(None, 1) for line in out.splitlines() if line[:1] == "A")
+    a0 = ftw.region_boundary(arm, limits, "W0").area
+    assert code == 3 and "3-joint" in err and err.count("\n") == 1 and "W1, W2, W3, W4, WF" in err
+    assert rows["A0"].strip() == f"{a0:.6f}" and rows["A0max"].strip() == f"{exact_a0max(arm):.6f}"
+    assert all(rows[k].strip() == "unresolved" for k in ("AF", "A1", "A2", "A3", "A4", "AF/A0"))
+    partial = ftw.exact_areas(arm, limits, partial=True)
+    assert partial.A0 == a0 and math.isnan(partial.AF) and set(partial.details["unresolved"]) >= {"W4", "WF"}
+    code, out, err = run_cli(capsys, "boundary", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--json")
+    assert code == 3 and json.loads(out)["areas"] == {"W0": a0} and "W4" in json.loads(out)["unresolved"]
+    code, out, err = run_cli(
+        capsys, "boundary", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--plot", str(tmp_path / "b")
+    )
+    assert code == 3 and "θ4 (deg)" in out and (tmp_path / "b" / "fig5_w0.png").exists()
+    assert not (tmp_path / "b" / "fig6_wf.png").exists()
 
 
 @pytest.mark.parametrize(

@@ -485,14 +485,18 @@ def _area_table(result: dict) -> str:
     values = [result[k] for k in keys] + ([result["errors"][k] for k in keys] if grid else [])
     width = max([12] + [len(f"{v:.6f}") + 2 for v in values if v is not None and np.isfinite(v)])
     lines.append(f"{'area':<10}{'m^2':>{width}}" + (f"{'± bound':>{width}}" if grid else ""))
+    unresolved = {f"A{name[1:]}" for name in result.get("unresolved", {})}
     for key in keys:
-        row = f"{key:<10}{_number(result[key], width)}"
+        row = f"{key:<10}{' unresolved'.rjust(width) if key in unresolved else _number(result[key], width)}"
         if grid:
             row += _number(result["errors"][key], width)
         lines.append(row)
     lines.append(f"{'A0/A0max':<10}{_number(result['A0_over_A0max'], width)}")
     ratio = result["AF_over_A0"]
-    lines.append(f"{'AF/A0':<10}{_number(ratio, width)}" + ("  (A0 = 0)" if ratio is None else ""))
+    if "AF" in unresolved or "A0" in unresolved:
+        lines.append(f"{'AF/A0':<10}{' unresolved'.rjust(width)}")
+    else:
+        lines.append(f"{'AF/A0':<10}{_number(ratio, width)}" + ("  (A0 = 0)" if ratio is None else ""))
     return "\n".join(lines)
 
 
@@ -527,10 +531,19 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
         raise FtwInputError("gradient", "needs --method exact (grid areas have no exact derivatives)")
     slow = resolution >= 1000 or (arm.tolerate > 1 and resolution >= 100)  # several locks: minutes
     progress = _progress_bar("grid") if method == "grid" and slow else None
-    result = areas(arm, limits, method=method, resolution=resolution, failures=failures, progress=progress)
+    if method == "exact":
+        from ftw.measure.exact import exact_areas
+
+        # What resolves is printed (W0 and A0max for any arm); the rest is named, exit status 3.
+        result = exact_areas(arm, limits, failures=failures, partial=True)
+    else:
+        result = areas(
+            arm, limits, method=method, resolution=resolution, failures=failures, progress=progress
+        )
     out = result.to_dict()
     out.update({"robot": arm.to_dict(), "limits": limits.to_dict(), "failures": list(failures)})
-    if gradient:
+    unresolved = out.get("unresolved", {})
+    if gradient and not unresolved:
         from ftw.measure.gradient import area_gradients
 
         out.update(area_gradients(arm, limits, failures=failures).per_degree())
@@ -538,8 +551,11 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
         click.echo(_json(out, indent=2))
     else:
         click.echo(_area_table(out))
-        if gradient:
+        if gradient and not unresolved:
             click.echo(_gradient_table(out, arm.n))
+    if unresolved:
+        names = ", ".join(unresolved)
+        _fail(f"exact areas unresolved for {names}: {next(iter(unresolved.values()))}", status=3)
 
 
 def _gradient_table(out: dict, n: int) -> str:
@@ -574,10 +590,9 @@ def _angle_cell(arc: dict, joint: int) -> str:
     return "varies"
 
 
-def _boundary_tables(boundaries: dict) -> str:
+def _boundary_tables(boundaries: dict, n: int) -> str:
     lines = []
-    for region in ("W0", "W1", "W2", "W3", "WF"):
-        rows = boundaries[region]
+    for region, rows in boundaries.items():
         title = {
             "W0": "Table II analogue: boundaries of W0",
             "WF": "Table III analogue: boundaries of WF",
@@ -585,10 +600,12 @@ def _boundary_tables(boundaries: dict) -> str:
         area = _number(sum(r["area"] for r in rows), 1).strip()
         lines.append(f"{title} ({_plural(len(rows), 'curve')}, area {area} m^2)")
         lines.append(
-            f"{'curve':<6}{'θ1 (deg)':<22}{'θ2 (deg)':<22}{'θ3 (deg)':<22}{'area m^2':>11}  condition"
+            f"{'curve':<6}"
+            + "".join(f"{f'θ{j} (deg)':<22}" for j in range(1, n + 1))
+            + f"{'area m^2':>11}  condition"
         )
         for row in rows:
-            cells = "".join(f"{_angle_cell(row, j):<22}" for j in (1, 2, 3))
+            cells = "".join(f"{_angle_cell(row, j):<22}" for j in range(1, n + 1))
             lines.append(f"{row['curve']:<6}{cells}{_number(row['area'], 11)}  {row['condition']}")
         lines.append("")
     return "\n".join(lines).rstrip()
@@ -607,8 +624,12 @@ def _boundary_tables(boundaries: dict) -> str:
 )
 @_force_option
 def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
-    """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries)."""
-    from ftw.measure.exact import exact_boundaries
+    """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries).
+
+    For an arm that is not 3R only W0 is exact: it is printed (and drawn), the other regions are
+    named on one line and the exit status is 3.
+    """
+    from ftw.measure.exact import resolved_boundaries
 
     arm = _load_robot(robot, tolerate)
     limits = _load_limits(arm, dtheta, lower, upper)
@@ -616,7 +637,7 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     guard = None
     if plot is not None:
         guard = _plot_guard(plot, ["fig5_w0", "fig6_wf"], [arm.to_dict(), limits.to_dict(), failures], force)
-    parts = exact_boundaries(arm, limits, failures=failures)
+    parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
     out = {name: part.to_list() for name, part in parts.items()}
     if as_json:
         out.update(
@@ -627,21 +648,28 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
                 "areas": {name: part.area for name, part in parts.items()},
             }
         )
+        if unresolved:
+            out["unresolved"] = unresolved
         click.echo(_json(out, indent=2))
     else:
-        click.echo(f"failure set {_set_text(failures)}")
-        click.echo(_boundary_tables(out))
+        click.echo(f"failure set {_set_text(failures, arm.tolerate)}")
+        click.echo(_boundary_tables(out, arm.n))
     if plot is not None:
         import matplotlib.pyplot as plt
 
         from ftw.figures import plot_boundary, save_figure
 
         for name, region in (("fig5_w0", "W0"), ("fig6_wf", "WF")):
+            if region not in parts:
+                continue
             artists = plot_boundary(parts[region])
             artists["ax"].figure.set_size_inches(9, 5.5)
             for path in save_figure(artists["ax"].figure, plot / name, guard=guard):
                 click.echo(f"wrote {path}", err=as_json)
             plt.close(artists["ax"].figure)
+    if unresolved:
+        names = ", ".join(unresolved)
+        _fail(f"exact boundaries unresolved for {names}: {next(iter(unresolved.values()))}", status=3)
 
 
 def _plot_guard(folder, stems, config, force, argument="plot"):

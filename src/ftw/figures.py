@@ -14,6 +14,7 @@ __all__ = [
     "paper_boundary_figures",
     "plot_exact_front",
     "plot_boundary",
+    "plot_region_cells",
     "plot_segment",
     "plot_tradeoff",
     "save_figure",
@@ -234,6 +235,56 @@ def plot_boundary(boundary, *, ax=None, labels: bool = True, title: str | None =
         ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7)
     ax.autoscale_view()
     return {"ax": ax, "fill": fill, "curves": curves, "labels": texts}
+
+
+def plot_region_cells(arm, limits, region: str = "WF", *, resolution: int = 200, ax=None) -> dict:
+    """The grid cells of a region (any arm and tolerance), drawn as an image.
+
+    A region without an exact boundary (WF of an arm that is not 3R) is drawn as
+    ``ftw area --method grid`` counts it.
+
+    Parameters
+    ----------
+    arm, limits
+        As for :func:`ftw.grid_areas`.
+    region : str
+        ``"W0"``, ``"WF"``, ``"W1"`` ... or a failure set's ``"W13"`` (with the arm's tolerance).
+    resolution : int, keyword-only
+        Cells a side.
+
+    Returns
+    -------
+    dict
+        ``ax``, ``image`` (the AxesImage) and ``area`` (m², the cells' count times their area).
+    """
+    from ftw.measure.grid import make_grid
+    from ftw.membership import limits_array, membership
+
+    ax = _axes(ax)
+    grid = make_grid(arm, resolution)
+    member = membership(arm, grid.points, limits_array(limits, arm))
+    masks = {"W0": member.w0, "WF": member.wf}
+    masks.update({f"W{j + 1}": member.wi[j] for j in range(arm.n)})
+    masks.update({"W" + "".join(map(str, joints)): mask for joints, mask in member.ws.items()})
+    if region not in masks:
+        from ftw._validation import FtwInputError
+
+        raise FtwInputError("region", f"expected one of {', '.join(masks)}, got {region!r}")
+    edge = grid.half_width
+    image = ax.imshow(
+        np.ma.masked_where(~grid.image(masks[region]), np.ones((resolution, resolution))),
+        origin="lower",
+        extent=(-edge, edge, -edge, edge),
+        cmap="Oranges",
+        vmin=0,
+        vmax=1.6,
+        interpolation="nearest",
+        alpha=0.8,
+        zorder=1.5,  # above a region's fill (plot_boundary), below its curves
+    )
+    ax.set_aspect("equal")
+    ax.set(xlabel="$x_1$ (m)", ylabel="$x_2$ (m)")
+    return {"ax": ax, "image": image, "area": float(masks[region].sum() * grid.cell_area)}
 
 
 def plot_segment(report, *, ax=None, sweep=None) -> dict:

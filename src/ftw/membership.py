@@ -458,14 +458,19 @@ def _settled(arm: Arm, points, joint: int, limits, *, any_piece: bool):
     for s in range(0, len(z), chunk):
         target = z[s : s + chunk]
         chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(target), len(links))).copy()
-        breaks, mids, known = _chain_breaks(chain, target, box, joint, window)
-        intervals = JointIntervals(breaks, known, known, window)
-        relevant = intervals._relevant(lo, hi, widen_single=any_piece)
-        decided = _decide(chain, target, box, joint, mids, relevant, any_piece=any_piece)
-        if not any_piece:
-            decided &= intervals.inside(lo, hi) & relevant.any(axis=1)
-        out[s : s + chunk] = decided
+        out[s : s + chunk] = _settle(chain, target, box, joint, window, lo, hi, any_piece=any_piece)
     return out
+
+
+def _settle(links, target, box, joint, window, lo, hi, *, any_piece: bool):
+    """``meets(lo, hi)`` (``any_piece``) or ``covers(lo, hi)`` of the projection, settled early."""
+    breaks, mids, known = _chain_breaks(links, target, box, joint, window)
+    intervals = JointIntervals(breaks, known, known, window)
+    relevant = intervals._relevant(lo, hi, widen_single=any_piece)
+    decided = _decide(links, target, box, joint, mids, relevant, any_piece=any_piece)
+    if not any_piece:
+        decided &= intervals.inside(lo, hi) & relevant.any(axis=1)
+    return decided
 
 
 def _nearest(links, target, box, joint, breaks, mids, known, centre):
@@ -645,9 +650,7 @@ def _locks_covered(links, target, box, locks, anchors, step):
     first = locks[0]
     lo, hi = float(box[first, 0]), float(box[first, 1])
     if len(locks) == 1:
-        window = np.array([lo, hi])
-        breaks, feasible, known = _chain_pieces(links, target, box, first, window)
-        return JointIntervals(breaks, feasible, known, window).covers(lo, hi)
+        return _settle(links, target, box, first, np.array([lo, hi]), lo, hi, any_piece=False)
     if count == 0:
         return np.zeros(0, dtype=bool)
     if hi - lo <= 0:
@@ -690,18 +693,34 @@ def _held_angles_covered(links, target, box, locks, anchors, step, angles, *, pe
 
     (N,) bool over rows (every angle passes), or with ``per_angle`` the (N, M) result per angle.
     """
-    rows, cols = np.nonzero(np.isfinite(angles))
-    ok = np.ones(len(rows), dtype=bool)
-    for block in _blocks(np.arange(len(rows)), _PIECES_AT_ONCE):
-        chain, moved, smaller, left = _hold(
-            links[rows[block]], target[rows[block]], box, locks, locks[0], angles[rows[block], cols[block]]
-        )
-        ok[block] = _locks_covered(chain, moved, smaller, left, anchors[1:], step)
+
+    def covered(rows, cols):
+        ok = np.ones(len(rows), dtype=bool)
+        for block in _blocks(np.arange(len(rows)), _PIECES_AT_ONCE):
+            r = rows[block]
+            chain, moved, smaller, left = _hold(
+                links[r], target[r], box, locks, locks[0], angles[r, cols[block]]
+            )
+            ok[block] = _locks_covered(chain, moved, smaller, left, anchors[1:], step)
+        return ok
+
+    finite = np.isfinite(angles)
     if per_angle:
+        rows, cols = np.nonzero(finite)
         out = np.ones(angles.shape, dtype=bool)
-        out[rows, cols] = ok
+        out[rows, cols] = covered(rows, cols)
         return out
-    return np.bincount(rows[~ok], minlength=links.shape[0]) == 0
+    # A row fails at its first angle that fails: the angles are taken in groups of growing size
+    # (as in _decide), and a failed row is not tested further.  Same angles, same answer.
+    out = np.ones(links.shape[0], dtype=bool)
+    first, size = 0, 1
+    while first < angles.shape[1]:
+        group = np.arange(first, min(angles.shape[1], first + size))
+        rows, k = np.nonzero(finite[:, group] & out[:, None])
+        if len(rows):
+            out[rows[~covered(rows, group[k])]] = False
+        first, size = first + size, 2 * size
+    return out
 
 
 def _lock_setup(arm: Arm, points, limits, joints):

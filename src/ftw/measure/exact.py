@@ -9,13 +9,14 @@ loops, holes included (Eq. 8).
 from __future__ import annotations
 
 import collections
+import dataclasses
 
 import numpy as np
 
 from ftw._validation import FtwInputError, check_arm
 from ftw.boundary import Boundary, BoundaryError, region_boundary
 from ftw.measure.result import Areas
-from ftw.membership import failure_set, limits_array
+from ftw.membership import failure_set, limits_array, region_name
 from ftw.robot import Arm
 
 __all__ = [
@@ -24,6 +25,7 @@ __all__ = [
     "exact_areas",
     "exact_areas_many",
     "exact_boundaries",
+    "resolved_boundaries",
     "exact_a0max",
     "curve_a_area",
     "curve_s_area",
@@ -66,6 +68,54 @@ def _wi_boundary(arm: Arm, limits: np.ndarray, joint: int) -> Boundary:
     return found
 
 
+def _post_failure_regions(arm: Arm, failures=None) -> list[str]:
+    """W1 ... Wn, each W_S of the arm's tolerance, and WF."""
+    singles = [f"W{j}" for j in range(1, arm.n + 1)]
+    sets = [region_name(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
+    return [*singles, *sets, "WF"]
+
+
+def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, Boundary], dict[str, str]]:
+    """The exact boundaries that resolve into closed loops, and why each other one does not.
+
+    Returns
+    -------
+    (parts, unresolved)
+        ``parts`` maps region names (``"W0"``, ``"W1"``, ..., ``"WF"``) to their :class:`Boundary`;
+        ``unresolved`` maps each region left out to the reason.  W0 is exact for any arm; the
+        post-failure regions for 3-joint arms (W1-W3 cached by [a_i, ā_i], as a sweep meets each
+        range many times).
+    """
+    check_arm(arm)
+    limits = limits_array(limits, arm)
+    failures = failure_set(arm, failures)
+    parts, unresolved = {}, {}
+
+    def attempt(name, make):
+        try:
+            parts[name] = make()
+        except BoundaryError as error:
+            unresolved[name] = str(error)
+
+    attempt("W0", lambda: region_boundary(arm, limits, "W0"))
+    if arm.n != 3:
+        reason = (
+            f"exact boundaries of the post-failure workspaces are implemented for 3-joint arms; this arm "
+            f"has {arm.n} joints (its W0 and A0max are exact; for the other areas use --method grid, "
+            "ftw.grid_areas)"
+        )
+        unresolved.update(dict.fromkeys(_post_failure_regions(arm, failures), reason))
+        return parts, unresolved
+    for j in (1, 2, 3):
+        attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
+    missing = [name for name in ("W0", "W1", "W2", "W3") if name in unresolved]
+    if missing:
+        unresolved["WF"] = f"WF needs {', '.join(missing)}: {unresolved[missing[0]]}"
+    else:
+        attempt("WF", lambda: region_boundary(arm, limits, "WF", failures=failures, parts=parts))
+    return parts, unresolved
+
+
 def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     """Boundaries of W0, W1, W2, W3 and WF (Tables II-III), each as closed loops of arcs.
 
@@ -75,7 +125,8 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     Raises
     ------
     BoundaryError
-        When a region's boundary cannot be resolved into closed loops.
+        When a region's boundary cannot be resolved into closed loops (any post-failure region of
+        an arm that is not 3R: :func:`resolved_boundaries` gives what does resolve).
     """
     check_arm(arm)
     if arm.n != 3:
@@ -84,15 +135,13 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
             f"has {arm.n} joints (its W0 and A0max are exact: ftw.region_boundary(arm, limits, 'W0'); "
             "for the other areas use ftw area --method grid)"
         )
-    limits = limits_array(limits, arm)
-    failures = failure_set(arm, failures)
-    parts = {"W0": region_boundary(arm, limits, "W0")}
-    parts.update({f"W{j}": _wi_boundary(arm, limits, j) for j in (1, 2, 3)})
-    parts["WF"] = region_boundary(arm, limits, "WF", failures=failures, parts=parts)
+    parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
+    if unresolved:
+        raise BoundaryError(next(iter(unresolved.values())))
     return parts
 
 
-def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True) -> Areas:
+def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, partial: bool = False) -> Areas:
     """A0, AF, A1-A3 and A0max from the exact boundaries (Eqs. 8-13).
 
     Parameters
@@ -102,6 +151,15 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True) -> 
     failures : sequence of int, optional, keyword-only
     boundaries : bool, keyword-only
         Include the boundary arcs (as JSON-ready lists) in ``details["boundary"]``.
+    partial : bool, keyword-only
+        Return what resolves instead of raising: the areas of regions left unresolved are NaN and
+        ``details["unresolved"]`` (present only then) maps each to the reason (for an arm that is
+        not 3R, A0 and A0max are exact and every post-failure area is NaN).
+
+    Raises
+    ------
+    BoundaryError
+        Without ``partial``, when a region's boundary cannot be resolved (never a wrong number).
 
     Examples
     --------
@@ -110,33 +168,50 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True) -> 
     >>> areas = exact_areas(arm, symmetric_limits(arm, [24.4, 45.1, 40.9]))
     >>> round(areas.A0, 4), round(areas.AF, 4)
     (0.9932, 0.2223)
+    >>> four = preset("planar4r")
+    >>> some = exact_areas(four, symmetric_limits(four, [20] * 4), partial=True)
+    >>> round(some.A0, 6), some.AF, sorted(some.details["unresolved"])[:2]
+    (0.609269, nan, ['W1', 'W2'])
     """
-    parts = exact_boundaries(arm, limits, failures=failures)
-    return areas_from_boundaries(arm, parts, boundaries=boundaries)
+    if not partial:
+        parts = exact_boundaries(arm, limits, failures=failures)
+        return areas_from_boundaries(arm, parts, boundaries=boundaries)
+    parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
+    result = areas_from_boundaries(arm, parts, boundaries=boundaries, failures=failures)
+    if not unresolved:
+        return result
+    return dataclasses.replace(result, details={**result.details, "unresolved": unresolved})
 
 
-def areas_from_boundaries(arm: Arm, parts: dict, *, boundaries: bool = False) -> Areas:
+def areas_from_boundaries(arm: Arm, parts: dict, *, boundaries: bool = False, failures=None) -> Areas:
     """The :class:`Areas` of boundaries found by :func:`exact_boundaries` (what exact_areas returns).
 
-    For a caller that draws the boundaries too (the explorer): one computation, both results.
+    For a caller that draws the boundaries too (the explorer): one computation, both results.  A
+    region missing from ``parts`` (unresolved) has a NaN area.
     """
     details = {}
     if boundaries:
         details["boundary"] = {name: part.to_list() for name, part in parts.items()}
-    zero = dict.fromkeys(("A0", "AF", "A0max", "A1", "A2", "A3"), 0.0)
-    a0, af = parts["W0"].area, parts["WF"].area
+
+    def area(name):
+        return parts[name].area if name in parts else float("nan")
+
+    a0, af = area("W0"), area("WF")
     if abs(af - a0) <= _SAME_AREA * max(1.0, a0):
         # WF = W0 (no failure costs any of W0), summed over other pieces: without this, AF/A0 of
         # such designs is 1 ± 1e-16 and rounding decides which of them the Pareto front keeps.
         af = a0
+    names = _post_failure_regions(arm, failures)
+    sets = {f"A{name[1:]}": area(name) for name in names[arm.n : -1]}
     return Areas(
         A0=a0,
         AF=af,
         A0max=exact_a0max(arm),
-        Ai=(parts["W1"].area, parts["W2"].area, parts["W3"].area),
+        Ai=tuple(area(f"W{j}") for j in range(1, arm.n + 1)),
         method="exact",
-        errors=zero,
+        errors=dict.fromkeys(("A0", "AF", "A0max", *[f"A{name[1:]}" for name in names[:-1]]), 0.0),
         details=details,
+        sets=sets,
     )
 
 
