@@ -1,8 +1,8 @@
 """Speed of ftw's main jobs, printed as seconds and as ratios to baselines run in the same process.
 
 Run:  python benchmarks/bench.py            (all)
-      python benchmarks/bench.py grid       (only the grid figures; also: exact, nr, gradient, explore,
-                                             cluster)
+      python benchmarks/bench.py grid       (only the grid figures; also: exact, nr, nr-large, tolerate,
+                                             gradient, explore, cluster)
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def exact_benchmarks(one_400=None):
     )
 
 
-def nr_benchmarks():
+def nr_benchmarks(large=False):
     """4R and 5R arms beside the 3R arm, in the same process (targets of the planar-nR issue)."""
     three = ftw.preset("pa10")
     four = ftw.preset("planar4r")
@@ -95,14 +95,25 @@ def nr_benchmarks():
         )
     t5, _ = timed(lambda: ftw.grid_areas(five, ftw.symmetric_limits(five, [20] * 5), resolution=100))
     print(f"nR: one 5R design, resolution 100                         {t5:8.2f} s")
-    # 4^4 = 256 designs (the issue's 10^4 would take ~16x as long: the W0 table loops over the
-    # (Δθ2, Δθ3, Δθ4) combinations, 1,000 there against 64 here).
-    lattice = Lattice.from_range([5] * 4, [50] * 4, 15)
+    # 4^4 = 256 designs; the issue's 10^4 (10 values a joint) with "nr-large" (about 100 s).
+    lattices = [Lattice.from_range([5] * 4, [50] * 4, 15)]
+    if large:
+        lattices.append(Lattice.from_range([5] * 4, [50] * 4, 5))
     one_200, _ = timed(lambda: ftw.grid_areas(four, ftw.symmetric_limits(four, [20] * 4), resolution=200))
-    sweep_200, result = timed(lambda: ftw.sweep(four, lattice, resolution=200))
+    for lattice in lattices:
+        sweep_200, result = timed(lambda lattice=lattice: ftw.sweep(four, lattice, resolution=200))
+        print(
+            f"nR: 4R sweep, {len(result.designs)} designs, resolution 200      {sweep_200:8.2f} s"
+            f"  = {sweep_200 / one_200:5.2f} x one 4R design  (target <= 10)"
+        )
+    # Exact A0 (W0's boundary), the 3R arm beside the 4R one.
+    t3, _ = timed(
+        lambda: ftw.region_boundary(three, ftw.symmetric_limits(three, [24.4, 45.1, 40.9]), "W0"), 5
+    )
+    t4, _ = timed(lambda: ftw.region_boundary(four, ftw.symmetric_limits(four, [20] * 4), "W0"), 5)
     print(
-        f"nR: 4R sweep, {len(result.designs)} designs, resolution 200      {sweep_200:8.2f} s"
-        f"  = {sweep_200 / one_200:5.2f} x one 4R design  (target <= 10)"
+        f"nR: exact A0 of one 4R design                         {t4 * 1000:8.1f} ms"
+        f"  = {t4 / t3:5.2f} x the 3R design  (target <= 50 ms)"
     )
 
 
@@ -216,8 +227,8 @@ def main(argv):
     one_400 = grid_benchmarks() if "grid" in which else None
     if "exact" in which:
         exact_benchmarks(one_400)
-    if "nr" in which:
-        nr_benchmarks()
+    if "nr" in which or "nr-large" in which:
+        nr_benchmarks(large="nr-large" in which)
     if "tolerate" in which:
         tolerance_benchmarks()
     if "cluster" in which or not argv:
