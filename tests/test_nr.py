@@ -189,6 +189,50 @@ def test_settling_a_point_early_changes_no_answer():
         assert np.array_equal(table[(slice(None), *index)], direct)
 
 
+@settings(max_examples=15)
+@given(
+    links=st.lists(st.floats(0.1, 0.6), min_size=4, max_size=5),
+    lower=st.lists(st.sampled_from([-180.0, -150.0, -90.0, -30.0, 0.0]), min_size=5, max_size=5),
+    upper=st.lists(st.sampled_from([0.0, 20.0, 90.0, 150.0, 180.0, math.inf]), min_size=5, max_size=5),
+    widths=st.lists(st.sampled_from([0.0, 3.0, 20.0, 45.0]), min_size=5, max_size=5),
+    seed=st.integers(0, 1000),
+)
+def test_settling_early_changes_no_answer_on_random_arms(links, lower, upper, widths, seed):
+    # Joints with ±inf or zero-width physical ranges, zero and wide artificial ranges, random points:
+    # the settled tests equal every piece tested.
+    import importlib
+
+    m = importlib.import_module("ftw.membership")
+    n = len(links)
+    low = [-math.inf if u == math.inf else lo for lo, u in zip(lower, upper, strict=False)][:n]
+    nominal = [
+        0.0 if lo == 0 == u else (max(lo, -170.0) + min(u, 170.0)) / 2
+        for lo, u in zip(low, upper[:n], strict=True)
+    ]
+    arm = ftw.Arm.from_degrees("r", links, low, upper[:n], nominal)
+    half = np.array(widths[:n])
+    limits = np.radians(
+        np.stack(
+            [np.maximum(low, np.array(nominal) - half), np.minimum(upper[:n], np.array(nominal) + half)], 1
+        )
+    )
+    reach = sum(links)
+    points = np.random.default_rng(seed).uniform(-reach, reach, (300, 2))
+    points[0] = [reach, 0.0]  # full reach: a tangency
+    if (limits[:, 1] > limits[:, 0]).all():
+        assert (
+            ftw.in_w0(arm, points, limits) == feasible_intervals(arm, points, 0, limits).meets(*limits[0])
+        ).all()
+    for j in range(n):
+        box = m._wi_limits(arm, limits, j)
+        want = feasible_intervals(arm, points, j, box).covers(*limits[j])
+        assert (ftw.in_wi(arm, points, limits, j + 1) == want).all()
+    window = limits[0] if limits[0, 1] > limits[0, 0] else limits[0] + [-0.2, 0.2]
+    centre = float(np.clip(arm.nominal[0], *window))
+    near = m.nearest_feasible(arm, points, 0, limits, window=window, centre=centre)
+    assert np.array_equal(near, feasible_intervals(arm, points, 0, limits, window=window).distance(centre))
+
+
 def test_a_4r_sweep_equals_its_designs_one_at_a_time():
     arm = ftw.preset("planar4r")
     result = ftw.sweep(arm, [[10, 20], [10, 20], [15], [10, 25]], resolution=50, workers=1)
