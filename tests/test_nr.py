@@ -183,6 +183,8 @@ def test_settling_a_point_early_changes_no_answer():
     table = sweep._w0_table(arm, points[:800], axes)
     centre = arm.nominal
     for index in itertools.product(range(3), repeat=3):
+        if sum(k > 0 for k in index) < 2:
+            continue  # one other joint moving: isolated angles, solved in closed form (next test)
         half = [axes[0][-1]] + [axes[j + 1][k] for j, k in enumerate(index)]
         box = np.stack([centre - half, centre + half], axis=1)
         direct = feasible_intervals(arm, points[:800], 0, box).distance(centre[0])
@@ -240,6 +242,25 @@ def test_a_4r_sweep_equals_its_designs_one_at_a_time():
     for k in (0, 3, 7):
         one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=50)
         assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
+
+
+def test_a_4r_sweep_with_two_zero_ranges_equals_its_designs():
+    # Δθ2 = Δθ3 = 0: one other joint moves, so the feasible angles of joint 1 are isolated (the
+    # sweep's W0 table found none: A0 = 0 against 0.037 m² for the design on its own).
+    arm = ftw.preset("planar4r")
+    result = ftw.sweep(arm, [[10, 20], [0], [0], [10]], resolution=60, workers=1)
+    for k in range(len(result.designs)):
+        one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=60)
+        assert one.A0 > 0.03 and result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
+
+
+def test_a_point_reached_at_one_isolated_angle_is_in_w0():
+    # (1.4, 0) is reached by planar4r only with every joint at 0: a single θ1 (a tangency).
+    arm = ftw.preset("planar4r")
+    assert ftw.in_w0(arm, [[1.4, 0.0]], arm.physical)[0] and ftw.in_w0(PA10, [[1.4, 0.0]], PA10.physical)[0]
+    q = np.random.default_rng(2).uniform(-np.pi * 5 / 6, np.pi * 5 / 6, 500)
+    ends = np.stack([np.cos(q), np.sin(q)], axis=1) * 1.4  # θ1 = q, the others 0: at full reach
+    assert ftw.in_w0(arm, ends, arm.physical).all()
 
 
 def random_design(links, widths, grow, tolerate=1):

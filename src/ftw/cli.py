@@ -491,7 +491,10 @@ def _area_table(result: dict) -> str:
         if grid:
             row += _number(result["errors"][key], width)
         lines.append(row)
-    lines.append(f"{'A0/A0max':<10}{_number(result['A0_over_A0max'], width)}")
+    if "A0" in unresolved:
+        lines.append(f"{'A0/A0max':<10}{' unresolved'.rjust(width)}")
+    else:
+        lines.append(f"{'A0/A0max':<10}{_number(result['A0_over_A0max'], width)}")
     ratio = result["AF_over_A0"]
     if "AF" in unresolved or "A0" in unresolved:
         lines.append(f"{'AF/A0':<10}{' unresolved'.rjust(width)}")
@@ -555,7 +558,8 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
             click.echo(_gradient_table(out, arm.n))
     if unresolved:
         names = ", ".join(unresolved)
-        _fail(f"exact areas unresolved for {names}: {next(iter(unresolved.values()))}", status=3)
+        skipped = " (no --gradient without them)" if gradient else ""
+        _fail(f"exact areas unresolved for {names}{skipped}: {next(iter(unresolved.values()))}", status=3)
 
 
 def _gradient_table(out: dict, n: int) -> str:
@@ -635,8 +639,10 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     guard = None
-    if plot is not None:
+    if plot is not None and arm.n == 3:
         guard = _plot_guard(plot, ["fig5_w0", "fig6_wf"], [arm.to_dict(), limits.to_dict(), failures], force)
+    elif plot is not None:  # only W0 is exact, only its figure is written
+        guard = _plot_guard(plot, ["fig5_w0"], [arm.to_dict(), limits.to_dict(), failures], force)
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
     out = {name: part.to_list() for name, part in parts.items()}
     if as_json:

@@ -159,8 +159,11 @@ class JointIntervals:
         single = upper - lower <= 0
         point = single & (start <= lower) & (lower <= end)
         if widen_single:
-            # A single angle also meets a piece that ends within rounding of it: a breakpoint
-            # computed 1e-17 rad to the wrong side must not hide a configuration that holds there.
+            # For `meets`: a single angle also meets a piece that ends within rounding of it (a
+            # breakpoint computed 1e-17 rad to the wrong side must not hide a configuration that
+            # holds there), and a piece of zero length inside [lower, upper] counts: where a point
+            # is reached at one isolated angle (a tangency, e.g. at full reach) it is reached.
+            point |= (end <= start) & (lower <= start) & (start <= upper)
             slack = np.where(single, _TOL, 0.0)
             lower, upper = lower - slack, upper + slack
         overlap = np.minimum(end, upper) - np.maximum(start, lower)
@@ -300,25 +303,38 @@ def _chain_pieces(links, target, box, joint, window):
     return breaks, feasible, known
 
 
+def _groups(width: int):
+    """Column indices 0..width-1 in groups of growing size (1, 2, 4, ...).
+
+    A row settled by an early group skips the rest: most rows are settled by the first few groups,
+    with a handful of array passes per level instead of one per column.
+    """
+    start, size = 0, 1
+    while start < width:
+        yield np.arange(start, min(width, start + size))
+        start, size = start + size, 2 * size
+
+
+def _chains(links, count: int) -> np.ndarray:
+    """One writable copy of the (real or complex) links per row: the chains of ``count`` points."""
+    return np.broadcast_to(np.asarray(links, dtype=complex), (count, len(links))).copy()
+
+
 def _decide(links, target, box, joint, mids, relevant, *, any_piece: bool):
     """(N,) bool: some relevant piece is feasible (``any_piece``), or every one is (else).
 
     The same pieces and tests as :func:`_chain_pieces`, but a row stops being tested once its
-    answer is known: the pieces are taken in groups of growing size (1, 2, 4, ... columns), so that
-    most rows are settled by the first few groups with a handful of array passes per level.
+    answer is known (pieces taken in :func:`_groups`).
     """
     count, width = relevant.shape
     answer = np.full(count, not any_piece)
     open_ = relevant.any(axis=1)
-    start, size = 0, 1
-    while start < width and open_.any():
-        cols = np.arange(start, min(width, start + size))
+    for cols in _groups(width):
         rows, k = np.nonzero(relevant[:, cols] & open_[:, None])
         reached = _pieces_reached(links, target, box, joint, rows, mids[rows, cols[k]])
         settled = rows[reached] if any_piece else rows[~reached]
         answer[settled] = any_piece
         open_[settled] = False
-        start, size = start + size, 2 * size
     return answer
 
 
@@ -326,31 +342,23 @@ def _in_annulus(links, target, joint, rows, theta):
     """Whether the chain left after holding ``joint`` at ``theta`` could reach without its limits.
 
     Without limits the shorter chain reaches an annulus: a piece outside it needs no deeper test.
-    Its link lengths and the moved target are found without building the shorter chain (holding
-    a joint turns the links after it, which leaves their lengths; only a merged link changes), from
-    per-point sums and one cosine and sine per piece.
+    The moved target (joint 0 held) or the merged link (another joint held) is computed as
+    :func:`~ftw.kinematics.held_chain` computes it; the other links keep their lengths, taken
+    once per point.  (Expanding |a - b e^{iθ}|² instead lost ~1e-8 m to cancellation.)
     """
     lengths = np.abs(links)
-    c, s = np.cos(theta), np.sin(theta)
+    turn = np.exp(1j * theta)
     if joint == 0:
-        # |t - L0 e^{iθ}|² = |t|² + |L0|² - 2 Re(t conj(L0) e^{-iθ}); the other links keep their lengths
-        p = target * np.conj(links[:, 0])
-        square = (np.abs(target) ** 2 + lengths[:, 0] ** 2)[rows] - 2 * (p.real[rows] * c + p.imag[rows] * s)
+        distance = np.abs(target[rows] - links[rows, 0] * turn)
         others = lengths[:, 1:]
         outer = others.sum(axis=1)[rows]
         inner = np.maximum(0.0, 2 * others.max(axis=1, initial=0.0)[rows] - outer)
     else:
-        # the merged link |L_{j-1} + L_j e^{iθ}|; the target stays
-        p = links[:, joint - 1] * np.conj(links[:, joint])
-        merged2 = (lengths[:, joint - 1] ** 2 + lengths[:, joint] ** 2)[rows] + 2 * (
-            p.real[rows] * c + p.imag[rows] * s
-        )
-        merged = np.sqrt(np.maximum(merged2, 0.0))
+        merged = np.abs(links[rows, joint - 1] + links[rows, joint] * turn)
         others = np.delete(lengths, [joint - 1, joint], axis=1)
         outer = others.sum(axis=1)[rows] + merged
         inner = np.maximum(0.0, 2 * np.maximum(others.max(axis=1, initial=0.0)[rows], merged) - outer)
-        square = (np.abs(target) ** 2)[rows]
-    distance = np.sqrt(np.maximum(square, 0.0))
+        distance = np.abs(target[rows])
     slack = 1e-12 * (1.0 + outer)
     return (distance <= outer + slack) & (distance >= inner - slack)
 
@@ -386,7 +394,7 @@ def _check_joints(links) -> None:
 
 
 def _generic_chunk(links, z, joint, limits, window):
-    chain = np.broadcast_to(np.asarray(links, dtype=complex), (z.shape[0], len(links))).copy()
+    chain = _chains(links, z.shape[0])
     return _chain_pieces(chain, z, limits, joint, window)
 
 
@@ -457,7 +465,7 @@ def _settled(arm: Arm, points, joint: int, limits, *, any_piece: bool):
     out = np.zeros(len(z), dtype=bool)
     for s in range(0, len(z), chunk):
         target = z[s : s + chunk]
-        chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(target), len(links))).copy()
+        chain = _chains(links, len(target))
         out[s : s + chunk] = _settle(chain, target, box, joint, window, lo, hi, any_piece=any_piece)
     return out
 
@@ -487,14 +495,28 @@ def _nearest(links, target, box, joint, breaks, mids, known, centre):
     count, width = gap.shape
     out = np.full(count, np.inf)
     open_ = np.isfinite(gap[:, 0]) if width else np.zeros(count, dtype=bool)
-    first, size = 0, 1
-    while first < width and open_.any():
-        cols = np.arange(first, min(width, first + size))
+    for cols in _groups(width):
         rows, k = np.nonzero(np.isfinite(gap[:, cols]) & open_[:, None])
         reached = _pieces_reached(links, target, box, joint, rows, mids[rows, cols[k]])
         np.minimum.at(out, rows[reached], gap[rows[reached], cols[k[reached]]])
         open_[rows[reached]] = False
-        first, size = first + size, 2 * size
+    return out
+
+
+def _two_link_nearest(links, z, box, index, window, centre):
+    """:func:`nearest_feasible` when one other joint moves: the feasible angles are isolated.
+
+    (Cut into pieces, no angle inside a piece would find them, and a sweep's W0 table with every
+    other Δθ but one 0 came out empty.)  Both closed-form solutions are taken instead.
+    """
+    chain = _chains(links, len(z))
+    lo, hi = window
+    out = np.full(len(z), np.inf)
+    for qa, qb in two_link_chain_angles(chain[:, 0], chain[:, 1], z):
+        mine, other = (qa, qb) if index == 0 else (qb, qa)
+        angle = lo - _TOL + _turns(mine - (lo - _TOL))  # into the window, if it is there
+        ok = np.isfinite(qb) & _inside(other, *box[1 - index]) & (angle <= hi + _TOL)
+        out = np.where(ok, np.minimum(out, np.abs(angle - centre)), out)
     return out
 
 
@@ -509,10 +531,12 @@ def nearest_feasible(arm: Arm, points, joint: int, limits, *, window, centre: fl
     links, z, box, index, window, three, chunk = _projection(arm, points, joint, limits, window)
     if three:
         return feasible_intervals(arm, points, joint, limits, window=window).distance(centre)
+    if len(links) == 2:
+        return _two_link_nearest(links, z, box, index, window, centre)
     out = np.empty(len(z))
     for s in range(0, len(z), chunk):
         target = z[s : s + chunk]
-        chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(target), len(links))).copy()
+        chain = _chains(links, len(target))
         breaks, mids, known = _chain_breaks(chain, target, box, index, window)
         out[s : s + chunk] = _nearest(chain, target, box, index, breaks, mids, known, centre)
     return out
@@ -547,7 +571,7 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
         _check_joints(links)
         if len(box) == 0:
             return np.abs(z) <= 1e-12
-        chain = np.broadcast_to(np.asarray(links, dtype=complex), (len(z), len(links))).copy()
+        chain = _chains(links, len(z))
         return _chain_reach(chain, z, box)
     settled = _settled(arm, points, 0, limits, any_piece=True)
     if settled is not None:
@@ -713,13 +737,10 @@ def _held_angles_covered(links, target, box, locks, anchors, step, angles, *, pe
     # A row fails at its first angle that fails: the angles are taken in groups of growing size
     # (as in _decide), and a failed row is not tested further.  Same angles, same answer.
     out = np.ones(links.shape[0], dtype=bool)
-    first, size = 0, 1
-    while first < angles.shape[1]:
-        group = np.arange(first, min(angles.shape[1], first + size))
+    for group in _groups(angles.shape[1]):
         rows, k = np.nonzero(finite[:, group] & out[:, None])
         if len(rows):
             out[rows[~covered(rows, group[k])]] = False
-        first, size = first + size, 2 * size
     return out
 
 

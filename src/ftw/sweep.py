@@ -403,6 +403,10 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
     n = arm.n
     if len(axes_radians) != n:
         raise FtwInputError("axes_radians", f"give one axis per joint ({n}), got {len(axes_radians)}")
+    axes_radians = [np.asarray(axis, dtype=float) for axis in axes_radians]
+    if any(len(axis) == 0 or (np.diff(axis) <= 0).any() for axis in axes_radians):
+        # the run counting (and the W0 table's blocks) read an index as an order of values
+        raise FtwInputError("axes_radians", "each axis must hold increasing values (as Lattice makes them)")
     sizes = [len(axis) for axis in axes_radians]
     n1, rest = sizes[0], sizes[1:]
     table = _w0_table(arm, points, axes_radians)  # (N, K2, ..., Kn)

@@ -75,6 +75,14 @@ def _post_failure_regions(arm: Arm, failures=None) -> list[str]:
     return [*singles, *sets, "WF"]
 
 
+def _only_w0(arm: Arm) -> str:
+    return (
+        f"exact boundaries of the post-failure workspaces are implemented for 3-joint arms; this arm "
+        f"has {arm.n} joints (its W0 and A0max are exact: ftw.region_boundary(arm, limits, 'W0'); for the "
+        "other areas use --method grid, ftw.grid_areas)"
+    )
+
+
 def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, Boundary], dict[str, str]]:
     """The exact boundaries that resolve into closed loops, and why each other one does not.
 
@@ -99,16 +107,11 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
 
     attempt("W0", lambda: region_boundary(arm, limits, "W0"))
     if arm.n != 3:
-        reason = (
-            f"exact boundaries of the post-failure workspaces are implemented for 3-joint arms; this arm "
-            f"has {arm.n} joints (its W0 and A0max are exact; for the other areas use --method grid, "
-            "ftw.grid_areas)"
-        )
-        unresolved.update(dict.fromkeys(_post_failure_regions(arm, failures), reason))
+        unresolved.update(dict.fromkeys(_post_failure_regions(arm, failures), _only_w0(arm)))
         return parts, unresolved
     for j in (1, 2, 3):
         attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
-    missing = [name for name in ("W0", "W1", "W2", "W3") if name in unresolved]
+    missing = [name for name in ("W0", *[f"W{j}" for j in failures]) if name in unresolved]
     if missing:
         unresolved["WF"] = f"WF needs {', '.join(missing)}: {unresolved[missing[0]]}"
     else:
@@ -130,11 +133,7 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     """
     check_arm(arm)
     if arm.n != 3:
-        raise BoundaryError(
-            f"exact boundaries of the post-failure workspaces are implemented for 3-joint arms; this arm "
-            f"has {arm.n} joints (its W0 and A0max are exact: ftw.region_boundary(arm, limits, 'W0'); "
-            "for the other areas use ftw area --method grid)"
-        )
+        raise BoundaryError(_only_w0(arm))
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
     if unresolved:
         raise BoundaryError(next(iter(unresolved.values())))
@@ -202,6 +201,7 @@ def areas_from_boundaries(arm: Arm, parts: dict, *, boundaries: bool = False, fa
         # such designs is 1 ± 1e-16 and rounding decides which of them the Pareto front keeps.
         af = a0
     names = _post_failure_regions(arm, failures)
+    keys = ("A0", "AF", "A0max", *[f"A{name[1:]}" for name in names[:-1]])
     sets = {f"A{name[1:]}": area(name) for name in names[arm.n : -1]}
     return Areas(
         A0=a0,
@@ -209,7 +209,8 @@ def areas_from_boundaries(arm: Arm, parts: dict, *, boundaries: bool = False, fa
         A0max=exact_a0max(arm),
         Ai=tuple(area(f"W{j}") for j in range(1, arm.n + 1)),
         method="exact",
-        errors=dict.fromkeys(("A0", "AF", "A0max", *[f"A{name[1:]}" for name in names[:-1]]), 0.0),
+        # an exact area has no error; an unresolved one has none to give (null in JSON)
+        errors={key: 0.0 if key == "A0max" or f"W{key[1:]}" in parts else float("nan") for key in keys},
         details=details,
         sets=sets,
     )
