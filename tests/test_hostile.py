@@ -978,3 +978,19 @@ def test_fuzz_helpers_write_valid_toml():
     )
     data = tomllib.loads(text)
     assert math.isnan(data["a"][0]) and data["a"][1] == -math.inf and data["b"] == {"c": 1}
+
+
+def test_odd_output_names_of_figures_and_files(capsys, tmp_path):
+    # a folder name too long for the file system, and a file option ending in "/" (Path() would
+    # drop the slash and write a file named like the folder)
+    long = str(tmp_path / ("x" * 300))
+    run = run_inprocess(capsys, "boundary", "--robot", "pa10", "--dtheta", "20", "20", "20", "--plot", long)
+    assert "too long" in assert_user_error(run, "--plot")
+    folder = str(tmp_path / "dir2") + "/"
+    run = run_inprocess(capsys, "sweep", "--robot", "pa10", "--resolution", "20", "--out", folder)
+    assert "names a folder" in assert_user_error(run, "--out")
+    assert not (tmp_path / "dir2").exists()
+    with pytest.raises(ftw.FtwInputError) as info:
+        arm = ftw.preset("planar4r")
+        ftw.in_ws(arm, [[0.5, 0.9]], ftw.symmetric_limits(arm, [20] * 4), [1, 1])
+    assert info.value.argument == "joints"

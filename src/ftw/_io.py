@@ -103,6 +103,8 @@ def check_output_path(path, argument: str) -> Path:
     text = os.fspath(path) if path is not None else ""
     if not text.strip():
         raise FtwInputError(argument, "expected a file name, got an empty path")
+    if text.endswith(os.sep):
+        raise FtwInputError(argument, f"{text} names a folder; give a file name (such as {text}out.csv)")
     path = Path(os.path.realpath(text))
     # room for the ".partial" journal folder and the ".json" twin beside a sweep's CSV
     _check_name_length(path, argument, extra=len(".partial"))
@@ -128,12 +130,17 @@ def check_output_folder(folder, argument: str) -> Path:
     if not text.strip():
         raise FtwInputError(argument, "expected a folder, got an empty path")
     path = Path(os.path.realpath(text))
+    # the figures inside get names of their own (fig5_w0.png ...): room for the longest
+    _check_name_length(path, argument)
+    _check_name_length(path / "fig7_exact_front.png", argument)
     if path.exists() and not path.is_dir():
         raise FtwInputError(argument, f"{text} is a file, not a folder")
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise FtwInputError(argument, f"cannot create {text}: {parent} is a file, not a folder")
+    for existing in [path, *path.parents]:
+        if existing.exists():
+            if not existing.is_dir():
+                raise FtwInputError(argument, f"cannot create {text}: {existing} is a file, not a folder")
+            if not os.access(existing, os.W_OK | os.X_OK):
+                raise FtwInputError(argument, f"cannot write into {text}: permission denied in {existing}")
             break
     return path
 

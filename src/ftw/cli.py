@@ -64,6 +64,11 @@ def _nonempty(ctx, param, value):
     """Refuse an empty path at once (click would turn it into '.')."""
     if value is not None and not str(value).strip():
         raise FtwInputError(param.name, "expected a path, got an empty string")
+    if value is not None and str(value).endswith(os.sep) and isinstance(param.type, click.Path):
+        if not param.type.dir_okay:  # Path() would drop the slash and write a file of that name
+            raise FtwInputError(
+                param.name, f"{value} names a folder; give a file name (such as {value}out.csv)"
+            )
     return None if value is None else Path(value)
 
 
@@ -618,7 +623,12 @@ def _boundary_tables(boundaries: dict, n: int) -> str:
 @cli.command()
 @_robot_options
 @_limit_options
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object with lists W0, W1, W2, W3, WF.")
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="Print one JSON object with lists W0, W1, W2, W3, WF (W0 only for an arm that is not 3R).",
+)
 @click.option(
     "--plot",
     type=click.Path(file_okay=False),

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -444,7 +445,7 @@ def _projection(arm: Arm, points, joint, limits, window):
         window = np.array([window[0], window[0] + TWO_PI])
     z = _as_complex(check_points(points))
     links, z, limits, joint = _without_frozen_joints(arm.links, z, limits, joint)
-    _check_joints(links)
+    _check_joints(links[1:] if window[1] - window[0] <= 0 else links)  # a held joint does not move
     # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
     three = len(links) == 3 and np.isrealobj(links)
     chunk = _CHUNK if three else max(256, _CHUNK >> (2 * max(0, len(links) - 3)))
@@ -802,6 +803,12 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
+    if isinstance(joints, np.ndarray):
+        joints = joints.tolist()
+    if isinstance(joints, Iterable) and not isinstance(joints, (str, bytes)):
+        joints = list(joints)
+        if len(joints) != len(set(joints)):
+            raise FtwInputError("joints", f"a joint can lock only once; got {joints!r}")
     joints = check_failures(joints, arm.n, "joints")
     if len(joints) == 1:
         return in_wi(arm, points, limits, joints[0])
