@@ -179,6 +179,7 @@ def test_read_front_reads_what_to_csv_wrote(tmp_path):
         read_front(tmp_path / "missing.csv", arm)
 
 
+@pytest.mark.slow  # ~60 s (the exact 5° lattice, then six co-design solves): keeps the default run < 10 min
 def test_codesigned_front_keeps_the_reach_and_dominates_the_lattice():
     """--links free on the front: each design its own links (sum = reach) and its own A0max, each
     verified by an independent exact computation on that arm; no lattice design dominates it."""

@@ -56,7 +56,10 @@ def far_from_boundary(mask_fn, points, step):
     return same
 
 
-@pytest.mark.parametrize("make, samples, step", [(arm4, 200, 0.03), (arm5, 40, 0.06)])
+@pytest.mark.parametrize(
+    "make, samples, step",
+    [(arm4, 200, 0.03), pytest.param(arm5, 40, 0.06, marks=pytest.mark.slow)],  # 5R: ~26 s
+)
 def test_w0_membership_equals_brute_force(make, samples, step):
     arm = make()
     limits = ftw.symmetric_limits(arm, [30] * arm.n)
