@@ -689,3 +689,12 @@ def test_a_2r_arm_has_its_workspace():
     free = Arm.from_degrees(name="2r", links=[0.7, 0.4], lower=[-180, -180], upper=[180, 180], nominal=[0, 0])
     area = ftw.region_boundary(free, Limits.from_degrees(free, [-180, -180], [180, 180]), "W0").area
     assert area == pytest.approx(np.pi * (1.1**2 - 0.3**2), rel=1e-12)
+
+
+def test_manifold_of_an_nr_arm_at_full_reach_is_one_configuration(capsys):
+    from common import run_cli
+
+    code, out, _ = run_cli(capsys, "manifold", "--robot", "planar4r", "--point", "1.4", "0")
+    assert code == 0 and "one configuration" in out and "dimensional" not in out
+    code, out, _ = run_cli(capsys, "manifold", "--robot", "planar4r", "--point", "1.0", "0.2")
+    assert code == 0 and "2-dimensional" in out

@@ -1160,6 +1160,8 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
         shape = (
             _plural(len(manifolds), "self-motion manifold")
             if manifolds is not None
+            else "one configuration, not a manifold (at full reach: q2 ... qn = 0, the arm straight)"
+            if abs(distance - arm.reach) <= 1e-12 * arm.reach
             else f"a {arm.n - 2}-dimensional self-motion manifold (--plot draws slices of it)"
             if arm.inner_reach <= distance <= arm.reach
             else "no self-motion manifold (out of the arm's reach)"
