@@ -98,13 +98,18 @@ def _check_name_length(path: Path, argument: str, extra: int = 0) -> None:
         )
 
 
+def refuse_folder_name(text: str, argument: str) -> None:
+    """A file name ending in a separator names a folder (Path() would drop the slash and write a file)."""
+    if text.endswith(os.sep):
+        raise FtwInputError(argument, f"{text} names a folder; give a file name (such as {text}out.csv)")
+
+
 def check_output_path(path, argument: str) -> Path:
     """Refuse an empty path, a folder, or a path whose parent is a file, before any work."""
     text = os.fspath(path) if path is not None else ""
     if not text.strip():
         raise FtwInputError(argument, "expected a file name, got an empty path")
-    if text.endswith(os.sep):
-        raise FtwInputError(argument, f"{text} names a folder; give a file name (such as {text}out.csv)")
+    refuse_folder_name(text, argument)
     path = Path(os.path.realpath(text))
     # room for the ".partial" journal folder and the ".json" twin beside a sweep's CSV
     _check_name_length(path, argument, extra=len(".partial"))

@@ -145,10 +145,13 @@ def _numbering(joints: int) -> str:
     return ", ".join(str(j) for j in range(1, joints + 1))
 
 
-def check_failures(failures, joints: int, argument: str = "failures") -> tuple[int, ...]:
+def check_failures(
+    failures, joints: int, argument: str = "failures", *, distinct: bool = False
+) -> tuple[int, ...]:
     """The failure index set F as a sorted tuple of distinct 1-based joints (paper Eq. 7).
 
-    A single joint number is taken as the set of that one joint; an empty set is refused.
+    A single joint number is taken as the set of that one joint; an empty set is refused, and with
+    ``distinct`` a joint given twice (a set of joints that lock at once names each joint once).
     """
     if isinstance(failures, numbers.Real) and not isinstance(failures, (bool, np.bool_)):
         failures = (failures,)
@@ -161,6 +164,8 @@ def check_failures(failures, joints: int, argument: str = "failures") -> tuple[i
     given = list(failures)
     if not given:
         raise FtwInputError(argument, f"give at least one joint (numbered {_numbering(joints)})")
+    if distinct and len(set(given)) != len(given):
+        raise FtwInputError(argument, f"a joint can lock only once; got {given!r}")
     try:
         return tuple(sorted({check_joint(f, joints, argument) for f in given}))
     except FtwInputError:

@@ -64,11 +64,10 @@ def _nonempty(ctx, param, value):
     """Refuse an empty path at once (click would turn it into '.')."""
     if value is not None and not str(value).strip():
         raise FtwInputError(param.name, "expected a path, got an empty string")
-    if value is not None and str(value).endswith(os.sep) and isinstance(param.type, click.Path):
-        if not param.type.dir_okay:  # Path() would drop the slash and write a file of that name
-            raise FtwInputError(
-                param.name, f"{value} names a folder; give a file name (such as {value}out.csv)"
-            )
+    if value is not None and isinstance(param.type, click.Path) and not param.type.dir_okay:
+        from ftw._io import refuse_folder_name
+
+        refuse_folder_name(str(value), param.name)  # before Path() drops a trailing slash
     return None if value is None else Path(value)
 
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections.abc import Iterable
 
 import numpy as np
 
@@ -289,7 +288,7 @@ def _pieces_reached(links, target, box, joint, rows, theta):
     possible = np.flatnonzero(_in_annulus(links, target, joint, rows, theta))
     smaller = np.delete(box, joint, axis=0)
     # In blocks, so that the pieces of every level never hold more than a few hundred MB at once.
-    for block in np.array_split(possible, max(1, len(possible) // _PIECES_AT_ONCE)):
+    for block in _blocks(possible, _PIECES_AT_ONCE):
         rest, moved = held_chain(links[rows[block]], target[rows[block]], joint, theta[block])
         out[block] = _chain_reach(rest, moved, smaller)
     return out
@@ -803,13 +802,7 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
-    if isinstance(joints, np.ndarray):
-        joints = joints.tolist()
-    if isinstance(joints, Iterable) and not isinstance(joints, (str, bytes)):
-        joints = list(joints)
-        if len(joints) != len(set(joints)):
-            raise FtwInputError("joints", f"a joint can lock only once; got {joints!r}")
-    joints = check_failures(joints, arm.n, "joints")
+    joints = check_failures(joints, arm.n, "joints", distinct=True)
     if len(joints) == 1:
         return in_wi(arm, points, limits, joints[0])
     points = check_points(points)
