@@ -298,3 +298,48 @@ def test_elbow_branches_meeting_at_a_lock_bound_a_notch(links, lower, upper, nom
     grid = ftw.grid_areas(arm, limits, resolution=400)
     k = int(region[1]) - 1
     assert abs(boundary.area - grid.Ai[k]) <= grid.errors[f"A{k + 1}"]
+
+
+def _short_stretch_designs():
+    path = pathlib.Path(__file__).parent / "data" / "short_corner_stretches.json"
+    return [
+        pytest.param(d, id=f"{d['region']}-case{d['case']}") for d in json.loads(path.read_text())["designs"]
+    ]
+
+
+def _pruned_and_whole(design, monkeypatch):
+    """A region's area with the corner curves pruned (the fast path) and with every corner whole."""
+    import ftw.boundary.regions as regions
+
+    arm = Arm("r", design["links"], design["lower"], design["upper"], design["nominal"])
+    limits = np.array(design["limits"])
+    pruned = region_boundary(arm, limits, design["region"]).area
+    whole = regions._boundary_from_candidates
+    monkeypatch.setattr(
+        regions,
+        "_boundary_from_candidates",
+        lambda arm, region, candidates, member, corners=(), prune=True: whole(
+            arm, region, candidates, member, corners, prune=False
+        ),
+    )
+    return pruned, region_boundary(arm, limits, design["region"]).area
+
+
+@pytest.mark.parametrize("design", _short_stretch_designs())
+def test_pruning_keeps_corner_stretches_shorter_than_its_samples(design, monkeypatch):
+    # Each of these lost a corner stretch of 0.01-0.02 rad between two samples: the loops closed
+    # through two circles crossing nearby and the area was off by 1e-10 to 1.3e-6 m².
+    pruned, whole = _pruned_and_whole(design, monkeypatch)
+    assert abs(design["error_before"]) > 5e-11
+    assert pruned == pytest.approx(whole, rel=1e-13, abs=1e-13)
+
+
+def test_without_probing_the_unsampled_pieces_a_stretch_is_lost(monkeypatch):
+    # The test above can fail: with the pieces between crossings left unprobed (the old sampling
+    # alone), the design with the largest error is wrong again by about its old error.
+    import ftw.boundary.corners as corners
+
+    design = max((p.values[0] for p in _short_stretch_designs()), key=lambda d: abs(d["error_before"]))
+    monkeypatch.setattr(corners, "_unsampled_pieces", lambda *args: (np.zeros(0, int), np.zeros(0)))
+    pruned, whole = _pruned_and_whole(design, monkeypatch)
+    assert pruned - whole == pytest.approx(design["error_before"], rel=1e-3)

@@ -215,7 +215,10 @@ def _newton_roots(function, a, b, *, iterations: int = 30):
         b = np.where(left, b, x)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(slope != 0, value / slope, np.inf)
-        done = (np.abs(step) <= 4e-15 * np.maximum(1.0, np.abs(x))) | (np.abs(value) <= 1e-15)
+        scale = np.maximum(1.0, np.abs(x))
+        # Done where the step or the value is at rounding, or the bracket has closed around x (a
+        # near-double root: the slope vanishes there and the step is meaningless).
+        done = (np.abs(step) <= 4e-15 * scale) | (np.abs(value) <= 1e-15) | (np.abs(b - a) <= 1e-13 * scale)
         nxt = x - step
         inside = (nxt >= np.minimum(a, b)) & (nxt <= np.maximum(a, b))
         x = np.where(done, x, np.where(inside, nxt, 0.5 * (a + b)))
@@ -233,7 +236,7 @@ def _roots(function, a, b, *, iterations: int = 60):
     fa, fb = function(a), function(b)
     for _ in range(iterations):
         # Done where the bracket is down to rounding or the value is (m² or m²/rad of g).
-        done = (np.abs(b - a) <= 1e-15 * np.maximum(1.0, np.abs(a))) | (np.abs(fb) < 1e-13) | (fa == 0)
+        done = (np.abs(b - a) <= 1e-13 * np.maximum(1.0, np.abs(a))) | (np.abs(fb) < 1e-13) | (fa == 0)
         if done.all():
             break
         denominator = fb - fa
@@ -277,11 +280,21 @@ def corner_area_term(corner: _Corner, start: float, end: float) -> float:
     return float(_corner_area_terms(coefficients, sign, [start], [end])[0])
 
 
-def _active_corners(arm: Arm, corners, member, samples: int = 41):
+def _active_corners(arm: Arm, corners, member, circles=None, samples: int = 41, *, step: float = 0.009):
     """Corner curves cut down to where they may be boundary, judged on a sampling of each.
 
-    A fast path only: if a short boundary stretch slips between samples the loops do not close
-    and the caller retries with every corner whole.
+    A corner curve is boundary, or not, along the whole of each piece between its crossings with
+    the other candidate curves.  Each curve is probed (on both sides) at ``samples`` points and
+    also at the middle of every piece that holds none of them: the pieces come from where the
+    curve crosses the candidate ``circles`` ((centres, radii), sign changes of |x - c|² - r² on
+    a sampling every ``step`` radians, as the crossing search takes them, and the extremum where
+    it passes a circle twice between two of those samples) and the other corner curves (their
+    polylines crossing).  The stretches kept hold every active sample and piece, padded to the
+    samples around them; the rest is left out.  Without the pieces' probes a boundary stretch
+    shorter than the sampling could slip between samples while the loops still close (two circles
+    that it bridged cross each other nearby: a slightly wrong area, 1e-10 to 1e-6 m² on 5 of
+    3,000 random W2/W3 before this).  If the loops do not close, the caller retries with every
+    corner whole.
     """
     if not corners:
         return corners
@@ -293,15 +306,39 @@ def _active_corners(arm: Arm, corners, member, samples: int = 41):
     tangent = np.gradient(z, axis=1)
     size = np.abs(tangent)
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
-    step = 1e-7 * arm.reach
-    probes = np.concatenate([(z + step * normal).ravel(), (z - step * normal).ravel()])
-    inside = member(np.stack([probes.real, probes.imag], axis=1)).reshape(2, *z.shape)
-    active = inside[0] != inside[1]
+    rows, middles = _unsampled_pieces(coefficients, sign, lower, upper, t, circles, step)
+    extra, extra_normal = np.zeros(0, complex), np.zeros(0, complex)
+    if len(rows):
+        extra, velocity = _corner_velocity(coefficients[rows], sign[rows], middles)
+        speed = np.abs(velocity)
+        extra_normal = np.where(speed > 0, 1j * velocity / np.where(speed > 0, speed, 1), 1j)
+    step_out = 1e-7 * arm.reach
+    probes = np.concatenate(
+        [
+            (z + step_out * normal).ravel(),
+            (z - step_out * normal).ravel(),
+            extra + step_out * extra_normal,
+            extra - step_out * extra_normal,
+        ]
+    )
+    inside = member(np.stack([probes.real, probes.imag], axis=1))
+    grid = inside[: 2 * z.size].reshape(2, *z.shape)
+    active = grid[0] != grid[1]
     # Pad by one sample each way: a stretch starts somewhere between its first active sample
     # and the one before.
     padded = active.copy()
     padded[:, 1:] |= active[:, :-1]
     padded[:, :-1] |= active[:, 1:]
+    if len(rows):
+        sides = inside[2 * z.size :].reshape(2, -1)
+        hit = sides[0] != sides[1]
+        # an active piece lies between two samples: both ends of that sample interval
+        spacing = (upper - lower)[rows[hit]] / (samples - 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            interval = np.floor((middles[hit] - lower[rows[hit]]) / np.where(spacing > 0, spacing, 1))
+        interval = np.clip(interval.astype(int), 0, samples - 2)
+        padded[rows[hit], interval] = True
+        padded[rows[hit], interval + 1] = True
     out = []
     for corner, row, flags in zip(corners, t, padded, strict=True):
         edges = np.flatnonzero(np.diff(np.r_[0, flags.astype(int), 0]))
@@ -310,3 +347,106 @@ def _active_corners(arm: Arm, corners, member, samples: int = 41):
             hi = row[min(end, samples - 1)]
             out.append(dataclasses.replace(corner, lower=float(lo), upper=float(hi)))
     return out
+
+
+def _unsampled_pieces(coefficients, sign, lower, upper, coarse, circles, step):
+    """(rows, parameters): the middle of every piece of a corner curve that holds no coarse sample.
+
+    Pieces run between the curve's crossings with ``circles`` ((centres, radii)) and with the other
+    curves, located to about 1e-5 rad (a secant on samples ``step`` apart, a parabola through
+    three for a double crossing between samples): a piece shorter than that may be missed.
+    """
+    count = len(lower)
+    counts = np.clip(np.ceil((upper - lower) / step), 33, 193).astype(int)
+    owner = np.repeat(np.arange(count), counts)
+    position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
+    t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
+    z = _corner_geometry(coefficients[owner], sign[owner], t)[0]
+    same = owner[:-1] == owner[1:]
+    cut_rows, cut_values = [np.zeros(0, int)], [np.zeros(0)]
+    if circles is not None and len(circles[1]):
+        centres, radii = circles
+        g = np.abs(z[:, None] - centres[None, :]) - radii[None, :]
+        k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
+        ga, gb = g[k, group], g[k + 1, group]
+        cut_rows.append(owner[k])
+        cut_values.append(t[k] + (t[k + 1] - t[k]) * ga / (ga - gb))
+        # A double crossing between samples: |g| has an interior minimum with no sign change.
+        size = np.abs(g)
+        inner = np.r_[False, same[:-1] & same[1:], False]
+        low = np.zeros(size.shape, dtype=bool)
+        low[1:-1] = (size[1:-1] < size[:-2]) & (size[1:-1] <= size[2:])
+        low[1:-1] &= np.sign(g[:-2]) == np.sign(g[2:])
+        chord = np.r_[np.abs(np.diff(z)), 0.0]
+        low &= inner[:, None] & (size <= 2 * chord[:, None])
+        k, group = np.nonzero(low)
+        if len(k):
+            before, here, after = g[k - 1, group], g[k, group], g[k + 1, group]
+            curvature = before - 2 * here + after
+            with np.errstate(divide="ignore", invalid="ignore"):
+                shift = np.where(curvature != 0, 0.5 * (before - after) / curvature, 0.0)
+            vertex = t[k] + np.clip(shift, -1, 1) * (t[k + 1] - t[k])
+            cut_rows += [owner[k]] * 3
+            cut_values += [vertex, vertex - 1e-6, vertex + 1e-6]
+    bounds = np.cumsum(counts)[:-1]
+    lines = np.split(z, bounds)
+    params = np.split(t, bounds)
+    # Segment boxes; a pair of curves is tested only on the segments inside the other's box.
+    seg_low = [np.minimum(w[:-1].real, w[1:].real) + 1j * np.minimum(w[:-1].imag, w[1:].imag) for w in lines]
+    seg_high = [np.maximum(w[:-1].real, w[1:].real) + 1j * np.maximum(w[:-1].imag, w[1:].imag) for w in lines]
+    box_low = np.array([w.real.min() + 1j * w.imag.min() for w in lines])
+    box_high = np.array([w.real.max() + 1j * w.imag.max() for w in lines])
+    for m in range(count):
+        for n in range(m + 1, count):
+            low, high = box_low[m], box_high[m]
+            other_low, other_high = box_low[n], box_high[n]
+            if (
+                low.real > other_high.real
+                or other_low.real > high.real
+                or low.imag > other_high.imag
+                or other_low.imag > high.imag
+            ):
+                continue
+            a = _segments_within(seg_low[m], seg_high[m], other_low, other_high)
+            b = _segments_within(seg_low[n], seg_high[n], low, high)
+            if not len(a) or not len(b):
+                continue
+            wm, wn = lines[m], lines[n]
+            p, r = wm[a][:, None], (wm[a + 1] - wm[a])[:, None]
+            q, d = wn[b][None, :], (wn[b + 1] - wn[b])[None, :]
+            cross = (np.conj(r) * d).imag
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = (np.conj(q - p) * d).imag / cross
+                v = (np.conj(q - p) * r).imag / cross
+            i, j = np.nonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
+            if len(i):
+                tm, tn = params[m], params[n]
+                sa, sb = a[i], b[j]
+                cut_rows += [np.full(len(i), m), np.full(len(i), n)]
+                cut_values += [
+                    tm[sa] + u[i, j] * (tm[sa + 1] - tm[sa]),
+                    tn[sb] + v[i, j] * (tn[sb + 1] - tn[sb]),
+                ]
+    rows = np.concatenate(cut_rows + [np.arange(count), np.arange(count)])
+    values = np.concatenate(cut_values + [lower, upper])
+    order = np.lexsort((values, rows))
+    rows, values = rows[order], values[order]
+    pair = np.flatnonzero((rows[1:] == rows[:-1]) & (values[1:] > values[:-1]))
+    row, start, end = rows[pair], values[pair], values[pair + 1]
+    # A coarse sample inside the piece has probed it already.
+    spacing = (upper - lower)[row] / (coarse.shape[1] - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        index = np.ceil((start - lower[row]) / np.where(spacing > 0, spacing, 1))
+    next_sample = lower[row] + index * spacing
+    unsampled = ~(next_sample < end) & (end - start > 1e-12)
+    return row[unsampled], 0.5 * (start[unsampled] + end[unsampled])
+
+
+def _segments_within(low, high, box_low, box_high):
+    """Indices of the segments (boxes ``low``..``high``, complex corners) that meet a box."""
+    return np.flatnonzero(
+        (low.real <= box_high.real)
+        & (high.real >= box_low.real)
+        & (low.imag <= box_high.imag)
+        & (high.imag >= box_low.imag)
+    )

@@ -34,9 +34,14 @@ def _boundary_from_candidates(
     corner curve is used whole.
     """
     if corners and prune:
+        circles = _group(arm, candidates)
         try:
             return _boundary_from_candidates_once(
-                arm, region, candidates, member, _active_corners(arm, list(corners), member)
+                arm,
+                region,
+                candidates,
+                member,
+                _active_corners(arm, list(corners), member, (circles.centre, circles.radius)),
             )
         except BoundaryError:
             pass
