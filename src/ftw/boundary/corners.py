@@ -367,7 +367,9 @@ def _unsampled_pieces(coefficients, sign, lower, upper, coarse, circles, step):
     if circles is not None and len(circles[1]):
         centres, radii = circles
         g = np.abs(z[:, None] - centres[None, :]) - radii[None, :]
-        k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
+        # Where a corner runs along a circle (|g| at rounding) its sign says nothing.
+        off = np.abs(g) > 1e-9
+        k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None] & off[:-1] & off[1:])
         ga, gb = g[k, group], g[k + 1, group]
         cut_rows.append(owner[k])
         cut_values.append(t[k] + (t[k + 1] - t[k]) * ga / (ga - gb))
@@ -378,7 +380,7 @@ def _unsampled_pieces(coefficients, sign, lower, upper, coarse, circles, step):
         low[1:-1] = (size[1:-1] < size[:-2]) & (size[1:-1] <= size[2:])
         low[1:-1] &= np.sign(g[:-2]) == np.sign(g[2:])
         chord = np.r_[np.abs(np.diff(z)), 0.0]
-        low &= inner[:, None] & (size <= 2 * chord[:, None])
+        low &= inner[:, None] & off & (size <= 2 * chord[:, None])
         k, group = np.nonzero(low)
         if len(k):
             before, here, after = g[k - 1, group], g[k, group], g[k + 1, group]
