@@ -18,12 +18,20 @@ Every evaluation is one exact design (:func:`ftw.exact_areas`) and its exact gra
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import math
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_arm, check_choice, check_finite_array, check_integer
+from ftw._validation import (
+    FtwInputError,
+    check_arm,
+    check_choice,
+    check_finite_array,
+    check_integer,
+    check_workers,
+)
 from ftw.boundary import BoundaryError
 from ftw.measure.exact import exact_a0max
 from ftw.measure.gradient import _all_gradients
@@ -116,10 +124,14 @@ class _Problem:
             else:
                 areas["A0max"], found_grads["A0max"] = self.a0max, np.zeros(len(self.bounds))
             found = (areas, found_grads)
+        self.remember(x, found)
+        return found
+
+    def remember(self, x, found) -> None:
+        """Keep an evaluation of design x (made here or in another process)."""
         if len(self._cache) > 4096:
             self._cache.clear()
-        self._cache[key] = found
-        return found
+        self._cache[tuple(np.round(np.asarray(x, dtype=float), 15))] = found
 
     def _in_x(self, table) -> np.ndarray:
         lower = np.array([table[f"lower{j}"] for j in range(1, self.n + 1)])
@@ -278,6 +290,7 @@ def maximise_area(
     failures=None,
     links: bool = False,
     link_bounds=None,
+    workers=None,
 ) -> Optimum:
     """The artificial limits (and link lengths) that maximise AF (or A0), by SLSQP on exact gradients.
 
@@ -295,6 +308,8 @@ def maximise_area(
     link_bounds : array_like, optional
         With ``links``: MIN MAX (m) for every link, or one pair per link (default 5 % to 90 % of the
         reach).
+    workers : int, optional
+        Processes for the seeding lattice's evaluations (default every core; the solve is one).
 
     Returns
     -------
@@ -314,8 +329,8 @@ def maximise_area(
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
-    for x in problem.seeds():
-        found = problem.evaluate(x)
+    seeds = problem.seeds()
+    for x, found in zip(seeds, _evaluate_many(problem, seeds, workers), strict=True):
         if found is not None:
             scored.append((goal(found[0]), tuple(x)))
     if not scored:
@@ -332,6 +347,37 @@ def maximise_area(
     areas = exact_areas(best_arm, limits, failures=failures, boundaries=False)
     value = float(getattr(areas, objective))
     return Optimum(best_arm, limits, objective, value, areas, problem.evaluations, min(SEEDS, len(scored)))
+
+
+def _evaluate_one_share(problem: _Problem, designs):
+    """Evaluations of some designs in a worker: (results, evaluations spent)."""
+    before = problem.evaluations
+    results = [problem.evaluate(x) for x in designs]
+    return results, problem.evaluations - before
+
+
+def _evaluate_many(problem: _Problem, designs, workers=None) -> list:
+    """``problem.evaluate`` of every design, shared between processes; each kept in its cache."""
+    from ftw._pool import worker_pool
+
+    designs = [np.asarray(x, dtype=float) for x in designs]
+    workers = check_workers(workers, work=max(1, len(designs) // 8))  # at least 8 designs a process
+    if workers == 1:
+        return [problem.evaluate(x) for x in designs]
+    shares = np.array_split(np.arange(len(designs)), workers)
+    results = [None] * len(designs)
+    with worker_pool(workers) as pool:
+        futures = {
+            pool.submit(_evaluate_one_share, problem, [designs[k] for k in share]): share for share in shares
+        }
+        for future in concurrent.futures.as_completed(futures):
+            found, spent = future.result()
+            problem.evaluations += spent
+            for k, value in zip(futures[future], found, strict=True):
+                results[k] = value
+    for x, value in zip(designs, results, strict=True):
+        problem.remember(x, value)
+    return results
 
 
 class _Share:
@@ -567,7 +613,6 @@ def exact_front(
         raise FtwInputError("link_bounds", "applies with links=True (--links free)")
     bounds = check_link_bounds(arm, link_bounds) if links else None
     problem = _Problem(arm, symmetric, failures, bounds, normalise=True)
-    ratio, share = _Ratio(), _Share()
     seeds, seed_objectives, lattice = lattice_front(arm, failures, workers, lattice=lattice)
     if not symmetric:
         nominal = np.asarray(arm.nominal, dtype=float)
@@ -577,35 +622,20 @@ def exact_front(
         start_links = _links_within(arm.links, bounds, float(np.sum(arm.links)))
         seeds = np.concatenate([seeds, np.tile(start_links, (len(seeds), 1))], axis=1)
         fixed = _Problem(problem.arm_at(seeds[0]), symmetric, failures)  # the seeds' links, held
-    designs, previous = [], None
     targets = _front_targets(seed_objectives, points)
     # Each chain runs with its bound loosening, so that the previous solution always meets the next
     # bound and starts it: steep targets from the knee down (AF/A0 falling), flat ones from the far
-    # end back (A0/A0max falling).
-    targets = sorted(targets, key=lambda target: (target[0] != "AF", -target[1]))
-    for k, (kind, t) in enumerate(targets):
-        if k and kind != targets[k - 1][0]:
-            previous = None
-        column = 0 if kind == "A0" else 1
-        feasible = seed_objectives[:, column] >= t - 1e-12
-        start = seeds[feasible][np.argmax(seed_objectives[feasible, 1 - column])]
-        objective, bound = _roles(kind, ratio, share)
-        if (
-            previous is not None
-            and _value(problem, previous, bound) >= t - 1e-12
-            and _value(problem, previous, objective) > _value(problem, start, objective)
-        ):
-            start = previous  # the previous target's design meets this bound too, and is better
-        x = _front_point(problem, kind, t, start, ratio, share)
-        if fixed is not None and x is start and np.allclose(start[problem.size :], start_links):
-            # Free links found nothing better from here; the seed's own links are a co-design too:
-            # what the limits alone reach competes for the front (the chain goes on from x).
-            limits_only = _front_point(fixed, kind, t, start[: problem.size], ratio, share)
-            designs.append(np.concatenate([limits_only, start_links]))
-        previous = x
-        designs.append(x)
-        if progress is not None:
-            progress(k + 1, len(targets))
+    # end back (A0/A0max falling).  The two chains share nothing: with two processes they run side
+    # by side (the same designs as one after the other).
+    chains = [
+        sorted((target for target in targets if target[0] == kind), key=lambda target: -target[1])
+        for kind in ("AF", "A0")
+    ]
+    chains = [chain for chain in chains if chain]
+    job = _FrontChain(problem, fixed, start_links, seeds, seed_objectives)
+    designs = []
+    for found in _map_chains(job, chains, workers, progress, len(targets)):
+        designs += found
     # The lattice's own Pareto designs compete too: whatever SLSQP's tolerance on a bound, no
     # lattice design dominates a point of the front.
     designs += [seed for seed in seeds if problem.evaluate(seed) is not None]
@@ -634,6 +664,81 @@ def exact_front(
         lattice,
         links=None if bounds is None else variables[chosen][:, problem.size :],
     )
+
+
+class _FrontChain:
+    """One chain of front targets, each solve started from the previous one's design where it helps.
+
+    Called on a list of (kind, t) targets of one kind; returns the designs and what they cost, so
+    that a chain can run in a worker process: (designs, evaluations, fixed evaluations, the
+    evaluations themselves).
+    """
+
+    def __init__(self, problem, fixed, start_links, seeds, seed_objectives):
+        self.problem, self.fixed, self.start_links = problem, fixed, start_links
+        self.seeds, self.seed_objectives = seeds, seed_objectives
+
+    def __call__(self, chain, progress=None):
+        problem, fixed, seeds, seed_objectives = self.problem, self.fixed, self.seeds, self.seed_objectives
+        before = (problem.evaluations, fixed.evaluations if fixed is not None else 0)
+        ratio, share = _Ratio(), _Share()
+        designs, previous = [], None
+        for kind, t in chain:
+            column = 0 if kind == "A0" else 1
+            feasible = seed_objectives[:, column] >= t - 1e-12
+            start = seeds[feasible][np.argmax(seed_objectives[feasible, 1 - column])]
+            objective, bound = _roles(kind, ratio, share)
+            if (
+                previous is not None
+                and _value(problem, previous, bound) >= t - 1e-12
+                and _value(problem, previous, objective) > _value(problem, start, objective)
+            ):
+                start = previous  # the previous target's design meets this bound too, and is better
+            x = _front_point(problem, kind, t, start, ratio, share)
+            if fixed is not None and x is start and np.allclose(start[problem.size :], self.start_links):
+                # Free links found nothing better from here; the seed's own links are a co-design
+                # too: what the limits alone reach competes for the front (the chain goes on from x).
+                limits_only = _front_point(fixed, kind, t, start[: problem.size], ratio, share)
+                designs.append(np.concatenate([limits_only, self.start_links]))
+            previous = x
+            designs.append(x)
+            if progress is not None:
+                progress(1)
+        spent = (
+            problem.evaluations - before[0],
+            (fixed.evaluations if fixed is not None else 0) - before[1],
+        )
+        return designs, spent, dict(problem._cache)
+
+
+def _map_chains(job: _FrontChain, chains, workers, progress, total):
+    """Run each chain of front targets (on two processes when there are two and ``workers`` allows)."""
+    from ftw._pool import worker_pool
+
+    done = 0
+
+    def advance(count):
+        nonlocal done
+        done += count
+        if progress is not None:
+            progress(done, total)
+
+    workers = check_workers(workers, work=len(chains))
+    if workers == 1:
+        return [job(chain, advance)[0] for chain in chains]
+    results = [None] * len(chains)
+    with worker_pool(workers) as pool:
+        futures = {pool.submit(job, chain): k for k, chain in enumerate(chains)}
+        for future in concurrent.futures.as_completed(futures):
+            k = futures[future]
+            designs, spent, cache = future.result()
+            job.problem.evaluations += spent[0]
+            if job.fixed is not None:
+                job.fixed.evaluations += spent[1]
+            job.problem._cache.update(cache)  # the final evaluation of each design is then free
+            results[k] = designs
+            advance(len(chains[k]))
+    return results
 
 
 def _front_point(problem, kind: str, t: float, start, ratio, share):

@@ -1539,7 +1539,9 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     if objective != "front":
         if out is not None:
             raise FtwInputError("out", "applies to --objective front")
-        result = maximise_area(arm, objective=objective, symmetric=not asymmetric, **codesign)
+        result = maximise_area(
+            arm, objective=objective, symmetric=not asymmetric, workers=workers, **codesign
+        )
         data = result.to_dict()
         data.update({"robot": arm.to_dict(), "failures": list(arm.failures), "algorithm": "gradient"})
         if as_json:
