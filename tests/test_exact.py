@@ -343,3 +343,25 @@ def test_without_probing_the_unsampled_pieces_a_stretch_is_lost(monkeypatch):
     monkeypatch.setattr(corners, "_unsampled_pieces", lambda *args: (np.zeros(0, int), np.zeros(0)))
     pruned, whole = _pruned_and_whole(design, monkeypatch)
     assert pruned - whole == pytest.approx(design["error_before"], rel=1e-3)
+
+
+def test_an_unresolved_a0max_leaves_the_other_areas_exact():
+    # Joint 1 with physical limits ±179.999° (a hostile audit): W0max does not close; with
+    # partial=True the other areas are still given (exact_areas raised BoundaryError before).
+    arm = Arm(
+        "near180",
+        [0.5, 0.4, 0.3],
+        np.radians([-179.999, -140, -130]),
+        np.radians([179.999, 140, 130]),
+        [0, 0, 0],
+    )
+    limits = symmetric_limits(arm, [40, 50, 60])
+    with pytest.raises(BoundaryError, match="W0max"):
+        exact_areas(arm, limits)
+    some = exact_areas(arm, limits, partial=True)
+    assert np.isnan(some.A0max) and np.isnan(some.errors["A0max"])
+    assert list(some.details["unresolved"]) == ["W0max"]
+    grid = grid_areas(arm, limits, resolution=200)
+    exact, fine = some.to_dict(), grid.to_dict()
+    for key in ("A0", "AF", "A1", "A2", "A3"):
+        assert abs(exact[key] - fine[key]) <= grid.errors[key], key

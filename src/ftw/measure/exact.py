@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import math
 
 import numpy as np
 
@@ -176,18 +177,26 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
         parts = exact_boundaries(arm, limits, failures=failures)
         return areas_from_boundaries(arm, parts, boundaries=boundaries)
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
-    result = areas_from_boundaries(arm, parts, boundaries=boundaries, failures=failures)
+    try:
+        a0max = exact_a0max(arm)
+    except BoundaryError as error:  # the physical workspace itself: NaN, the rest still exact
+        a0max, unresolved = math.nan, {**unresolved, "W0max": str(error)}
+    result = areas_from_boundaries(arm, parts, boundaries=boundaries, failures=failures, a0max=a0max)
     if not unresolved:
         return result
     return dataclasses.replace(result, details={**result.details, "unresolved": unresolved})
 
 
-def areas_from_boundaries(arm: Arm, parts: dict, *, boundaries: bool = False, failures=None) -> Areas:
+def areas_from_boundaries(
+    arm: Arm, parts: dict, *, boundaries: bool = False, failures=None, a0max: float | None = None
+) -> Areas:
     """The :class:`Areas` of boundaries found by :func:`exact_boundaries` (what exact_areas returns).
 
     For a caller that draws the boundaries too (the explorer): one computation, both results.  A
-    region missing from ``parts`` (unresolved) has a NaN area.
+    region missing from ``parts`` (unresolved) has a NaN area; ``a0max`` default ``exact_a0max(arm)``.
     """
+    if a0max is None:
+        a0max = exact_a0max(arm)
     details = {}
     if boundaries:
         details["boundary"] = {name: part.to_list() for name, part in parts.items()}
@@ -206,11 +215,14 @@ def areas_from_boundaries(arm: Arm, parts: dict, *, boundaries: bool = False, fa
     return Areas(
         A0=a0,
         AF=af,
-        A0max=exact_a0max(arm),
+        A0max=a0max,
         Ai=tuple(area(f"W{j}") for j in range(1, arm.n + 1)),
         method="exact",
         # an exact area has no error; an unresolved one has none to give (null in JSON)
-        errors={key: 0.0 if key == "A0max" or f"W{key[1:]}" in parts else float("nan") for key in keys},
+        errors={
+            key: 0.0 if (key == "A0max" and math.isfinite(a0max)) or f"W{key[1:]}" in parts else math.nan
+            for key in keys
+        },
         details=details,
         sets=sets,
     )
