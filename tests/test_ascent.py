@@ -78,10 +78,19 @@ def test_exact_front_is_never_dominated_by_the_lattice(tmp_path):
     from ftw.sweep import Lattice, sweep
 
     arm = ftw.preset("pa10")
-    front = exact_front(arm, points=12)
     lattice = sweep(arm, Lattice.for_arm(arm), method="exact")
+    front = exact_front(arm, points=12, lattice=lattice)
+    # Refining adds solves across the widest gaps and designs between neighbours: a larger
+    # hypervolume, every point still a real design with its exact areas.
+    refined = exact_front(arm, points=12, lattice=lattice, refine=6)
+    assert refined.hypervolume > front.hypervolume + 1e-4
+    assert refined.evaluations > front.evaluations
+    for k in np.linspace(0, len(refined.A0) - 1, 4).astype(int):
+        limits = ftw.Limits(arm, np.radians(refined.lower[k]), np.radians(refined.upper[k]))
+        areas = ftw.exact_areas(arm, limits, boundaries=False)
+        assert (areas.A0, areas.AF) == pytest.approx((refined.A0[k], refined.AF[k]), abs=1e-12)
     objectives = lattice.objectives[np.isfinite(lattice.objectives).all(axis=1)]
-    for point in front.objectives:
+    for point in np.concatenate([front.objectives, refined.objectives]):
         dominated = (objectives[:, 0] >= point[0] - 1e-9) & (objectives[:, 1] > point[1] + 1e-9)
         assert not dominated.any(), point
     csv = front.to_csv().splitlines()
@@ -141,6 +150,11 @@ def test_front_options_are_refused_elsewhere(capsys, tmp_path):
         run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--plot", tmp_path / "f.png"), "--plot"
     )
     assert_user_error(run_inprocess(capsys, "optimize", "--plot", tmp_path / "f.png"), "--plot")
+    assert_user_error(run_inprocess(capsys, "optimize", "--refine", "5"), "--refine")
+    assert_user_error(
+        run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--objective", "AF", "--refine", "5"),
+        "--refine",
+    )
 
 
 def test_read_front_reads_what_to_csv_wrote(tmp_path):

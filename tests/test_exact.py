@@ -300,10 +300,13 @@ def test_elbow_branches_meeting_at_a_lock_bound_a_notch(links, lower, upper, nom
     assert abs(boundary.area - grid.Ai[k]) <= grid.errors[f"A{k + 1}"]
 
 
-def _short_stretch_designs():
+def _short_stretch_designs(cause=None):
     path = pathlib.Path(__file__).parent / "data" / "short_corner_stretches.json"
+    designs = json.loads(path.read_text())["designs"]
     return [
-        pytest.param(d, id=f"{d['region']}-case{d['case']}") for d in json.loads(path.read_text())["designs"]
+        pytest.param(d, id=f"{d['region']}-case{d['case']}")
+        for d in designs
+        if cause is None or d["cause"] == cause
     ]
 
 
@@ -327,22 +330,22 @@ def _pruned_and_whole(design, monkeypatch):
 
 @pytest.mark.parametrize("design", _short_stretch_designs())
 def test_pruning_keeps_corner_stretches_shorter_than_its_samples(design, monkeypatch):
-    # Each of these lost a corner stretch of 0.01-0.02 rad between two samples: the loops closed
-    # through two circles crossing nearby and the area was off by 1e-10 to 1.3e-6 m².
+    # Each of these once lost a corner stretch (between two samples, or from a range end to a held
+    # value of the locked joint) or shifted a merged arc across a dropped speck: the loops closed
+    # and the area was off by 3e-12 to 1.3e-6 m².
     pruned, whole = _pruned_and_whole(design, monkeypatch)
-    assert abs(design["error_before"]) > 5e-11
     assert pruned == pytest.approx(whole, rel=1e-13, abs=1e-13)
 
 
-def test_without_probing_the_unsampled_pieces_a_stretch_is_lost(monkeypatch):
-    # The test above can fail: with the pieces between crossings left unprobed (the old sampling
-    # alone), the design with the largest error is wrong again by about its old error.
+@pytest.mark.parametrize("design", _short_stretch_designs("stretch between samples"))
+def test_without_probing_the_unsampled_pieces_a_stretch_is_lost(design, monkeypatch):
+    # The test above can fail: with the pieces between cuts left unprobed (the samples alone),
+    # each of these is wrong again.
     import ftw.boundary.corners as corners
 
-    design = max((p.values[0] for p in _short_stretch_designs()), key=lambda d: abs(d["error_before"]))
     monkeypatch.setattr(corners, "_unsampled_pieces", lambda *args: (np.zeros(0, int), np.zeros(0)))
     pruned, whole = _pruned_and_whole(design, monkeypatch)
-    assert pruned - whole == pytest.approx(design["error_before"], rel=1e-3)
+    assert abs(pruned - whole) > 5e-11
 
 
 def test_an_unresolved_a0max_leaves_the_other_areas_exact():

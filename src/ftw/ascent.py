@@ -14,11 +14,15 @@ Every evaluation is one exact design (:func:`ftw.exact_areas`) and its exact gra
   targets along the exact 5° lattice's front, each a bound on one ratio while the other is
   maximised, started from the previous solution or the best lattice design meeting the bound.
   The lattice's Pareto designs compete with the solutions; the non-dominated set is the front.
+  The two chains of targets (bounds on AF/A0 where the front is steep, on A0/A0max where it is
+  flat) run on two processes.  ``refine`` adds solves across the staircase's widest gaps and
+  designs between neighbours, for a denser front (a larger hypervolume).
 """
 
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import math
 
@@ -566,6 +570,7 @@ def exact_front(
     links: bool = False,
     link_bounds=None,
     lattice=None,
+    refine: int = 0,
 ) -> ExactFront:
     """The exact Pareto front by the ε-constraint method on exact areas and gradients.
 
@@ -597,6 +602,10 @@ def exact_front(
     link_bounds : (n, 2) array or a (min, max) pair, metres, optional
     lattice : SweepResult, optional
         The exact 5° lattice of :func:`lattice_front`, if already computed.
+    refine : int
+        Solves added where the front found so far leaves most area undominated: in rounds, the
+        largest gaps between neighbouring points of its staircase ((x2 - x1)(y1 - y2)) each get a
+        target halfway, started from the neighbour that meets its bound (:func:`_refine_front`).
 
     Returns
     -------
@@ -604,6 +613,7 @@ def exact_front(
     """
     check_arm(arm)
     points = check_integer(points, "points", minimum=2, maximum=2000)
+    refine = check_integer(refine, "refine", minimum=0, maximum=20000)
     if arm.n != 3:
         raise FtwInputError(
             "robot", f"the exact front needs exact areas, which exist for 3-joint arms; this arm has {arm.n}"
@@ -634,11 +644,15 @@ def exact_front(
     chains = [chain for chain in chains if chain]
     job = _FrontChain(problem, fixed, start_links, seeds, seed_objectives)
     designs = []
-    for found in _map_chains(job, chains, workers, progress, len(targets)):
+    total = len(targets) + refine
+    for found in _map_chains(job, chains, workers, progress, total):
         designs += found
     # The lattice's own Pareto designs compete too: whatever SLSQP's tolerance on a bound, no
     # lattice design dominates a point of the front.
     designs += [seed for seed in seeds if problem.evaluate(seed) is not None]
+    if refine:
+        report = None if progress is None else (lambda done, _: progress(len(targets) + done, total))
+        designs += _refine_front(job, designs, refine, workers, report)
     limits = np.array([problem.limits(x) for x in designs])
     values = [problem.evaluate(x)[0] for x in designs]
     a0 = np.array([v["A0"] for v in values])
@@ -739,6 +753,122 @@ def _map_chains(job: _FrontChain, chains, workers, progress, total):
             results[k] = designs
             advance(len(chains[k]))
     return results
+
+
+def _solve_targets(job: _FrontChain, targets):
+    """Independent front targets [(kind, t, start)] in one process: (designs, evaluations, cache)."""
+    problem = job.problem
+    before = problem.evaluations
+    ratio, share = _Ratio(), _Share()
+    designs = [_front_point(problem, kind, t, start, ratio, share) for kind, t, start in targets]
+    return designs, problem.evaluations - before, dict(problem._cache)
+
+
+def _gap_target(problem: _Problem, left, right, x, y):
+    """(kind, t, start) halfway across the staircase gap between front designs ``left`` and ``right``.
+
+    ``x``, ``y``: their (A0/A0max, AF/A0), x rising.  A flat gap bounds A0/A0max, a steep one AF/A0;
+    the start is the neighbour that meets the bound, or the design halfway between the two when that
+    meets it too and is better.
+    """
+    ratio, share = _Ratio(), _Share()
+    if abs(y[0] - y[1]) > abs(x[1] - x[0]):
+        kind, t, start = "AF", float(0.5 * (y[0] + y[1])), left
+    else:
+        kind, t, start = "A0", float(0.5 * (x[0] + x[1])), right
+    objective, bound = _roles(kind, ratio, share)
+    middle = 0.5 * (np.asarray(left) + np.asarray(right))
+    if (
+        problem.feasible(middle)
+        and _value(problem, middle, bound) >= t
+        and _value(problem, middle, objective) > _value(problem, start, objective)
+    ):
+        start = middle
+    return kind, t, start
+
+
+def _refine_front(job: _FrontChain, designs, count: int, workers, progress) -> list:
+    """``count`` more front points, each halfway across one of the staircase's largest gaps.
+
+    A staircase of points leaves undominated, between neighbours (x1, y1) and (x2, y2), at most
+    the rectangle (x2 - x1)(y1 - y2); in rounds of up to 16 (shared between the processes), the
+    largest such gaps each get a target at their middle: a bound on A0/A0max maximising AF/A0
+    where the gap is flat (started from the right-hand neighbour, which meets it), on AF/A0
+    maximising A0/A0max where it is steep (from the left-hand one).  Never worse than its start.
+    """
+    from ftw._pool import worker_pool
+
+    problem = job.problem
+    workers = check_workers(workers, work=2)
+    found, done, tried = [], 0, set()
+    pool_context = worker_pool(workers) if workers > 1 else contextlib.nullcontext()
+    with pool_context as pool:
+        while done < count:
+            everything = designs + found
+            values = [problem.evaluate(x) for x in everything]
+            points = np.array(
+                [_ratios([v[0]["A0"]], [v[0]["AF"]], v[0]["A0max"])[0] for v in values if v is not None]
+            )
+            kept = [x for x, v in zip(everything, values, strict=True) if v is not None]
+            front = np.flatnonzero(pareto_mask(points))
+            front = front[np.argsort(points[front, 0])]
+            x, y = points[front, 0], points[front, 1]
+            gaps = np.diff(x) * -np.diff(y)
+            targets = []
+            for k in np.argsort(-gaps):
+                if len(targets) == min(16, count - done) or gaps[k] <= 1e-12:
+                    break
+                left, right = kept[front[k]], kept[front[k + 1]]
+                pair = (tuple(np.round(left, 12)), tuple(np.round(right, 12)))
+                if pair in tried:
+                    continue  # solved across once already: what it found is in the front
+                tried.add(pair)
+                targets.append(_gap_target(problem, left, right, x[k : k + 2], y[k : k + 2]))
+            if not targets:
+                break
+            if pool is None:
+                results = [_solve_targets(job, targets)]
+            else:
+                shares = [targets[w::workers] for w in range(workers) if targets[w::workers]]
+                results = list(pool.map(_solve_targets, [job] * len(shares), shares))
+                for _, spent, cache in results:
+                    problem.evaluations += spent
+                    problem._cache.update(cache)
+            for solved, *_ in results:
+                found += solved
+            done += len(targets)
+            if progress is not None:
+                progress(done, count)
+    return found + _between_neighbours(problem, designs + found, workers)
+
+
+FILL = 3  # designs evaluated between each two neighbours of the refined front
+
+
+def _between_neighbours(problem: _Problem, designs, workers) -> list:
+    """``FILL`` designs evenly between each two neighbouring points of the front: evaluations only.
+
+    Neighbours on a smooth stretch of the front are near each other in design space, and so are
+    the optimal designs between them; these in-between designs cost one evaluation each (no solve)
+    and compete for the front like every other (each a real design with exact areas).
+    """
+    values = [problem.evaluate(x) for x in designs]
+    kept = [x for x, v in zip(designs, values, strict=True) if v is not None]
+    points = np.array(
+        [_ratios([v[0]["A0"]], [v[0]["AF"]], v[0]["A0max"])[0] for v in values if v is not None]
+    )
+    front = np.flatnonzero(pareto_mask(points))
+    front = front[np.argsort(points[front, 0])]
+    weights = np.arange(1, FILL + 1) / (FILL + 1)
+    between = [
+        (1 - w) * np.asarray(kept[a]) + w * np.asarray(kept[b])
+        for a, b in zip(front[:-1], front[1:], strict=True)
+        for w in weights
+    ]
+    between = [x for x in between if problem.feasible(x)]
+    return [
+        x for x, v in zip(between, _evaluate_many(problem, between, workers), strict=True) if v is not None
+    ]
 
 
 def _front_point(problem, kind: str, t: float, start, ratio, share):

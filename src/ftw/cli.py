@@ -1372,6 +1372,14 @@ def reproduce(out, resolution, front_points, force):
     "undominated ones).",
 )
 @click.option(
+    "--refine",
+    type=click.IntRange(0, 20000),
+    default=0,
+    show_default=True,
+    help="With --objective front: this many more solves where the front leaves most area undominated, "
+    "then 3 designs between each two neighbours (ftw.exact_front(refine=)).",
+)
+@click.option(
     "--out",
     type=click.Path(dir_okay=False, path_type=Path),
     callback=_nonempty,
@@ -1449,6 +1457,7 @@ def optimize(
     algorithm,
     objective,
     points,
+    refine,
     out,
     plot,
     links,
@@ -1475,7 +1484,7 @@ def optimize(
             source = context.get_parameter_source(name)
             if source is not None and source.name == "COMMANDLINE":
                 raise FtwInputError(name, "applies to --algorithm nsga2")
-        codesign = {"links": links == "free", "link_bounds": link_bounds}
+        codesign = {"links": links == "free", "link_bounds": link_bounds, "refine": refine}
         _gradient_optimum(arm, objective, points, (out, plot), force, asymmetric, workers, as_json, codesign)
         return
     for name, value in (
@@ -1483,6 +1492,7 @@ def optimize(
         ("plot", plot),
         ("link_bounds", link_bounds),
         ("links", None if links == "fixed" else links),
+        ("refine", refine or None),
     ):
         if value is not None:
             raise FtwInputError(name, "applies to --algorithm gradient")
@@ -1536,9 +1546,12 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
         raise FtwInputError("plot", f"{plot} is also --out; give the figure its own file")
     if codesign["link_bounds"] is not None and not codesign["links"]:
         raise FtwInputError("link_bounds", "applies with --links free")
+    refine = codesign.pop("refine", 0)
     if objective != "front":
         if out is not None:
             raise FtwInputError("out", "applies to --objective front")
+        if refine:
+            raise FtwInputError("refine", "applies to --objective front")
         result = maximise_area(
             arm, objective=objective, symmetric=not asymmetric, workers=workers, **codesign
         )
@@ -1575,7 +1588,8 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     bounds = codesign["link_bounds"]
     from ftw.ascent import FRONT_ALGORITHM
 
-    key = config_key(["front", arm.to_dict(), points, asymmetric, codesign["links"], bounds, FRONT_ALGORITHM])
+    settings = ["front", arm.to_dict(), points, asymmetric, codesign["links"], bounds, FRONT_ALGORITHM]
+    key = config_key(settings + ([refine] if refine else []))  # files of unrefined fronts keep their key
     guard = plot_guard = None
     if out is not None:
         check_output_path(out, "out")
@@ -1587,7 +1601,7 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
         plot_guard.check(plot)
     bar = _progress_bar("front")
     front = exact_front(
-        arm, points=points, symmetric=not asymmetric, workers=workers, progress=bar, **codesign
+        arm, points=points, symmetric=not asymmetric, workers=workers, progress=bar, refine=refine, **codesign
     )
     if guard is not None:
         with guard.write(out) as file:

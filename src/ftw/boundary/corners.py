@@ -280,21 +280,20 @@ def corner_area_term(corner: _Corner, start: float, end: float) -> float:
     return float(_corner_area_terms(coefficients, sign, [start], [end])[0])
 
 
-def _active_corners(arm: Arm, corners, member, circles=None, samples: int = 41, *, step: float = 0.009):
-    """Corner curves cut down to where they may be boundary, judged on a sampling of each.
+_ON_CIRCLE = 1e-9  # m; a corner sample this close to a circle all along lies on it (no crossings)
+_PROBED = 1e-12  # rad; pieces shorter than this are crossings found twice, not pieces
+
+
+def _active_corners(arm: Arm, corners, member, circles, held=(), samples: int = 41):
+    """Corner curves cut down to where they may be boundary: probed pieces and samples.
 
     A corner curve is boundary, or not, along the whole of each piece between its crossings with
-    the other candidate curves.  Each curve is probed (on both sides) at ``samples`` points and
-    also at the middle of every piece that holds none of them: the pieces come from where the
-    curve crosses the candidate ``circles`` ((centres, radii), sign changes of |x - c|² - r² on
-    a sampling every ``step`` radians, as the crossing search takes them, and the extremum where
-    it passes a circle twice between two of those samples) and the other corner curves (their
-    polylines crossing).  The stretches kept hold every active sample and piece, padded to the
-    samples around them; the rest is left out.  Without the pieces' probes a boundary stretch
-    shorter than the sampling could slip between samples while the loops still close (two circles
-    that it bridged cross each other nearby: a slightly wrong area, 1e-10 to 1e-6 m² on 5 of
-    3,000 random W2/W3 before this).  If the loops do not close, the caller retries with every
-    corner whole.
+    the other candidate curves and the locked joint's ``held`` values (where it touches a singular
+    circle, see :func:`ftw.boundary.pieces._corner_crossings`).  Each curve is probed on both sides
+    at ``samples`` points and at the middle of every piece that holds none of them inside
+    (:func:`_unsampled_pieces`; ``circles`` are the candidate circles' (centres, radii)).  The
+    stretches kept hold every active sample and piece, padded to the samples around them; the rest
+    is left out.  If the loops do not close, the caller retries with every corner whole.
     """
     if not corners:
         return corners
@@ -303,45 +302,29 @@ def _active_corners(arm: Arm, corners, member, circles=None, samples: int = 41, 
     upper = np.array([c.upper for c in corners])
     t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
     z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
-    tangent = np.gradient(z, axis=1)
+    rows, middles = _unsampled_pieces(coefficients, sign, lower, upper, samples, circles, held)
+    extra, velocity = _corner_velocity(coefficients[rows], sign[rows], middles)
+    points = np.concatenate([z.ravel(), extra])
+    tangent = np.concatenate([np.gradient(z, axis=1).ravel(), velocity])
     size = np.abs(tangent)
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
-    rows, middles = _unsampled_pieces(coefficients, sign, lower, upper, t, circles, step)
-    extra, extra_normal = np.zeros(0, complex), np.zeros(0, complex)
-    if len(rows):
-        extra, velocity = _corner_velocity(coefficients[rows], sign[rows], middles)
-        speed = np.abs(velocity)
-        extra_normal = np.where(speed > 0, 1j * velocity / np.where(speed > 0, speed, 1), 1j)
-    step_out = 1e-7 * arm.reach
-    probes = np.concatenate(
-        [
-            (z + step_out * normal).ravel(),
-            (z - step_out * normal).ravel(),
-            extra + step_out * extra_normal,
-            extra - step_out * extra_normal,
-        ]
-    )
-    inside = member(np.stack([probes.real, probes.imag], axis=1))
-    grid = inside[: 2 * z.size].reshape(2, *z.shape)
-    active = grid[0] != grid[1]
+    offset = 1e-7 * arm.reach * normal
+    probes = np.concatenate([points + offset, points - offset])
+    inside = member(np.stack([probes.real, probes.imag], axis=1)).reshape(2, -1)
+    active = inside[0] != inside[1]
     # Pad by one sample each way: a stretch starts somewhere between its first active sample
-    # and the one before.
-    padded = active.copy()
-    padded[:, 1:] |= active[:, :-1]
-    padded[:, :-1] |= active[:, 1:]
-    if len(rows):
-        sides = inside[2 * z.size :].reshape(2, -1)
-        hit = sides[0] != sides[1]
-        # an active piece lies between two samples: both ends of that sample interval
-        spacing = (upper - lower)[rows[hit]] / (samples - 1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            interval = np.floor((middles[hit] - lower[rows[hit]]) / np.where(spacing > 0, spacing, 1))
-        interval = np.clip(interval.astype(int), 0, samples - 2)
-        padded[rows[hit], interval] = True
-        padded[rows[hit], interval + 1] = True
+    # and the one before.  An active piece between two samples marks both.
+    flags = active[: z.size].reshape(z.shape)
+    padded = flags.copy()
+    padded[:, 1:] |= flags[:, :-1]
+    padded[:, :-1] |= flags[:, 1:]
+    hit = active[z.size :]
+    interval = _sample_interval(middles[hit], lower[rows[hit]], upper[rows[hit]], samples)
+    padded[rows[hit], interval] = True
+    padded[rows[hit], interval + 1] = True
     out = []
-    for corner, row, flags in zip(corners, t, padded, strict=True):
-        edges = np.flatnonzero(np.diff(np.r_[0, flags.astype(int), 0]))
+    for corner, row, marks in zip(corners, t, padded, strict=True):
+        edges = np.flatnonzero(np.diff(np.r_[0, marks.astype(int), 0]))
         for begin, end in zip(edges[::2], edges[1::2], strict=True):
             lo = row[max(begin - 1, 0)]
             hi = row[min(end, samples - 1)]
@@ -349,12 +332,41 @@ def _active_corners(arm: Arm, corners, member, circles=None, samples: int = 41, 
     return out
 
 
-def _unsampled_pieces(coefficients, sign, lower, upper, coarse, circles, step):
-    """(rows, parameters): the middle of every piece of a corner curve that holds no coarse sample.
+def _sample_interval(parameters, lower, upper, samples: int) -> np.ndarray:
+    """Index j of the sample interval [t_j, t_j+1] holding each parameter (samples evenly spread)."""
+    spacing = (upper - lower) / (samples - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        index = np.floor((parameters - lower) / np.where(spacing > 0, spacing, 1))
+    return np.clip(np.nan_to_num(index).astype(int), 0, samples - 2)
 
-    Pieces run between the curve's crossings with ``circles`` ((centres, radii)) and with the other
-    curves, located to about 1e-5 rad (a secant on samples ``step`` apart, a parabola through
-    three for a double crossing between samples): a piece shorter than that may be missed.
+
+def _unsampled_pieces(coefficients, sign, lower, upper, samples: int, circles, held):
+    """(rows, parameters): the middle of every piece of a corner curve with no coarse sample inside.
+
+    The pieces run between the curve's cuts (:func:`_corner_cuts`).  A sample at a piece's end is
+    a vertex where other curves meet, whose probes say nothing of the piece: only samples strictly
+    inside count.
+    """
+    rows, values = _corner_cuts(coefficients, sign, lower, upper, circles, held)
+    order = np.lexsort((values, rows))
+    rows, values = rows[order], values[order]
+    pair = np.flatnonzero((rows[1:] == rows[:-1]) & (values[1:] - values[:-1] > _PROBED))
+    row, start, end = rows[pair], values[pair], values[pair + 1]
+    spacing = (upper - lower)[row] / (samples - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        index = np.floor((start - lower[row]) / np.where(spacing > 0, spacing, 1)) + 1
+    inside = lower[row] + index * spacing < end
+    return row[~inside], 0.5 * (start[~inside] + end[~inside])
+
+
+def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 0.009):
+    """(rows, parameters) where corner curves may change from boundary to not: every end and cut.
+
+    Cuts: crossings with the ``circles`` ((centres, radii): a secant between samples about ``step``
+    radians apart, 33 to 193 a curve as in the crossing search), both crossings where a curve passes
+    a circle twice between samples (a parabola through three samples of |x - c| - r), the locked
+    joint's ``held`` values, and crossings with the other curves (polylines).  Located to about
+    1e-5 rad: a piece shorter than that may go unprobed.
     """
     count = len(lower)
     counts = np.clip(np.ceil((upper - lower) / step), 33, 193).astype(int)
@@ -362,55 +374,80 @@ def _unsampled_pieces(coefficients, sign, lower, upper, coarse, circles, step):
     position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
     t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
     z = _corner_geometry(coefficients[owner], sign[owner], t)[0]
-    same = owner[:-1] == owner[1:]
-    cut_rows, cut_values = [np.zeros(0, int)], [np.zeros(0)]
-    if circles is not None and len(circles[1]):
-        centres, radii = circles
-        g = np.abs(z[:, None] - centres[None, :]) - radii[None, :]
-        # Where a corner runs along a circle (|g| at rounding) its sign says nothing.
-        off = np.abs(g) > 1e-9
-        k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None] & off[:-1] & off[1:])
-        ga, gb = g[k, group], g[k + 1, group]
-        cut_rows.append(owner[k])
-        cut_values.append(t[k] + (t[k + 1] - t[k]) * ga / (ga - gb))
-        # A double crossing between samples: |g| has an interior minimum with no sign change.
-        size = np.abs(g)
-        inner = np.r_[False, same[:-1] & same[1:], False]
-        low = np.zeros(size.shape, dtype=bool)
-        low[1:-1] = (size[1:-1] < size[:-2]) & (size[1:-1] <= size[2:])
-        low[1:-1] &= np.sign(g[:-2]) == np.sign(g[2:])
-        chord = np.r_[np.abs(np.diff(z)), 0.0]
-        low &= inner[:, None] & off & (size <= 2 * chord[:, None])
-        k, group = np.nonzero(low)
-        if len(k):
-            before, here, after = g[k - 1, group], g[k, group], g[k + 1, group]
-            curvature = before - 2 * here + after
-            with np.errstate(divide="ignore", invalid="ignore"):
-                shift = np.where(curvature != 0, 0.5 * (before - after) / curvature, 0.0)
-            vertex = t[k] + np.clip(shift, -1, 1) * (t[k + 1] - t[k])
-            cut_rows += [owner[k]] * 3
-            cut_values += [vertex, vertex - 1e-6, vertex + 1e-6]
+    rows = [np.arange(count), np.arange(count)]
+    values = [lower, upper]
+    centres, radii = circles
+    if len(radii):
+        found = _circle_cuts(owner, t, z, np.abs(z[:, None] - centres[None, :]) - radii[None, :])
+        rows.append(found[0])
+        values.append(found[1])
+    held = np.asarray(sorted(held), dtype=float)
+    if len(held):
+        k, v = np.nonzero((held[None, :] > lower[:, None]) & (held[None, :] < upper[:, None]))
+        rows.append(k)
+        values.append(held[v])
     bounds = np.cumsum(counts)[:-1]
-    lines = np.split(z, bounds)
-    params = np.split(t, bounds)
-    # Segment boxes; a pair of curves is tested only on the segments inside the other's box.
-    seg_low = [np.minimum(w[:-1].real, w[1:].real) + 1j * np.minimum(w[:-1].imag, w[1:].imag) for w in lines]
-    seg_high = [np.maximum(w[:-1].real, w[1:].real) + 1j * np.maximum(w[:-1].imag, w[1:].imag) for w in lines]
-    box_low = np.array([w.real.min() + 1j * w.imag.min() for w in lines])
-    box_high = np.array([w.real.max() + 1j * w.imag.max() for w in lines])
-    for m in range(count):
-        for n in range(m + 1, count):
-            low, high = box_low[m], box_high[m]
-            other_low, other_high = box_low[n], box_high[n]
-            if (
-                low.real > other_high.real
-                or other_low.real > high.real
-                or low.imag > other_high.imag
-                or other_low.imag > high.imag
-            ):
-                continue
-            a = _segments_within(seg_low[m], seg_high[m], other_low, other_high)
-            b = _segments_within(seg_low[n], seg_high[n], low, high)
+    found = _polyline_cuts(np.split(t, bounds), np.split(z, bounds))
+    rows.append(found[0])
+    values.append(found[1])
+    return np.concatenate(rows).astype(int), np.concatenate(values)
+
+
+def _circle_cuts(owner, t, z, g):
+    """Where sampled curves (``owner``, ``t``, ``z``) cross circles; ``g`` = |z - c| - r, (S, G)."""
+    same = owner[:-1] == owner[1:]
+    # A curve that runs along a circle (|g| at rounding at every one of its samples) lies on it:
+    # its sign changes there are rounding, not crossings (such corners become circle arcs).
+    along = np.zeros(g.shape, dtype=bool)
+    for curve in np.unique(owner):
+        rows = owner == curve
+        along[rows] = (np.abs(g[rows]) <= _ON_CIRCLE).all(axis=0)[None, :]
+    g = np.where(along, np.nan, g)
+    k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
+    ga, gb = g[k, group], g[k + 1, group]
+    rows, values = [owner[k]], [t[k] + (t[k + 1] - t[k]) * ga / (ga - gb)]
+    # Two crossings between samples: |g| has an interior minimum with no sign change; the parabola
+    # through the three samples gives both (or its vertex, where it only touches).
+    size = np.abs(g)
+    low = np.zeros(size.shape, dtype=bool)
+    inner = same[:-1] & same[1:]
+    chord = np.abs(np.diff(z))
+    low[1:-1] = (
+        (size[1:-1] < size[:-2])
+        & (size[1:-1] <= size[2:])
+        & (np.sign(g[:-2]) == np.sign(g[2:]))
+        & inner[:, None]
+        & (size[1:-1] <= 2 * chord[1:, None])
+    )
+    k, group = np.nonzero(low)
+    if len(k):
+        before, here, after = g[k - 1, group], g[k, group], g[k + 1, group]
+        h = t[k + 1] - t[k]
+        # g ≈ here + b s + c s² in s = (θ - t_k) / h
+        b, c = 0.5 * (after - before), 0.5 * (after + before) - here
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vertex = np.where(c != 0, -b / (2 * c), 0.0)
+            root = np.sqrt(np.maximum(b * b - 4 * c * here, 0.0)) / (2 * np.abs(c))
+        for shift in (vertex, vertex - root, vertex + root):
+            rows.append(owner[k])
+            values.append(t[k] + np.clip(np.nan_to_num(shift), -1, 1) * h)
+    return np.concatenate(rows), np.concatenate(values)
+
+
+def _polyline_cuts(params, lines):
+    """Where polylines (one per curve: parameters and points) cross one another: (rows, parameters).
+
+    Each pair is tested only on the segments inside the other's bounding box.
+    """
+    rows, values = [np.zeros(0, int)], [np.zeros(0)]
+    low = [np.minimum(w[:-1].real, w[1:].real) + 1j * np.minimum(w[:-1].imag, w[1:].imag) for w in lines]
+    high = [np.maximum(w[:-1].real, w[1:].real) + 1j * np.maximum(w[:-1].imag, w[1:].imag) for w in lines]
+    box_low = [w.real.min() + 1j * w.imag.min() for w in lines]
+    box_high = [w.real.max() + 1j * w.imag.max() for w in lines]
+    for m in range(len(lines)):
+        for n in range(m + 1, len(lines)):
+            a = _segments_within(low[m], high[m], box_low[n], box_high[n])
+            b = _segments_within(low[n], high[n], box_low[m], box_high[m])
             if not len(a) or not len(b):
                 continue
             wm, wn = lines[m], lines[n]
@@ -421,27 +458,10 @@ def _unsampled_pieces(coefficients, sign, lower, upper, coarse, circles, step):
                 u = (np.conj(q - p) * d).imag / cross
                 v = (np.conj(q - p) * r).imag / cross
             i, j = np.nonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
-            if len(i):
-                tm, tn = params[m], params[n]
-                sa, sb = a[i], b[j]
-                cut_rows += [np.full(len(i), m), np.full(len(i), n)]
-                cut_values += [
-                    tm[sa] + u[i, j] * (tm[sa + 1] - tm[sa]),
-                    tn[sb] + v[i, j] * (tn[sb + 1] - tn[sb]),
-                ]
-    rows = np.concatenate(cut_rows + [np.arange(count), np.arange(count)])
-    values = np.concatenate(cut_values + [lower, upper])
-    order = np.lexsort((values, rows))
-    rows, values = rows[order], values[order]
-    pair = np.flatnonzero((rows[1:] == rows[:-1]) & (values[1:] > values[:-1]))
-    row, start, end = rows[pair], values[pair], values[pair + 1]
-    # A coarse sample inside the piece has probed it already.
-    spacing = (upper - lower)[row] / (coarse.shape[1] - 1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        index = np.ceil((start - lower[row]) / np.where(spacing > 0, spacing, 1))
-    next_sample = lower[row] + index * spacing
-    unsampled = ~(next_sample < end) & (end - start > 1e-12)
-    return row[unsampled], 0.5 * (start[unsampled] + end[unsampled])
+            tm, tn, sa, sb = params[m], params[n], a[i], b[j]
+            rows += [np.full(len(i), m), np.full(len(i), n)]
+            values += [tm[sa] + u[i, j] * (tm[sa + 1] - tm[sa]), tn[sb] + v[i, j] * (tn[sb + 1] - tn[sb])]
+    return np.concatenate(rows), np.concatenate(values)
 
 
 def _segments_within(low, high, box_low, box_high):

@@ -237,6 +237,11 @@ def _chord_terms(chains, p_begin, p_end) -> float:
     return float((0.5 * (np.conj(p_end[order]) * p_begin[following]).imag).sum())
 
 
+def _directed(pieces, k, forward):
+    """Piece k's (start, end) parameters in the loop's direction."""
+    return (pieces.start[k], pieces.end[k]) if forward[k] else (pieces.end[k], pieces.start[k])
+
+
 def _merge(arm, chain, pieces, circles, forward, terms):
     """Consecutive pieces of one curve with one condition become one arc."""
     runs = []
@@ -277,7 +282,11 @@ def _merge(arm, chain, pieces, circles, forward, terms):
                     "arc",
                     complex(centre),
                     float(radius),
-                    float(arc_area_term(centre, radius, a0, a0 + total)),
+                    # the pieces' own terms: a speck dropped inside the run leaves a gap that
+                    # a0 .. a0 + total would shift the arc across (1e-9 m² seen)
+                    float(
+                        sum(arc_area_term(centre, radius, *_directed(pieces, k, forward)) for k in indices)
+                    ),
                     candidate,
                     links,
                 )

@@ -35,14 +35,11 @@ def _boundary_from_candidates(
     """
     if corners and prune:
         circles = _group(arm, candidates)
+        locked = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
+        held = {c.fixed[locked] for c in candidates if c.varying != locked and math.isfinite(c.fixed[locked])}
         try:
-            return _boundary_from_candidates_once(
-                arm,
-                region,
-                candidates,
-                member,
-                _active_corners(arm, list(corners), member, (circles.centre, circles.radius)),
-            )
+            active = _active_corners(arm, list(corners), member, (circles.centre, circles.radius), held)
+            return _boundary_from_candidates_once(arm, region, candidates, member, active)
         except BoundaryError:
             pass
     return _boundary_from_candidates_once(arm, region, candidates, member, corners)
