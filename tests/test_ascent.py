@@ -151,6 +151,21 @@ def test_front_options_are_refused_elsewhere(capsys, tmp_path):
     )
     assert_user_error(run_inprocess(capsys, "optimize", "--plot", tmp_path / "f.png"), "--plot")
     assert_user_error(run_inprocess(capsys, "optimize", "--refine", "5"), "--refine")
+    # given on the command line, an option that would be ignored is refused, default value or not
+    for args, name in (
+        (["--points", "6"], "--points"),
+        (["--objective", "A0"], "--objective"),
+        (["--refine", "0"], "--refine"),
+        (["--algorithm", "gradient", "--objective", "AF", "--points", "6"], "--points"),
+        (["--algorithm", "gradient", "--objective", "AF", "--refine", "0"], "--refine"),
+    ):
+        assert_user_error(run_inprocess(capsys, "optimize", *args), name)
+    # a trailing slash names a folder (click's Path would drop it), refused before any work
+    out = str(tmp_path / "front.csv") + "/"
+    assert_user_error(
+        run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--objective", "front", "--out", out),
+        "--out",
+    )
     assert_user_error(
         run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--objective", "AF", "--refine", "5"),
         "--refine",

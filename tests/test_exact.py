@@ -368,3 +368,18 @@ def test_an_unresolved_a0max_leaves_the_other_areas_exact():
     exact, fine = some.to_dict(), grid.to_dict()
     for key in ("A0", "AF", "A1", "A2", "A3"):
         assert abs(exact[key] - fine[key]) <= grid.errors[key], key
+
+
+def test_the_cli_prints_what_resolves_when_a0max_does_not(capsys, tmp_path):
+    from hostile_helpers import run_inprocess
+
+    robot = tmp_path / "near180.toml"
+    robot.write_text(
+        'name = "near180"\nlinks = [0.5, 0.4, 0.3]\nlower = [-179.999, -140, -130]\n'
+        "upper = [179.999, 140, 130]\nnominal = [0, 0, 0]\n"
+    )
+    run = run_inprocess(capsys, "area", "--method", "exact", "--robot-file", robot, "--dtheta", 40, 50, 60)
+    assert run.code == 3
+    assert "A0max       unresolved" in run.out and "AF/A0         0.031068" in run.out
+    assert run.err.count("\n") == 1 and "W0max: W0max" not in run.err
+    assert run.err.startswith("ftw: error: exact areas unresolved for W0max: the boundary does not close")

@@ -23,6 +23,7 @@ import json
 import math
 import os
 import stat
+import tempfile
 from pathlib import Path
 
 from ftw._validation import FtwInputError
@@ -125,8 +126,24 @@ def check_output_path(path, argument: str) -> Path:
                 raise FtwInputError(argument, f"cannot write {text}: {parent} is a file, not a folder")
             if not os.access(parent, os.W_OK | os.X_OK) and not path.exists():
                 raise FtwInputError(argument, f"cannot write {text}: permission denied in {parent}")
+            _probe_folder(parent, text, argument)
             break
     return path
+
+
+def _probe_folder(folder: Path, text: str, argument: str) -> None:
+    """Create and remove a file of ftw's own in ``folder``: refused now, not after the work.
+
+    Permissions alone do not tell (root passes every access test, and /proc or a read-only
+    mount refuse anyway); the atomic write creates a file beside its target just like this one.
+    """
+    try:
+        handle, name = tempfile.mkstemp(prefix=".ftw-probe-", dir=folder)
+    except OSError as error:
+        raise FtwInputError(argument, f"cannot write {text}: {error.strerror or error}") from None
+    os.close(handle)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
 
 
 def check_output_folder(folder, argument: str) -> Path:

@@ -71,6 +71,13 @@ def _nonempty(ctx, param, value):
     return None if value is None else Path(value)
 
 
+def _first_reason(unresolved: dict) -> str:
+    """Why the first unresolved region did not resolve; its name is not repeated when it is the only one."""
+    name, reason = next(iter(unresolved.items()))
+    alone = len(unresolved) == 1 and reason.startswith(f"{name}: ")
+    return reason[len(name) + 2 :] if alone else reason
+
+
 def _force_option(function):
     return click.option(
         "--force",
@@ -563,7 +570,7 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
     if unresolved:
         names = ", ".join(unresolved)
         skipped = " (no --gradient without them)" if gradient else ""
-        _fail(f"exact areas unresolved for {names}{skipped}: {next(iter(unresolved.values()))}", status=3)
+        _fail(f"exact areas unresolved for {names}{skipped}: {_first_reason(unresolved)}", status=3)
 
 
 def _gradient_table(out: dict, n: int) -> str:
@@ -684,7 +691,7 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
             plt.close(artists["ax"].figure)
     if unresolved:
         names = ", ".join(unresolved)
-        _fail(f"exact boundaries unresolved for {names}: {next(iter(unresolved.values()))}", status=3)
+        _fail(f"exact boundaries unresolved for {names}: {_first_reason(unresolved)}", status=3)
 
 
 def _plot_guard(folder, stems, config, force, argument="plot"):
@@ -1381,14 +1388,14 @@ def reproduce(out, resolution, front_points, force):
 )
 @click.option(
     "--out",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
     callback=_nonempty,
     default=None,
     help="With --objective front: write the front's designs and areas to this CSV file.",
 )
 @click.option(
     "--plot",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=click.Path(dir_okay=False),
     callback=_nonempty,
     default=None,
     help="With --objective front: draw the front over Fig. 3 (the exact 5-degree lattice) to this image.",
@@ -1478,12 +1485,20 @@ def optimize(
     from ftw.sweep import read_sweep
 
     arm = _load_robot(robot)
+    context = click.get_current_context()
+
+    def given(name):
+        source = context.get_parameter_source(name)
+        return source is not None and source.name == "COMMANDLINE"
+
     if algorithm == "gradient":
-        context = click.get_current_context()
         for name in ("population", "generations", "seed", "method", "resolution", "compare"):
-            source = context.get_parameter_source(name)
-            if source is not None and source.name == "COMMANDLINE":
+            if given(name):
                 raise FtwInputError(name, "applies to --algorithm nsga2")
+        if objective != "front":
+            for name in ("points", "refine"):
+                if given(name):
+                    raise FtwInputError(name, "applies to --objective front")
         codesign = {"links": links == "free", "link_bounds": link_bounds, "refine": refine}
         _gradient_optimum(arm, objective, points, (out, plot), force, asymmetric, workers, as_json, codesign)
         return
@@ -1492,10 +1507,12 @@ def optimize(
         ("plot", plot),
         ("link_bounds", link_bounds),
         ("links", None if links == "fixed" else links),
-        ("refine", refine or None),
     ):
         if value is not None:
             raise FtwInputError(name, "applies to --algorithm gradient")
+    for name in ("objective", "points", "refine"):
+        if given(name):
+            raise FtwInputError(name, "applies to --algorithm gradient (NSGA-II traces its own front)")
     lattice = read_sweep(compare) if compare is not None else None
     result = optimise_limits(
         arm,
