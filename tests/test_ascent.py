@@ -82,10 +82,16 @@ def test_exact_front_is_never_dominated_by_the_lattice(tmp_path):
     front = exact_front(arm, points=12, lattice=lattice)
     # Refining adds solves across the widest gaps and designs between neighbours: a larger
     # hypervolume, every point still a real design with its exact areas.
-    refined = exact_front(arm, points=12, lattice=lattice, refine=6)
+    refined = exact_front(arm, points=12, lattice=lattice, refine=6, workers=2)
     assert refined.hypervolume > front.hypervolume + 1e-4
-    assert refined.evaluations > front.evaluations
-    for k in np.linspace(0, len(refined.A0) - 1, 4).astype(int):
+    # the same designs and areas on one process as on two
+    alone = exact_front(arm, points=12, lattice=lattice, refine=6, workers=1)
+    for name in ("lower", "upper", "A0", "AF"):
+        assert np.array_equal(getattr(alone, name), getattr(refined, name)), name
+    old = {tuple(row) for row in np.round(front.lower, 9)}
+    new = [k for k, row in enumerate(np.round(refined.lower, 9)) if tuple(row) not in old]
+    assert len(new) >= 4
+    for k in np.array(new)[np.linspace(0, len(new) - 1, 4).astype(int)]:
         limits = ftw.Limits(arm, np.radians(refined.lower[k]), np.radians(refined.upper[k]))
         areas = ftw.exact_areas(arm, limits, boundaries=False)
         assert (areas.A0, areas.AF) == pytest.approx((refined.A0[k], refined.AF[k]), abs=1e-12)
@@ -270,3 +276,24 @@ def test_codesigned_front_is_never_worse_than_the_fixed_links_front():
     fixed = exact_front(arm, points=3)
     free = exact_front(arm, points=3, links=True, lattice=fixed.lattice)
     assert free.hypervolume >= fixed.hypervolume - 1e-12
+
+
+def test_a_refined_front_from_a_small_lattice():
+    # Fast (a 27-design seeding lattice): refining adds area, every new point is a real design with
+    # its exact areas, and one process gives the same front as two.
+    from ftw.sweep import Lattice, sweep
+
+    arm = ftw.preset("pa10")
+    lattice = sweep(arm, Lattice.from_range([5, 5, 5], [45, 45, 45], 20), method="exact", workers=1)
+    front = exact_front(arm, points=4, lattice=lattice, workers=1)
+    refined = exact_front(arm, points=4, lattice=lattice, refine=4, workers=2)
+    alone = exact_front(arm, points=4, lattice=lattice, refine=4, workers=1)
+    assert refined.hypervolume > front.hypervolume
+    for name in ("lower", "upper", "A0", "AF"):
+        assert np.array_equal(getattr(alone, name), getattr(refined, name)), name
+    old = {tuple(row) for row in np.round(front.lower, 9)}
+    new = [k for k, row in enumerate(np.round(refined.lower, 9)) if tuple(row) not in old]
+    assert new
+    k = new[len(new) // 2]
+    areas = ftw.exact_areas(arm, ftw.Limits(arm, np.radians(refined.lower[k]), np.radians(refined.upper[k])))
+    assert (areas.A0, areas.AF) == pytest.approx((refined.A0[k], refined.AF[k]), abs=1e-12)

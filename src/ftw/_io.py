@@ -124,18 +124,21 @@ def check_output_path(path, argument: str) -> Path:
         if parent.exists():
             if not parent.is_dir():
                 raise FtwInputError(argument, f"cannot write {text}: {parent} is a file, not a folder")
-            if not os.access(parent, os.W_OK | os.X_OK) and not path.exists():
-                raise FtwInputError(argument, f"cannot write {text}: permission denied in {parent}")
-            _probe_folder(parent, text, argument)
+            if not path.exists():  # a new file (an existing one, /dev/null say, is written as it is)
+                if not os.access(parent, os.W_OK | os.X_OK):
+                    raise FtwInputError(argument, f"cannot write {text}: permission denied in {parent}")
+                _probe_folder(parent, text, argument)
             break
     return path
 
 
 def _probe_folder(folder: Path, text: str, argument: str) -> None:
-    """Create and remove a file of ftw's own in ``folder``: refused now, not after the work.
+    """Create and remove a file of ftw's own in ``folder``: a folder ftw cannot write is refused now.
 
-    Permissions alone do not tell (root passes every access test, and /proc or a read-only
-    mount refuse anyway); the atomic write creates a file beside its target just like this one.
+    ``folder`` is the first existing one on the way to a new file.  Permissions alone do not tell
+    (root passes every access test, and /proc or a read-only mount refuse anyway); the atomic write
+    creates a file beside its target just like this one.  If the probe cannot be removed again (an
+    append-only folder) it stays, named ``.ftw-probe-*``.
     """
     try:
         handle, name = tempfile.mkstemp(prefix=".ftw-probe-", dir=folder)

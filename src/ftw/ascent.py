@@ -592,9 +592,12 @@ def exact_front(
         θ* ± Δθ or asymmetric limits.
     failures : sequence of int, optional
     workers : int, optional
-        Processes for the seeding lattice.
+        Processes for the seeding lattice, the two chains of targets, the refining rounds and the
+        designs between neighbours (default every core).  The designs and areas do not depend on
+        it; the count of evaluations may, by what each process's cache saves.
     progress : callable, optional
-        Called with (done, total) after each point.
+        Called with (done, total) as targets finish: after each with one process, after each chain
+        with two, after each refining round.
     links : bool
         Co-design: the link lengths are variables too, their sum kept at the arm's reach (within
         ``link_bounds``, default 5 % to 90 % of the reach each).  Each design is then normalised by
@@ -605,7 +608,9 @@ def exact_front(
     refine : int
         Solves added where the front found so far leaves most area undominated: in rounds, the
         largest gaps between neighbouring points of its staircase ((x2 - x1)(y1 - y2)) each get a
-        target halfway, started from the neighbour that meets its bound (:func:`_refine_front`).
+        target halfway, started from the neighbour that meets its bound; then ``FILL`` (3) designs
+        evenly between each two neighbours are evaluated and compete too (most of a refined front's
+        points are these; :func:`_refine_front`).
 
     Returns
     -------
@@ -635,8 +640,8 @@ def exact_front(
     targets = _front_targets(seed_objectives, points)
     # Each chain runs with its bound loosening, so that the previous solution always meets the next
     # bound and starts it: steep targets from the knee down (AF/A0 falling), flat ones from the far
-    # end back (A0/A0max falling).  The two chains share nothing: with two processes they run side
-    # by side (the same designs as one after the other).
+    # end back (A0/A0max falling).  Neither chain starts from the other's designs: with two
+    # processes they run side by side (the same designs as one after the other).
     chains = [
         sorted((target for target in targets if target[0] == kind), key=lambda target: -target[1])
         for kind in ("AF", "A0")
@@ -653,6 +658,8 @@ def exact_front(
     if refine:
         report = None if progress is None else (lambda done, _: progress(len(targets) + done, total))
         designs += _refine_front(job, designs, refine, workers, report)
+        if progress is not None:
+            progress(total, total)  # also when the rounds ran out of gaps early
     limits = np.array([problem.limits(x) for x in designs])
     values = [problem.evaluate(x)[0] for x in designs]
     a0 = np.array([v["A0"] for v in values])
@@ -683,9 +690,9 @@ def exact_front(
 class _FrontChain:
     """One chain of front targets, each solve started from the previous one's design where it helps.
 
-    Called on a list of (kind, t) targets of one kind; returns the designs and what they cost, so
-    that a chain can run in a worker process: (designs, evaluations, fixed evaluations, the
-    evaluations themselves).
+    Called on a list of (kind, t) targets of one kind; returns (designs, evaluations spent by the
+    problem and by the fixed-links problem, each design's evaluation), so that a chain can run in a
+    worker process and its designs need no evaluation again.
     """
 
     def __init__(self, problem, fixed, start_links, seeds, seed_objectives):
@@ -722,7 +729,16 @@ class _FrontChain:
             problem.evaluations - before[0],
             (fixed.evaluations if fixed is not None else 0) - before[1],
         )
-        return designs, spent, dict(problem._cache)
+        return designs, spent, [problem.evaluate(x) for x in designs]
+
+
+def _adopt(job: _FrontChain, spent, designs, found) -> None:
+    """What a worker process spent and evaluated, taken into this process's problems."""
+    job.problem.evaluations += spent[0]
+    if job.fixed is not None:
+        job.fixed.evaluations += spent[1]
+    for x, value in zip(designs, found, strict=True):
+        job.problem.remember(x, value)
 
 
 def _map_chains(job: _FrontChain, chains, workers, progress, total):
@@ -745,23 +761,20 @@ def _map_chains(job: _FrontChain, chains, workers, progress, total):
         futures = {pool.submit(job, chain): k for k, chain in enumerate(chains)}
         for future in concurrent.futures.as_completed(futures):
             k = futures[future]
-            designs, spent, cache = future.result()
-            job.problem.evaluations += spent[0]
-            if job.fixed is not None:
-                job.fixed.evaluations += spent[1]
-            job.problem._cache.update(cache)  # the final evaluation of each design is then free
+            designs, spent, found = future.result()
+            _adopt(job, spent, designs, found)
             results[k] = designs
             advance(len(chains[k]))
     return results
 
 
 def _solve_targets(job: _FrontChain, targets):
-    """Independent front targets [(kind, t, start)] in one process: (designs, evaluations, cache)."""
+    """Independent front targets [(kind, t, start)] in one process, as :class:`_FrontChain` returns."""
     problem = job.problem
     before = problem.evaluations
     ratio, share = _Ratio(), _Share()
     designs = [_front_point(problem, kind, t, start, ratio, share) for kind, t, start in targets]
-    return designs, problem.evaluations - before, dict(problem._cache)
+    return designs, (problem.evaluations - before, 0), [problem.evaluate(x) for x in designs]
 
 
 def _gap_target(problem: _Problem, left, right, x, y):
@@ -787,78 +800,87 @@ def _gap_target(problem: _Problem, left, right, x, y):
     return kind, t, start
 
 
+def _ratio_points(found) -> np.ndarray:
+    """(k, 2) (A0/A0max, AF/A0) of evaluations (none of them None)."""
+    values = [v[0] for v in found]
+    return _ratios([v["A0"] for v in values], [v["AF"] for v in values], [v["A0max"] for v in values])
+
+
+def _staircase(points) -> np.ndarray:
+    """Indices of the non-dominated points, A0/A0max rising."""
+    front = np.flatnonzero(pareto_mask(points))
+    return front[np.argsort(points[front, 0], kind="stable")]
+
+
 def _refine_front(job: _FrontChain, designs, count: int, workers, progress) -> list:
-    """``count`` more front points, each halfway across one of the staircase's largest gaps.
+    """``count`` more front points across the staircase's largest gaps, then designs between neighbours.
 
     A staircase of points leaves undominated, between neighbours (x1, y1) and (x2, y2), at most
     the rectangle (x2 - x1)(y1 - y2); in rounds of up to 16 (shared between the processes), the
-    largest such gaps each get a target at their middle: a bound on A0/A0max maximising AF/A0
-    where the gap is flat (started from the right-hand neighbour, which meets it), on AF/A0
-    maximising A0/A0max where it is steep (from the left-hand one).  Never worse than its start.
+    largest such gaps not solved across before each get a target at their middle
+    (:func:`_gap_target`).  Each solve is never worse than its start.  Then
+    :func:`_between_neighbours`.  The rounds end early when no gap is left to solve across.
     """
     from ftw._pool import worker_pool
 
     problem = job.problem
+    found = [problem.evaluate(x) for x in designs]
+    kept = [x for x, v in zip(designs, found, strict=True) if v is not None]
+    points = _ratio_points([v for v in found if v is not None])
     workers = check_workers(workers, work=2)
-    found, done, tried = [], 0, set()
+    added, done, tried = [], 0, set()
     pool_context = worker_pool(workers) if workers > 1 else contextlib.nullcontext()
     with pool_context as pool:
         while done < count:
-            everything = designs + found
-            values = [problem.evaluate(x) for x in everything]
-            points = np.array(
-                [_ratios([v[0]["A0"]], [v[0]["AF"]], v[0]["A0max"])[0] for v in values if v is not None]
-            )
-            kept = [x for x, v in zip(everything, values, strict=True) if v is not None]
-            front = np.flatnonzero(pareto_mask(points))
-            front = front[np.argsort(points[front, 0])]
+            front = _staircase(points)
             x, y = points[front, 0], points[front, 1]
             gaps = np.diff(x) * -np.diff(y)
             targets = []
-            for k in np.argsort(-gaps):
+            for k in np.argsort(-gaps, kind="stable"):
                 if len(targets) == min(16, count - done) or gaps[k] <= 1e-12:
                     break
                 left, right = kept[front[k]], kept[front[k + 1]]
                 pair = (tuple(np.round(left, 12)), tuple(np.round(right, 12)))
-                if pair in tried:
-                    continue  # solved across once already: what it found is in the front
-                tried.add(pair)
-                targets.append(_gap_target(problem, left, right, x[k : k + 2], y[k : k + 2]))
+                if pair not in tried:  # solved across once already: what it found is in the front
+                    tried.add(pair)
+                    targets.append(_gap_target(problem, left, right, x[k : k + 2], y[k : k + 2]))
             if not targets:
                 break
-            if pool is None:
-                results = [_solve_targets(job, targets)]
-            else:
-                shares = [targets[w::workers] for w in range(workers) if targets[w::workers]]
-                results = list(pool.map(_solve_targets, [job] * len(shares), shares))
-                for _, spent, cache in results:
-                    problem.evaluations += spent
-                    problem._cache.update(cache)
-            for solved, *_ in results:
-                found += solved
+            solved, values = _solve_all(job, targets, pool, workers)
+            added += solved
+            kept += [x for x, v in zip(solved, values, strict=True) if v is not None]
+            points = np.concatenate([points, _ratio_points([v for v in values if v is not None])])
             done += len(targets)
             if progress is not None:
                 progress(done, count)
-    return found + _between_neighbours(problem, designs + found, workers)
+    return added + _between_neighbours(problem, kept, points, workers)
+
+
+def _solve_all(job: _FrontChain, targets, pool, workers):
+    """Solve independent targets (in ``pool`` when given): designs and evaluations in target order."""
+    if pool is None:
+        designs, _, values = _solve_targets(job, targets)
+        return designs, values
+    shares = [targets[w::workers] for w in range(workers) if targets[w::workers]]
+    designs, values = [None] * len(targets), [None] * len(targets)
+    for w, (solved, spent, found) in enumerate(pool.map(_solve_targets, [job] * len(shares), shares)):
+        _adopt(job, spent, solved, found)
+        designs[w::workers], values[w::workers] = solved, found
+    return designs, values
 
 
 FILL = 3  # designs evaluated between each two neighbours of the refined front
 
 
-def _between_neighbours(problem: _Problem, designs, workers) -> list:
+def _between_neighbours(problem: _Problem, kept, points, workers) -> list:
     """``FILL`` designs evenly between each two neighbouring points of the front: evaluations only.
 
-    Neighbours on a smooth stretch of the front are near each other in design space, and so are
-    the optimal designs between them; these in-between designs cost one evaluation each (no solve)
-    and compete for the front like every other (each a real design with exact areas).
+    ``kept``: designs, ``points`` their (A0/A0max, AF/A0).  Neighbours on a smooth stretch of the
+    front are near each other in design space, and so are the optimal designs between them; these
+    in-between designs cost one evaluation each (no solve) and compete for the front like every
+    other (each a real design with exact areas).
     """
-    values = [problem.evaluate(x) for x in designs]
-    kept = [x for x, v in zip(designs, values, strict=True) if v is not None]
-    points = np.array(
-        [_ratios([v[0]["A0"]], [v[0]["AF"]], v[0]["A0max"])[0] for v in values if v is not None]
-    )
-    front = np.flatnonzero(pareto_mask(points))
-    front = front[np.argsort(points[front, 0])]
+    front = _staircase(points)
     weights = np.arange(1, FILL + 1) / (FILL + 1)
     between = [
         (1 - w) * np.asarray(kept[a]) + w * np.asarray(kept[b])

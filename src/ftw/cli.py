@@ -1567,8 +1567,6 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     if objective != "front":
         if out is not None:
             raise FtwInputError("out", "applies to --objective front")
-        if refine:
-            raise FtwInputError("refine", "applies to --objective front")
         result = maximise_area(
             arm, objective=objective, symmetric=not asymmetric, workers=workers, **codesign
         )
