@@ -359,7 +359,23 @@ def _unsampled_pieces(coefficients, sign, lower, upper, samples: int, circles, h
     return row[~inside], 0.5 * (start[~inside] + end[~inside])
 
 
-def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 0.009):
+_STEP = 0.009  # rad; corner curves are sampled this finely for crossings, ...
+_SAMPLES = (33, 193)  # ... with at least and at most this many samples a curve
+
+
+def _sample_curves(coefficients, sign, lower, upper, step: float = _STEP):
+    """All corner curves sampled in one evaluation, about one sample every ``step`` radians.
+
+    Returns (counts, owner, t, z): samples per curve, and per sample its curve, parameter, point.
+    """
+    counts = np.clip(np.ceil((upper - lower) / step), *_SAMPLES).astype(int)
+    owner = np.repeat(np.arange(len(lower)), counts)
+    position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
+    t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
+    return counts, owner, t, _corner_geometry(coefficients[owner], sign[owner], t)[0]
+
+
+def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = _STEP):
     """(rows, parameters) where corner curves may change from boundary to not: every end and cut.
 
     Cuts: crossings with the ``circles`` ((centres, radii): a secant between samples about ``step``
@@ -369,11 +385,7 @@ def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 
     1e-5 rad: a piece shorter than that may go unprobed.
     """
     count = len(lower)
-    counts = np.clip(np.ceil((upper - lower) / step), 33, 193).astype(int)
-    owner = np.repeat(np.arange(count), counts)
-    position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
-    t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
-    z = _corner_geometry(coefficients[owner], sign[owner], t)[0]
+    counts, owner, t, z = _sample_curves(coefficients, sign, lower, upper, step)
     rows = [np.arange(count), np.arange(count)]
     values = [lower, upper]
     centres, radii = circles
@@ -435,40 +447,61 @@ def _circle_cuts(owner, t, z, g):
 
 
 def _polyline_cuts(params, lines):
-    """Where polylines (one per curve: parameters and points) cross one another: (rows, parameters).
-
-    Each pair is tested only on the segments inside the other's bounding box.
-    """
+    """Where polylines (one per curve: parameters and points) cross one another: (rows, parameters)."""
     rows, values = [np.zeros(0, int)], [np.zeros(0)]
-    low = [np.minimum(w[:-1].real, w[1:].real) + 1j * np.minimum(w[:-1].imag, w[1:].imag) for w in lines]
-    high = [np.maximum(w[:-1].real, w[1:].real) + 1j * np.maximum(w[:-1].imag, w[1:].imag) for w in lines]
-    box_low = [w.real.min() + 1j * w.imag.min() for w in lines]
-    box_high = [w.real.max() + 1j * w.imag.max() for w in lines]
-    for m in range(len(lines)):
-        for n in range(m + 1, len(lines)):
-            a = _segments_within(low[m], high[m], box_low[n], box_high[n])
-            b = _segments_within(low[n], high[n], box_low[m], box_high[m])
-            if not len(a) or not len(b):
-                continue
-            wm, wn = lines[m], lines[n]
-            p, r = wm[a][:, None], (wm[a + 1] - wm[a])[:, None]
-            q, d = wn[b][None, :], (wn[b + 1] - wn[b])[None, :]
-            cross = (np.conj(r) * d).imag
-            with np.errstate(divide="ignore", invalid="ignore"):
-                u = (np.conj(q - p) * d).imag / cross
-                v = (np.conj(q - p) * r).imag / cross
-            i, j = np.nonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
-            tm, tn, sa, sb = params[m], params[n], a[i], b[j]
-            rows += [np.full(len(i), m), np.full(len(i), n)]
-            values += [tm[sa] + u[i, j] * (tm[sa + 1] - tm[sa]), tn[sb] + v[i, j] * (tn[sb + 1] - tn[sb])]
+    polylines = [_Polyline.of(t, z) for t, z in zip(params, lines, strict=True)]
+    for m in range(len(polylines)):
+        for n in range(m + 1, len(polylines)):
+            s_m, s_n = _polyline_crossings(polylines[m], polylines[n])
+            rows += [np.full(len(s_m), m), np.full(len(s_n), n)]
+            values += [s_m, s_n]
     return np.concatenate(rows), np.concatenate(values)
 
 
-def _segments_within(low, high, box_low, box_high):
-    """Indices of the segments (boxes ``low``..``high``, complex corners) that meet a box."""
-    return np.flatnonzero(
-        (low.real <= box_high.real)
-        & (high.real >= box_low.real)
-        & (low.imag <= box_high.imag)
-        & (high.imag >= box_low.imag)
-    )
+@dataclasses.dataclass(frozen=True)
+class _Polyline:
+    """A sampled curve: parameters, points, and the boxes of its segments and of the whole."""
+
+    t: np.ndarray
+    z: np.ndarray
+    low: np.ndarray  # (S - 1,) complex: each segment's lower-left corner
+    high: np.ndarray
+    box: tuple  # (lower-left, upper-right) of the whole polyline, complex
+
+    @classmethod
+    def of(cls, t, z) -> _Polyline:
+        start, end = z[:-1], z[1:]
+        low = np.minimum(start.real, end.real) + 1j * np.minimum(start.imag, end.imag)
+        high = np.maximum(start.real, end.real) + 1j * np.maximum(start.imag, end.imag)
+        box = (z.real.min() + 1j * z.imag.min(), z.real.max() + 1j * z.imag.max())
+        return cls(t, z, low, high, box)
+
+    def within(self, box) -> np.ndarray:
+        """Indices of the segments whose boxes meet ``box``."""
+        low, high = box
+        return np.flatnonzero(
+            (self.low.real <= high.real)
+            & (self.high.real >= low.real)
+            & (self.low.imag <= high.imag)
+            & (self.high.imag >= low.imag)
+        )
+
+
+def _polyline_crossings(first: _Polyline, second: _Polyline):
+    """Parameters (s1, s2) where two polylines cross, one pair per crossing.
+
+    Only the segments inside the other polyline's bounding box are tested against each other.
+    """
+    a, b = first.within(second.box), second.within(first.box)
+    if not len(a) or not len(b):
+        return np.zeros(0), np.zeros(0)
+    (t1, z1), (t2, z2) = (first.t, first.z), (second.t, second.z)
+    p, r = z1[a][:, None], (z1[a + 1] - z1[a])[:, None]
+    q, d = z2[b][None, :], (z2[b + 1] - z2[b])[None, :]
+    cross = (np.conj(r) * d).imag
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (np.conj(q - p) * d).imag / cross
+        v = (np.conj(q - p) * r).imag / cross
+    i, j = np.nonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
+    sa, sb = a[i], b[j]
+    return t1[sa] + u[i, j] * (t1[sa + 1] - t1[sa]), t2[sb] + v[i, j] * (t2[sb + 1] - t2[sb])

@@ -13,7 +13,16 @@ import numpy as np
 
 from ftw.boundary._shared import _GROUP_TOL, _MIN_RADIUS, _angle_in
 from ftw.boundary.candidates import _circle_arrays
-from ftw.boundary.corners import _corner_geometry, _corner_table, _corner_velocity, _newton_roots, _roots
+from ftw.boundary.corners import (
+    _corner_geometry,
+    _corner_table,
+    _corner_velocity,
+    _newton_roots,
+    _Polyline,
+    _polyline_crossings,
+    _roots,
+    _sample_curves,
+)
 from ftw.robot import TWO_PI, Arm
 
 _TANGENT = 1e-7  # m; circles crossing at points closer than twice this are taken as touching
@@ -61,9 +70,6 @@ def _group(arm: Arm, candidates) -> _Circles:
         turn = float(offset[position])
         members[g].append((candidate, turn, candidate.lower + turn, span))
     return _Circles(centre[heads].astype(complex), radius[heads].astype(float), members)
-
-
-_SAMPLES = 193
 
 
 def _distinct_corners(corners, circles: _Circles):
@@ -139,7 +145,8 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
     """Parameters where corner curves meet circles and each other; circle cuts are appended.
 
     All corner curves are sampled in one evaluation (about one sample per 0.5° of the locked
-    joint, 33 to ``_SAMPLES`` each) and every bracketed crossing is refined at once.
+    joint, 33 to 193 each: :func:`~ftw.boundary.corners._sample_curves`) and every bracketed
+    crossing is refined at once.
     """
     cuts = [[] for _ in corners]
     if not corners:
@@ -147,11 +154,7 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
     coefficients, sign = _corner_table(corners)
     lower = np.array([c.lower for c in corners])
     upper = np.array([c.upper for c in corners])
-    counts = np.clip(np.ceil((upper - lower) / 0.009), 33, _SAMPLES).astype(int)
-    owner = np.repeat(np.arange(len(corners)), counts)
-    position = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
-    t = lower[owner] + (upper - lower)[owner] * position / (counts[owner] - 1)
-    z = _corner_geometry(coefficients[owner], sign[owner], t)[0]
+    counts, owner, t, z = _sample_curves(coefficients, sign, lower, upper)
     centres, radii = circles.centre, circles.radius
 
     def add(rows, parameters, points, groups):
@@ -171,14 +174,10 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
             add(rows, roots, _corner_geometry(coefficients[rows], sign[rows], roots)[0], group)
         add(*_touching(coefficients, sign, owner, t, g, circles))
     bounds = np.cumsum(counts)[:-1]
-    polylines = list(zip(np.split(t, bounds), np.split(z, bounds), strict=True))
-    low = np.array([[p[1].real.min(), p[1].imag.min()] for p in polylines])
-    high = np.array([[p[1].real.max(), p[1].imag.max()] for p in polylines])
+    polylines = [_Polyline.of(*p) for p in zip(np.split(t, bounds), np.split(z, bounds), strict=True)]
     for m in range(len(corners)):
         for n in range(m + 1, len(corners)):
-            if (low[m] > high[n]).any() or (low[n] > high[m]).any():
-                continue  # bounding boxes apart
-            for s_m, s_n in _polyline_crossings(polylines[m], polylines[n]):
+            for s_m, s_n in zip(*_polyline_crossings(polylines[m], polylines[n]), strict=True):
                 s_m, s_n = _refine_crossing(corners[m], corners[n], s_m, s_n)
                 cuts[m].append(s_m)
                 cuts[n].append(s_n)
@@ -272,18 +271,6 @@ def _gap_to_circles(coefficients, sign, rows, groups, circles):
         return np.abs(offset) ** 2 - circles.radius[groups] ** 2, 2 * (np.conj(offset) * velocity).real
 
     return gap
-
-
-def _polyline_crossings(first, second):
-    (t1, z1), (t2, z2) = first, second
-    p, r = z1[:-1, None], (z1[1:] - z1[:-1])[:, None]
-    q, s = z2[None, :-1], (z2[1:] - z2[:-1])[None, :]
-    cross = (np.conj(r) * s).imag
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = (np.conj(q - p) * s).imag / cross
-        v = (np.conj(q - p) * r).imag / cross
-    hit = np.argwhere((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
-    return [(t1[a] + u[a, b] * (t1[a + 1] - t1[a]), t2[b] + v[a, b] * (t2[b + 1] - t2[b])) for a, b in hit]
 
 
 def _refine_crossing(first, second, s1, s2):
