@@ -353,11 +353,11 @@ def maximise_area(
     return Optimum(best_arm, limits, objective, value, areas, problem.evaluations, min(SEEDS, len(scored)))
 
 
-def _evaluate_one_share(problem: _Problem, designs):
-    """Evaluations of some designs in a worker: (results, evaluations spent)."""
+def _evaluate_share(problem: _Problem, designs):
+    """Evaluations of some designs in one process: (designs, evaluations spent, evaluations)."""
     before = problem.evaluations
-    results = [problem.evaluate(x) for x in designs]
-    return results, problem.evaluations - before
+    found = [problem.evaluate(x) for x in designs]
+    return designs, problem.evaluations - before, found
 
 
 def _evaluate_many(problem: _Problem, designs, workers=None) -> list:
@@ -368,20 +368,30 @@ def _evaluate_many(problem: _Problem, designs, workers=None) -> list:
     workers = check_workers(workers, work=max(1, len(designs) // 8))  # at least 8 designs a process
     if workers == 1:
         return [problem.evaluate(x) for x in designs]
-    shares = np.array_split(np.arange(len(designs)), workers)
-    results = [None] * len(designs)
     with worker_pool(workers) as pool:
-        futures = {
-            pool.submit(_evaluate_one_share, problem, [designs[k] for k in share]): share for share in shares
-        }
-        for future in concurrent.futures.as_completed(futures):
-            found, spent = future.result()
-            problem.evaluations += spent
-            for k, value in zip(futures[future], found, strict=True):
-                results[k] = value
-    for x, value in zip(designs, results, strict=True):
+        return _in_shares(pool, workers, _evaluate_share, problem, designs)[1]
+
+
+def _in_shares(pool, workers: int, function, problem: _Problem, items):
+    """``function(problem, share)`` on interleaved shares of ``items`` in ``pool``, taken back here.
+
+    ``function`` returns (designs, evaluations spent, each design's evaluation), as
+    :func:`_evaluate_share` and :func:`_solve_targets` do; returns (designs, evaluations) in the
+    order of ``items``, the evaluations counted and kept in ``problem``.
+    """
+    shares = [items[w::workers] for w in range(workers) if items[w::workers]]
+    designs, values = [None] * len(items), [None] * len(items)
+    for w, (solved, spent, found) in enumerate(pool.map(function, [problem] * len(shares), shares)):
+        _remember_all(problem, spent, solved, found)
+        designs[w::workers], values[w::workers] = solved, found
+    return designs, values
+
+
+def _remember_all(problem: _Problem, spent: int, designs, found) -> None:
+    """What another process spent and evaluated, counted and kept in this process's ``problem``."""
+    problem.evaluations += spent
+    for x, value in zip(designs, found, strict=True):
         problem.remember(x, value)
-    return results
 
 
 class _Share:
@@ -657,7 +667,7 @@ def exact_front(
     designs += [seed for seed in seeds if problem.evaluate(seed) is not None]
     if refine:
         report = None if progress is None else (lambda done, _: progress(len(targets) + done, total))
-        designs += _refine_front(job, designs, refine, workers, report)
+        designs += _refine_front(problem, designs, refine, workers, report)
         if progress is not None:
             progress(total, total)  # also when the rounds ran out of gaps early
     limits = np.array([problem.limits(x) for x in designs])
@@ -732,15 +742,6 @@ class _FrontChain:
         return designs, spent, [problem.evaluate(x) for x in designs]
 
 
-def _adopt(job: _FrontChain, spent, designs, found) -> None:
-    """What a worker process spent and evaluated, taken into this process's problems."""
-    job.problem.evaluations += spent[0]
-    if job.fixed is not None:
-        job.fixed.evaluations += spent[1]
-    for x, value in zip(designs, found, strict=True):
-        job.problem.remember(x, value)
-
-
 def _map_chains(job: _FrontChain, chains, workers, progress, total):
     """Run each chain of front targets (on two processes when there are two and ``workers`` allows)."""
     from ftw._pool import worker_pool
@@ -762,19 +763,20 @@ def _map_chains(job: _FrontChain, chains, workers, progress, total):
         for future in concurrent.futures.as_completed(futures):
             k = futures[future]
             designs, spent, found = future.result()
-            _adopt(job, spent, designs, found)
+            _remember_all(job.problem, spent[0], designs, found)
+            if job.fixed is not None:
+                job.fixed.evaluations += spent[1]
             results[k] = designs
             advance(len(chains[k]))
     return results
 
 
-def _solve_targets(job: _FrontChain, targets):
-    """Independent front targets [(kind, t, start)] in one process, as :class:`_FrontChain` returns."""
-    problem = job.problem
+def _solve_targets(problem: _Problem, targets):
+    """Independent front targets [(kind, t, start)] in one process, as :func:`_evaluate_share` returns."""
     before = problem.evaluations
     ratio, share = _Ratio(), _Share()
     designs = [_front_point(problem, kind, t, start, ratio, share) for kind, t, start in targets]
-    return designs, (problem.evaluations - before, 0), [problem.evaluate(x) for x in designs]
+    return designs, problem.evaluations - before, [problem.evaluate(x) for x in designs]
 
 
 def _gap_target(problem: _Problem, left, right, x, y):
@@ -812,7 +814,7 @@ def _staircase(points) -> np.ndarray:
     return front[np.argsort(points[front, 0], kind="stable")]
 
 
-def _refine_front(job: _FrontChain, designs, count: int, workers, progress) -> list:
+def _refine_front(problem: _Problem, designs, count: int, workers, progress) -> list:
     """``count`` more front points across the staircase's largest gaps, then designs between neighbours.
 
     A staircase of points leaves undominated, between neighbours (x1, y1) and (x2, y2), at most
@@ -823,7 +825,6 @@ def _refine_front(job: _FrontChain, designs, count: int, workers, progress) -> l
     """
     from ftw._pool import worker_pool
 
-    problem = job.problem
     found = [problem.evaluate(x) for x in designs]
     kept = [x for x, v in zip(designs, found, strict=True) if v is not None]
     points = _ratio_points([v for v in found if v is not None])
@@ -846,7 +847,7 @@ def _refine_front(job: _FrontChain, designs, count: int, workers, progress) -> l
                     targets.append(_gap_target(problem, left, right, x[k : k + 2], y[k : k + 2]))
             if not targets:
                 break
-            solved, values = _solve_all(job, targets, pool, workers)
+            solved, values = _solve_all(problem, targets, pool, workers)
             added += solved
             kept += [x for x, v in zip(solved, values, strict=True) if v is not None]
             points = np.concatenate([points, _ratio_points([v for v in values if v is not None])])
@@ -856,17 +857,12 @@ def _refine_front(job: _FrontChain, designs, count: int, workers, progress) -> l
     return added + _between_neighbours(problem, kept, points, workers)
 
 
-def _solve_all(job: _FrontChain, targets, pool, workers):
+def _solve_all(problem: _Problem, targets, pool, workers):
     """Solve independent targets (in ``pool`` when given): designs and evaluations in target order."""
     if pool is None:
-        designs, _, values = _solve_targets(job, targets)
+        designs, _, values = _solve_targets(problem, targets)
         return designs, values
-    shares = [targets[w::workers] for w in range(workers) if targets[w::workers]]
-    designs, values = [None] * len(targets), [None] * len(targets)
-    for w, (solved, spent, found) in enumerate(pool.map(_solve_targets, [job] * len(shares), shares)):
-        _adopt(job, spent, solved, found)
-        designs[w::workers], values[w::workers] = solved, found
-    return designs, values
+    return _in_shares(pool, workers, _solve_targets, problem, targets)
 
 
 FILL = 3  # designs evaluated between each two neighbours of the refined front
