@@ -33,21 +33,23 @@ def _boundary_from_candidates(
     (:func:`~ftw.boundary.corners._active_corners`); if the loops then fail to close, every
     corner curve is used whole.
     """
+    circles = _group(arm, candidates)
     if corners and prune:
-        circles = _group(arm, candidates)
         locked = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
         held = {c.fixed[locked] for c in candidates if c.varying != locked and math.isfinite(c.fixed[locked])}
         try:
             active = _active_corners(arm, list(corners), member, (circles.centre, circles.radius), held)
-            return _boundary_from_candidates_once(arm, region, candidates, member, active)
+            return _boundary_from_candidates_once(arm, region, candidates, member, active, circles)
         except BoundaryError:
             pass
-    return _boundary_from_candidates_once(arm, region, candidates, member, corners)
+    return _boundary_from_candidates_once(arm, region, candidates, member, corners, circles)
 
 
-def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners) -> Boundary:
-    """Group, split, probe, keep, chain: the pipeline of :mod:`ftw.boundary` once."""
-    circles = _group(arm, candidates)
+def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners, circles) -> Boundary:
+    """Group, split, probe, keep, chain: the pipeline of :mod:`ftw.boundary` once.
+
+    ``circles``: the candidates grouped by circle (:func:`~ftw.boundary.pieces._group`).
+    """
     corners, circular = _distinct_corners(list(corners), circles)
     if circular:
         circles = _group(arm, list(candidates) + circular)
