@@ -290,6 +290,32 @@ def chain_box_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
     return out
 
 
+def _candidate_at(arm: Arm, box, stratum, locked: int, theta: float, text: str):
+    """The circle of a slice stratum (:class:`ftw.boundary.corners._ChainSlice`) at the lock θ.
+
+    The collinear joints take their angles on the turning joint's line at θ; None where one of
+    them, or θ, is outside its range.  ``text``: why the locked joint has the value θ.
+    """
+    links = np.asarray(arm.links, dtype=float)
+    angles = list(stratum.held)
+    angles[locked] = theta
+    names = list(stratum.names)
+    names[locked] = text
+    previous = stratum.joint
+    for joint, flip in stratum.collinear:
+        inside = _angle_in(_collinear_angle(links, angles, previous, joint) + math.pi * flip, box[joint])
+        if inside is None:
+            return None
+        angles[joint] = inside
+        previous = joint
+    inside = _angle_in(theta, box[locked])
+    if inside is None:
+        return None
+    angles[locked] = inside
+    named = tuple(names[k] for k in range(arm.n) if k != stratum.joint)
+    return _Candidate(stratum.joint, tuple(angles), named, *box[stratum.joint])
+
+
 def _collinear_angle(links, held, previous: int, joint: int) -> float:
     """The angle of ``joint`` that puts its segment on the line of the segment from ``previous``.
 

@@ -9,11 +9,13 @@ that many are evaluated at once and differentiated in closed form.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
 
 from ftw.boundary._shared import _limit_name
+from ftw.boundary.candidates import _Candidate, _candidate_at
 from ftw.robot import TWO_PI, Arm
 
 
@@ -27,7 +29,9 @@ class _SliceArc:
 
 
 def _slice_coefficients(links, locked: int, arc: _SliceArc):
-    """(A, B, C, D) with the slice arc's circle centred at A + B w, of radius |C + D w|, w = e^{iθ}.
+    """(A, B, C, D, E) with the slice arc's circle centred at A + B w, of radius |C + D w|, w = e^{iθ}.
+
+    E (the offset of :func:`_chain_slice_coefficients`, radius ||C + D w| + E|) is 0 for 3R.
 
     Locked joint 2 (θ = q2): q1 = v gives the circle of joint 3 about l1 e^{iv} + l2 e^{i(v+θ)}
     with radius l3; q3 = v the circle of joint 1 of radius |l1 + (l2 + l3 e^{iv}) w|.
@@ -37,9 +41,9 @@ def _slice_coefficients(links, locked: int, arc: _SliceArc):
     l1, l2, l3 = (float(v) for v in links)
     e = complex(math.cos(arc.value), math.sin(arc.value))
     if locked == 1:
-        return (l1 * e, l2 * e, l3, 0.0) if arc.joint == 0 else (0.0, 0.0, l1, l2 + l3 * e)
+        return (l1 * e, l2 * e, l3, 0.0, 0.0) if arc.joint == 0 else (0.0, 0.0, l1, l2 + l3 * e, 0.0)
     if locked == 2:
-        return (l1 * e, 0.0, l2, l3) if arc.joint == 0 else (0.0, 0.0, l1 + l2 * e, l3 * e)
+        return (l1 * e, 0.0, l2, l3, 0.0) if arc.joint == 0 else (0.0, 0.0, l1 + l2 * e, l3 * e, 0.0)
     raise ValueError("corner curves exist for a locked joint 2 or 3 only")
 
 
@@ -64,35 +68,51 @@ class _Corner:
         return (self.first.condition, self.second.condition)
 
 
-def _make_corner(links, locked, first, second, sign, lower, upper) -> _Corner:
-    coefficients = _slice_coefficients(links, locked, first) + _slice_coefficients(links, locked, second)
-    return _Corner(locked, first, second, float(sign), float(lower), float(upper), coefficients)
+_WIDTH = 10  # coefficients of a corner curve: (A, B, C, D, E) of each of its two slice circles
 
 
 def _corner_table(corners):
-    """(K, 8) complex coefficients and (K,) signs of a list of corner curves."""
-    coefficients = np.array([c.coefficients for c in corners], dtype=complex).reshape(-1, 8)
+    """(K, 10) complex coefficients and (K,) signs of a list of corner curves."""
+    coefficients = np.array([c.coefficients for c in corners], dtype=complex).reshape(-1, _WIDTH)
     return coefficients, np.array([c.sign for c in corners], dtype=float)
 
 
 def _columns(coefficients):
-    """The eight coefficient columns of a (..., 8) array (indexing: np.moveaxis costs 25 µs)."""
+    """The ten coefficient columns of a (..., 10) array (indexing: np.moveaxis costs 25 µs)."""
     coefficients = np.asarray(coefficients)
-    return [coefficients[..., k] for k in range(8)]
+    return [coefficients[..., k] for k in range(_WIDTH)]
+
+
+def _offset_radius2(size2, offset):
+    """Squared radius (|u| + E)² from |u|² and the offset E (exactly |u|² where E = 0, as for 3R)."""
+    offset = offset.real
+    if not offset.any():
+        return size2
+    return size2 + offset * (2 * np.sqrt(size2) + offset)
+
+
+def _offset_slope(slope, size2, offset):
+    """d(|u| + E)²/dθ from d|u|²/dθ: the factor 1 + E/|u| (|u| = 0 leaves the slope, which is 0)."""
+    offset = offset.real
+    if not offset.any():
+        return slope
+    size = np.sqrt(size2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return slope * np.where(size > 0, 1 + offset / np.where(size > 0, size, 1), 1.0)
 
 
 def _corner_geometry(coefficients, sign, theta):
     """Points of corner curves at locked angles ``theta`` and the discriminant h² (m²) there.
 
-    ``coefficients`` (..., 8) and ``sign`` (...) broadcast with ``theta``; the point is the
+    ``coefficients`` (..., 10) and ``sign`` (...) broadcast with ``theta``; the point is the
     crossing of the two slice circles on the side ``sign``, real where h² >= 0.
     """
     w = np.exp(1j * np.asarray(theta, dtype=float))
-    a1, b1, c1, d1, a2, b2, c2, d2 = _columns(coefficients)
+    a1, b1, c1, d1, e1, a2, b2, c2, d2, e2 = _columns(coefficients)
     centre_a, centre_b = a1 + b1 * w, a2 + b2 * w
     u, v = c1 + d1 * w, c2 + d2 * w
-    ra2 = u.real * u.real + u.imag * u.imag
-    rb2 = v.real * v.real + v.imag * v.imag
+    ra2 = _offset_radius2(u.real * u.real + u.imag * u.imag, e1)
+    rb2 = _offset_radius2(v.real * v.real + v.imag * v.imag, e2)
     delta = centre_b - centre_a
     d2 = delta.real * delta.real + delta.imag * delta.imag
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -111,13 +131,14 @@ def _corner_velocity(coefficients, sign, theta):
     """
     w = np.exp(1j * np.asarray(theta, dtype=float))
     dw = 1j * w
-    a1, b1, c1, d1, a2, b2, c2, d2 = _columns(coefficients)
+    a1, b1, c1, d1, e1, a2, b2, c2, d2, e2 = _columns(coefficients)
     centre_a, u, v = a1 + b1 * w, c1 + d1 * w, c2 + d2 * w
     delta = (a2 - a1) + (b2 - b1) * w
     ddelta = (b2 - b1) * dw
-    ra2, rb2, dd = np.abs(u) ** 2, np.abs(v) ** 2, np.abs(delta) ** 2
-    dra2 = 2 * (np.conj(u) * d1 * dw).real
-    drb2 = 2 * (np.conj(v) * d2 * dw).real
+    ua2, va2, dd = np.abs(u) ** 2, np.abs(v) ** 2, np.abs(delta) ** 2
+    ra2, rb2 = _offset_radius2(ua2, e1), _offset_radius2(va2, e2)
+    dra2 = _offset_slope(2 * (np.conj(u) * d1 * dw).real, ua2, e1)
+    drb2 = _offset_slope(2 * (np.conj(v) * d2 * dw).real, va2, e2)
     ddd = 2 * (np.conj(delta) * ddelta).real
     with np.errstate(divide="ignore", invalid="ignore"):
         along = (ra2 - rb2 + dd) / (2 * dd)
@@ -137,12 +158,13 @@ def _corner_points(corner: _Corner, theta):
 
 
 def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
-    """Non-circular boundary curves of W2 (locked = 1) or W3 (locked = 2).
+    """Non-circular boundary curves of W2 (locked = 1) or W3 (locked = 2) of a 3R arm.
 
     With joint 2 or 3 locked at θ, the two-link arm left changes shape with θ, so the corners
     of its workspace where two boundary arcs cross (a joint limit on one elbow branch, another
     limit or the singular circle on the other) move along curves that are not circles.  Each
-    is computed pointwise as the crossing of two circles.
+    is computed pointwise as the crossing of two circles.  (The closed forms of the n = 3 case of
+    :func:`chain_corner_candidates`, which gives the same curves; a test holds them equal.)
     """
     box = np.asarray(box, dtype=float)
     links = arm.links
@@ -166,9 +188,20 @@ def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     coefficients = np.array(
         [_slice_coefficients(links, locked, f) + _slice_coefficients(links, locked, s) for f, s in pairs]
     )
-    theta = np.linspace(box[locked, 0], box[locked, 1], 241)
+    return _pair_corners(locked, pairs, coefficients, np.linspace(box[locked, 0], box[locked, 1], 241))
+
+
+def _pair_corners(locked: int, pairs, coefficients, theta, *, tangent: float = -1.0) -> list[_Corner]:
+    """Corner curves of pairs of slice circles: where each pair crosses, over the locked range.
+
+    ``coefficients`` (P, 10) for the pairs, ``theta`` the locked joint's samples.  A pair whose
+    discriminant h² stays within ``tangent`` (m⁴) of 0 at every sample touches along the whole
+    range (a face of a stratum against the stratum) and makes no corner.
+    """
     _, h2 = _corner_geometry(coefficients[:, None, :], 1.0, theta[None, :])
     valid = h2 >= 0
+    if tangent > 0:
+        valid &= ~(np.abs(h2) <= tangent).all(axis=1)[:, None]
     # Where the two circles start or stop crossing, refined all at once.
     pair, k = np.nonzero(np.diff(valid.astype(int), axis=1))
     roots = (
@@ -192,8 +225,203 @@ def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
             if hi - lo <= 1e-12:
                 continue
             for sign in (1.0, -1.0):
-                out.append(_make_corner(links, locked, first, second, sign, lo, hi))
+                out.append(
+                    _Corner(locked, first, second, sign, float(lo), float(hi), tuple(coefficients[index]))
+                )
     return out
+
+
+@dataclasses.dataclass(frozen=True)
+class _ChainSlice:
+    """A boundary circle of the workspace left with joint ``locked`` held at θ, for any n joints.
+
+    The stratum of the arm left: the joints not free held at a limit (``held``; NaN where free
+    or locked), the first free joint ``joint`` turning, and the other free joints on its line
+    (``collinear``: (joint, flip) pairs, flip 1 for folded back), the Jacobian of the free joints
+    of rank one, as in :func:`ftw.boundary.candidates.chain_box_candidates`.
+    """
+
+    joint: int
+    held: tuple
+    collinear: tuple
+    names: tuple  # per joint: why it has its value ("" for the turning and the locked joint)
+    coefficients: tuple = dataclasses.field(default=(), repr=False, compare=False)
+
+    @property
+    def condition(self) -> str:
+        return ", ".join(name for name in self.names if name)
+
+    def values(self) -> dict:
+        """The joints held at a limit and their values (0-based keys)."""
+        return {j: v for j, v in enumerate(self.held) if math.isfinite(v)}
+
+
+def _slice_values(arc) -> dict:
+    """Joints held on a slice arc of either kind (0-based keys)."""
+    return arc.values() if isinstance(arc, _ChainSlice) else {arc.joint: arc.value}
+
+
+def _segment(links, held, start: int, stop: int, locked: int):
+    """The links start..stop-1 in the frame of link ``start`` as C + D w (w = e^{iθ}, θ the lock).
+
+    D is 0 unless the locked joint lies inside the segment (start < locked < stop).
+    """
+    c, d, turn = 0j, 0j, 0.0
+    for t in range(start, stop):
+        if t > start and t != locked:
+            turn += held[t]
+        term = links[t] * complex(math.cos(turn), math.sin(turn))
+        if start < locked <= t:
+            d += term
+        else:
+            c += term
+    return c, d
+
+
+def _chain_slice_coefficients(links, locked: int, joint: int, held, collinear):
+    """(A, B, C, D, E): the slice circle centred at A + B w, of radius ||C + D w| + E|, w = e^{iθ}.
+
+    The centre is the turning joint's position (it moves with θ when the locked joint comes
+    before it); the radius is |Σ s_m |segment m|| over the segments between the free joints
+    (s_m = ±1 as they fold), one of which may hold the locked joint (|C + D w|, the others sum
+    to ±E).
+    """
+    n = len(links)
+    a, b = _base_segment(links, held, joint, locked)
+    free = [joint, *[j for j, _ in collinear]]
+    flips = [0, *[f for _, f in collinear]]
+    sign, total, moving = 1.0, 0.0, None
+    for m, start in enumerate(free):
+        stop = free[m + 1] if m + 1 < len(free) else n
+        sign = -sign if flips[m] else sign
+        c, d = _segment(links, held, start, stop, locked)
+        if d != 0:
+            moving = (c, d, sign)
+        else:
+            total += sign * abs(c)
+    if moving is None:
+        return (a, b, complex(abs(total)), 0j, 0.0)
+    c, d, s = moving
+    return (a, b, c, d, s * total)
+
+
+def _base_segment(links, held, joint: int, locked: int):
+    """Position of ``joint`` as A + B w: links 0..joint-1 with their joints held (θ at ``locked``)."""
+    a, b, turn = 0j, 0j, 0.0
+    for t in range(joint):
+        if t != locked:
+            turn += held[t]
+        term = links[t] * complex(math.cos(turn), math.sin(turn))
+        if t >= locked:
+            b += term
+        else:
+            a += term
+    return a, b
+
+
+def chain_slices(arm: Arm, box, kinds, locked: int) -> list[_ChainSlice]:
+    """Every critical stratum of the arm left with joint ``locked`` held, as slice circles.
+
+    Free sets F of the other joints (joints with a full turn always free), the rest at their
+    limits, the free joints after the first on its line (both ways): the candidate boundary arcs
+    of the workspace at each lock θ.
+    """
+    box = np.asarray(box, dtype=float)
+    n = arm.n
+    links = [float(v) for v in arm.links]
+    others = [k for k in range(n) if k != locked]
+    unlimited = [k for k in others if box[k, 1] - box[k, 0] >= TWO_PI - 1e-12]
+    out = []
+    for size in range(1, len(others) + 1):
+        for free in itertools.combinations(others, size):
+            if any(k not in free for k in unlimited):
+                continue
+            fixed = [k for k in others if k not in free]
+            for values in itertools.product((0, 1), repeat=len(fixed)):
+                held = [math.nan] * n
+                names = [""] * n
+                for k, v in zip(fixed, values, strict=True):
+                    held[k] = float(box[k, v])
+                    names[k] = _limit_name(kinds[k][v], k)
+                for flips in itertools.product((0, 1), repeat=size - 1):
+                    collinear = tuple(zip(free[1:], flips, strict=True))
+                    for (j, f), p in zip(collinear, free, strict=False):
+                        names[j] = f"q{j + 1} {'folded onto' if f else 'on'} the line of q{p + 1} (singular)"
+                    values_held = [0.0 if math.isnan(v) else v for v in held]
+                    coefficients = _chain_slice_coefficients(links, locked, free[0], values_held, collinear)
+                    out.append(_ChainSlice(free[0], tuple(held), collinear, tuple(names), coefficients))
+    return out
+
+
+def chain_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]:
+    """Circles where two slice circles on one centre have equal radii at a lock θ0 (any n joints).
+
+    Two critical strata of the arm left whose circles share a centre for every lock never cross,
+    but where their radii become equal the workspace's boundary switches from one to the other,
+    and W_i can have a notch bounded by that circle at θ0: the n-joint form of
+    :func:`ftw.boundary.candidates.slice_flip_candidates`.  Returned as circles of the first
+    stratum's turning joint with the locked joint held at θ0.
+    """
+    box = np.asarray(box, dtype=float)
+    slices = chain_slices(arm, box, kinds, locked)
+    table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
+    scale = float(arm.reach)
+    same = (np.abs(table[:, None, 0] - table[None, :, 0]) < 1e-12 * scale) & (
+        np.abs(table[:, None, 1] - table[None, :, 1]) < 1e-12 * scale
+    )
+    first, second = np.nonzero(np.triu(same, 1))
+    if not len(first):
+        return []
+    theta = np.linspace(box[locked, 0], box[locked, 1], 241)
+
+    def gap(rows, t):
+        w = np.exp(1j * t)
+        out = []
+        for side in (first, second):
+            u = table[side[rows], 2] + table[side[rows], 3] * w
+            out.append(_offset_radius2(u.real * u.real + u.imag * u.imag, table[side[rows], 4]))
+        return out[0] - out[1]
+
+    every = np.arange(len(first))
+    g = gap(every[:, None], theta[None, :])
+    flat = (np.abs(g) <= 1e-13 * scale**2).all(axis=1)  # the same circle at every lock
+    rows, k = np.nonzero((np.sign(g[:, :-1]) * np.sign(g[:, 1:]) < 0) & ~flat[:, None])
+    roots = list(zip(rows, _roots(lambda t: gap(rows, t), theta[k], theta[k + 1]), strict=True)) if len(rows) else []
+    rows, k = np.nonzero((g == 0) & ~flat[:, None])
+    roots += list(zip(rows, theta[k], strict=True))
+    out = []
+    for row, theta0 in roots:
+        one, other = slices[first[row]], slices[second[row]]
+        text = f"other stratum at {other.condition} (joint {locked + 1} locked)"
+        candidate = _candidate_at(arm, box, one, locked, float(theta0), text)
+        if candidate is not None:
+            out.append(candidate)
+    return out
+
+
+def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
+    """Non-circular boundary curves of W_i (i = ``locked`` + 1) of an arm of any number of joints.
+
+    With joint i locked at θ the arm left has n - 1 joints, and the corners of its workspace, where
+    the circles of two of its critical strata (:func:`chain_slices`) cross, move with θ.  Pairs on
+    one centre never cross (they meet where their radii are equal: see
+    :func:`ftw.boundary.candidates.chain_flip_candidates`), and a stratum touches its faces all
+    along (no corner).
+    """
+    box = np.asarray(box, dtype=float)
+    slices = chain_slices(arm, box, kinds, locked)
+    table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
+    scale = float(arm.reach)
+    same = (np.abs(table[:, None, 0] - table[None, :, 0]) < 1e-12 * scale) & (
+        np.abs(table[:, None, 1] - table[None, :, 1]) < 1e-12 * scale
+    )
+    first, second = np.nonzero(np.triu(~same, 1))
+    if not len(first):
+        return []
+    pairs = [(slices[f], slices[s]) for f, s in zip(first, second, strict=True)]
+    coefficients = np.concatenate([table[first], table[second]], axis=1)
+    theta = np.linspace(box[locked, 0], box[locked, 1], 241)
+    return _pair_corners(locked, pairs, coefficients, theta, tangent=1e-13 * scale**4)
 
 
 def _newton_roots(function, a, b, *, iterations: int = 30):

@@ -15,13 +15,18 @@ from ftw.boundary.candidates import (
     slice_corner_candidates,
     slice_flip_candidates,
 )
-from ftw.boundary.corners import _active_corners, corner_candidates
+from ftw.boundary.corners import (
+    _active_corners,
+    chain_corner_candidates,
+    chain_flip_candidates,
+    corner_candidates,
+)
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
 from ftw.membership import failure_set, in_w0, in_wi, limits_array
 from ftw.robot import Arm
 
-REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")
+REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")  # of a 3R arm; W1 ... Wn for n joints
 
 
 def _boundary_from_candidates(
@@ -86,10 +91,10 @@ def _region_setup(arm: Arm, limits: np.ndarray, region: str):
         return limits, [_ARTIFICIAL] * arm.n, (lambda p: in_w0(arm, p, limits))
     if region == "W0max":
         return physical, [_PHYSICAL] * arm.n, (lambda p: in_w0(arm, p, physical))
-    joint = int(region[1]) - 1
+    joint = int(region[1:]) - 1
     box = physical.copy()
     box[joint] = limits[joint]
-    kinds = [_PHYSICAL] * 3
+    kinds = [_PHYSICAL] * arm.n
     kinds[joint] = _ARTIFICIAL
     return box, kinds, (lambda p: in_wi(arm, p, limits, joint + 1))
 
@@ -118,18 +123,25 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         When the boundary pieces do not close into loops.
     """
     limits = limits_array(limits, arm)
-    if region not in REGIONS:
+    names = ("W0", *[f"W{j}" for j in range(1, arm.n + 1)], "WF", "W0max")
+    if region not in names:
         from ftw._validation import FtwInputError
 
-        raise FtwInputError("region", f"{region!r} is not one of {', '.join(REGIONS)}")
-    if arm.n != 3:
-        if region not in ("W0", "W0max"):
+        if region.startswith("W") and region[1:].isdigit() and len(region) > 2:
             raise BoundaryError(
-                f"exact boundaries of {region} are implemented for 3-joint arms; this arm has {arm.n} "
-                "joints (W0 and A0max are exact for any n; ftw area --method grid gives the rest)"
+                f"exact boundaries of {region} (joints locking together) are not implemented; "
+                "ftw area --method grid gives its area"
             )
+        raise FtwInputError("region", f"{region!r} is not one of {', '.join(names)}")
+    if arm.n != 3 and region != "WF":
         box, kinds, member = _region_setup(arm, limits, region)
-        return _boundary_from_candidates(arm, region, chain_box_candidates(arm, box, kinds), member)
+        candidates = chain_box_candidates(arm, box, kinds)
+        corners = []
+        if region not in ("W0", "W0max"):
+            locked = int(region[1:]) - 1
+            corners = chain_corner_candidates(arm, box, kinds, locked)
+            candidates += chain_flip_candidates(arm, box, kinds, locked)
+        return _boundary_from_candidates(arm, region, candidates, member, corners)
     if region != "WF":
         box, kinds, member = _region_setup(arm, limits, region)
         candidates = box_candidates(arm, box, kinds)
@@ -153,7 +165,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
             if arc.kind == "corner":
                 corners.append(dataclasses.replace(arc.source, lower=low, upper=high))
             else:
-                fixed = [arc.fixed.get(j, math.nan) for j in (1, 2, 3)]
+                fixed = [arc.fixed.get(j, math.nan) for j in range(1, arm.n + 1)]
                 candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high))
 
     def member(points):

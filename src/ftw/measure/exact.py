@@ -76,11 +76,10 @@ def _post_failure_regions(arm: Arm, failures=None) -> list[str]:
     return [*singles, *sets, "WF"]
 
 
-def _only_w0(arm: Arm) -> str:
+def _sets_unresolved(arm: Arm) -> str:
     return (
-        f"exact boundaries of the post-failure workspaces are implemented for 3-joint arms; this arm "
-        f"has {arm.n} joints (its W0 and A0max are exact: ftw.region_boundary(arm, limits, 'W0'); for the "
-        "other areas use --method grid, ftw.grid_areas)"
+        f"exact boundaries of W_S for {arm.tolerate} joints locking together are not implemented "
+        "(single failures and W0 are exact for any n; for these areas use --method grid, ftw.grid_areas)"
     )
 
 
@@ -91,9 +90,10 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
     -------
     (parts, unresolved)
         ``parts`` maps region names (``"W0"``, ``"W1"``, ..., ``"WF"``) to their :class:`Boundary`;
-        ``unresolved`` maps each region left out to the reason.  W0 is exact for any arm; the
-        post-failure regions for 3-joint arms (W1-W3 cached by [a_i, ā_i], as a sweep meets each
-        range many times).
+        ``unresolved`` maps each region left out to the reason.  W0 and each single-failure W_i
+        are exact for any number of joints (W_i cached by [a_i, ā_i], as a sweep meets each range
+        many times); the W_S of several joints locking together (tolerance k ≥ 2) are not, and
+        neither is WF then.
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
@@ -107,11 +107,12 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
             unresolved[name] = str(error)
 
     attempt("W0", lambda: region_boundary(arm, limits, "W0"))
-    if arm.n != 3:
-        unresolved.update(dict.fromkeys(_post_failure_regions(arm, failures), _only_w0(arm)))
-        return parts, unresolved
-    for j in (1, 2, 3):
+    for j in range(1, arm.n + 1):
         attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
+    regions = _post_failure_regions(arm, failures)
+    if arm.tolerate > 1:
+        unresolved.update(dict.fromkeys(regions[arm.n :], _sets_unresolved(arm)))
+        return parts, unresolved
     missing = [name for name in ("W0", *[f"W{j}" for j in failures]) if name in unresolved]
     if missing:
         unresolved["WF"] = f"WF needs {', '.join(missing)}: {unresolved[missing[0]]}"
@@ -129,12 +130,10 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
     Raises
     ------
     BoundaryError
-        When a region's boundary cannot be resolved into closed loops (any post-failure region of
-        an arm that is not 3R: :func:`resolved_boundaries` gives what does resolve).
+        When a region's boundary cannot be resolved into closed loops (and for a tolerance of two
+        or more joints locking at once: :func:`resolved_boundaries` gives what does resolve).
     """
     check_arm(arm)
-    if arm.n != 3:
-        raise BoundaryError(_only_w0(arm))
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
     if unresolved:
         raise BoundaryError(next(iter(unresolved.values())))
@@ -251,12 +250,6 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     ((2, 5), 0.2223)
     """
     check_arm(arm)
-    if arm.n != 3:
-        raise FtwInputError(
-            "robot",
-            f"exact areas of every region need a 3-joint arm; this one has {arm.n} (its A0 is exact: "
-            "ftw.region_boundary(arm, limits, 'W0').area)",
-        )
     if isinstance(limits, (str, bytes)) or not hasattr(limits, "__len__"):
         raise FtwInputError(
             "limits", f"expected an (m, {arm.n}, 2) array or a list of Limits, got {type(limits).__name__}"

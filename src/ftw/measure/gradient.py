@@ -166,7 +166,7 @@ def _corner_link_flux(arc, n: int) -> np.ndarray:
     tangent = _corner_velocity(coefficients, sign, theta[None, :])[1].reshape(-1)
     normal = -1j * tangent
     w = np.exp(1j * theta)
-    a1, b1, c1, d1, a2, b2, c2, d2 = (v.reshape(-1)[0] for v in _columns(coefficients))
+    a1, b1, c1, d1, _, a2, b2, c2, d2, _ = (v.reshape(-1)[0] for v in _columns(coefficients))
     out = np.zeros(n)
     for k in range(n):
         unit = np.zeros(n)
@@ -174,7 +174,7 @@ def _corner_link_flux(arc, n: int) -> np.ndarray:
         derivative = _slice_coefficients(unit, corner.locked, corner.first) + _slice_coefficients(
             unit, corner.locked, corner.second
         )
-        da1, db1, dc1, dd1, da2, db2, dc2, dd2 = (complex(v) for v in derivative)
+        da1, db1, dc1, dd1, _, da2, db2, dc2, dd2, _ = (complex(v) for v in derivative)
         rows, rhs = [], []
         for a, b, c, d, da, db, dc, dd in (
             (a1, b1, c1, d1, da1, db1, dc1, dd1),
