@@ -630,7 +630,70 @@ def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 
     found = _polyline_cuts(np.split(t, bounds), np.split(z, bounds))
     rows.append(found[0])
     values.append(found[1])
+    found = _meeting_cuts(np.zeros(count, int), coefficients, sign, lower, upper)
+    rows.append(found[0])
+    values.append(found[1])
     return np.concatenate(rows).astype(int), np.concatenate(values)
+
+
+_MEET = 1e-9  # m; two corner curves on one slice circle closer than this at one lock meet there
+
+
+def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
+    """(rows, parameters) where two corner curves on one slice circle meet at the same lock.
+
+    Two corners that share a slice circle S (S ∩ X and S ∩ Y) are two points of S(θ); they meet
+    where S passes through a point of X ∩ Y, and where X and Y touch all along (a stratum and its
+    face, arms of four or more joints) the two curves touch there rather than cross, which the
+    polyline search cannot see.  Minima of |A(θ) - B(θ)|² on common samples, refined as roots of
+    its derivative in closed form; kept where the curves are within ``_MEET`` of each other.
+    """
+    empty = (np.zeros(0, int), np.zeros(0))
+    if len(lower) < 2:
+        return empty
+    keys = {}
+    for index, row in enumerate(coefficients):
+        for half in (row[:5], row[5:]):
+            keys.setdefault((int(locked[index]), half.tobytes()), []).append(index)
+    pairs = set()
+    for members in keys.values():
+        for m_index, m in enumerate(members):
+            for n in members[m_index + 1 :]:
+                if m != n and lower[n] < upper[m] and lower[m] < upper[n]:
+                    pairs.add((min(m, n), max(m, n)))
+    if not pairs:
+        return empty
+    first, second = (np.array(side) for side in zip(*sorted(pairs), strict=True))
+    lo, hi = np.maximum(lower[first], lower[second]), np.minimum(upper[first], upper[second])
+    t = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
+
+    def slope(rows, theta):
+        a, da = _corner_velocity(coefficients[first[rows]], sign[first[rows]], theta)
+        b, db = _corner_velocity(coefficients[second[rows]], sign[second[rows]], theta)
+        return 2 * (np.conj(a - b) * (da - db)).real
+
+    za = _corner_geometry(coefficients[first][:, None, :], sign[first][:, None], t)[0]
+    zb = _corner_geometry(coefficients[second][:, None, :], sign[second][:, None], t)[0]
+    d = np.abs(za - zb) ** 2
+    low = np.zeros(d.shape, dtype=bool)
+    low[:, 1:-1] = (d[:, 1:-1] <= d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
+    low &= np.isfinite(d)
+    k, j = np.nonzero(low)
+    if not len(k):
+        return empty
+    a, b = t[k, j - 1], t[k, j + 1]
+    ok = np.sign(slope(k, a)) * np.sign(slope(k, b)) <= 0
+    k, a, b = k[ok], a[ok], b[ok]
+    if not len(k):
+        return empty
+    roots = _roots(lambda x: slope(k, x), a, b)
+    gap = np.abs(
+        _corner_geometry(coefficients[first[k]], sign[first[k]], roots)[0]
+        - _corner_geometry(coefficients[second[k]], sign[second[k]], roots)[0]
+    )
+    near = gap < _MEET
+    k, roots = k[near], roots[near]
+    return np.concatenate([first[k], second[k]]), np.concatenate([roots, roots])
 
 
 def _circle_cuts(owner, t, z, g):

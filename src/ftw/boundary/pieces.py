@@ -17,6 +17,7 @@ from ftw.boundary.corners import (
     _corner_geometry,
     _corner_table,
     _corner_velocity,
+    _meeting_cuts,
     _newton_roots,
     _Polyline,
     _polyline_crossings,
@@ -181,6 +182,9 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
                 s_m, s_n = _refine_crossing(corners[m], corners[n], s_m, s_n)
                 cuts[m].append(s_m)
                 cuts[n].append(s_n)
+    locked = np.array([c.locked for c in corners])
+    for row, parameter in zip(*_meeting_cuts(locked, coefficients, sign, lower, upper), strict=True):
+        cuts[row].append(float(parameter))
     # A corner curve touches, without crossing, the singular curve of a face where the locked
     # joint takes that curve's fixed value (one elbow branch turns there): cut it at every fixed
     # value of its locked joint, and cut each circle through the point.
