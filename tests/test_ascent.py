@@ -260,8 +260,6 @@ def test_link_bounds_take_one_row_per_link():
 
 def test_exact_areas_many_refuses_what_it_cannot_do():
     arm = ftw.preset("pa10")
-    with pytest.raises(ftw.FtwInputError, match="^robot: exact areas of every region need a 3-joint arm"):
-        ftw.exact_areas_many(ftw.preset("planar4r"), [ftw.symmetric_limits(ftw.preset("planar4r"), [10] * 4)])
     with pytest.raises(ftw.FtwInputError, match="^limits: expected an"):
         ftw.exact_areas_many(arm, None)
     one = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])

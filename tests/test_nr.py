@@ -543,29 +543,31 @@ def test_4r_commands_end_to_end(capsys, tmp_path):
     assert code == 0 and all("d4" in row and "A4" in row for row in json.loads(out))
     code, out, _ = run_cli(capsys, "figures", str(sweep), "--out", str(tmp_path / "fig"))
     assert code == 0 and (tmp_path / "fig" / "fig3_tradeoff_normalised.png").exists()
-    from ftw.measure.exact import exact_a0max
-
-    # exact: W0's area and A0max are printed (exact for any n), the post-failure areas are named
-    # unresolved, exit status 3 (never a number that is not exact)
+    # exact: every area of a single-failure 4R design, as the library gives them
     arm = ftw.preset("planar4r")
     limits = ftw.symmetric_limits(arm, [20] * 4)
+    exact = ftw.exact_areas(arm, limits)
     code, out, err = run_cli(
-        capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact"
+        capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact", "--json"
     )
-    rows = dict(line.split(None, 1) for line in out.splitlines() if line[:1] == "A")
-    a0 = ftw.region_boundary(arm, limits, "W0").area
-    assert code == 3 and "3-joint" in err and err.count("\n") == 1 and "W1, W2, W3, W4, WF" in err
-    assert rows["A0"].strip() == f"{a0:.6f}" and rows["A0max"].strip() == f"{exact_a0max(arm):.6f}"
-    assert all(rows[k].strip() == "unresolved" for k in ("AF", "A1", "A2", "A3", "A4", "AF/A0"))
-    partial = ftw.exact_areas(arm, limits, partial=True)
-    assert partial.A0 == a0 and math.isnan(partial.AF) and set(partial.details["unresolved"]) >= {"W4", "WF"}
+    assert code == 0 and err == ""
+    printed = json.loads(out)
+    assert printed["AF"] == exact.AF and printed["A4"] == exact.Ai[3] and printed["A0"] == exact.A0
     code, out, err = run_cli(capsys, "boundary", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--json")
-    assert code == 3 and json.loads(out)["areas"] == {"W0": a0} and "W4" in json.loads(out)["unresolved"]
+    assert code == 0 and json.loads(out)["areas"]["WF"] == exact.AF
     code, out, err = run_cli(
         capsys, "boundary", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--plot", str(tmp_path / "b")
     )
-    assert code == 3 and "θ4 (deg)" in out and (tmp_path / "b" / "fig5_w0.png").exists()
-    assert not (tmp_path / "b" / "fig6_wf.png").exists()
+    assert code == 0 and "θ4 (deg)" in out and (tmp_path / "b" / "fig6_wf.png").exists()
+    # two joints locking together: W0, A0max and the single-failure areas exact, the rest named
+    # unresolved, exit status 3 (never a number that is not exact)
+    code, out, err = run_cli(
+        capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact", "--tolerate", "2"
+    )
+    rows = dict(line.split(None, 1) for line in out.splitlines() if line[:1] == "A")
+    assert code == 3 and err.count("\n") == 1 and "locking together" in err
+    assert rows["A0"].strip() == f"{exact.A0:.6f}" and rows["A4"].strip() == f"{exact.Ai[3]:.6f}"
+    assert all(rows[k].strip() == "unresolved" for k in ("AF", "A12", "A34", "AF/A0"))
 
 
 @pytest.mark.parametrize(
@@ -698,3 +700,101 @@ def test_manifold_of_an_nr_arm_at_full_reach_is_one_configuration(capsys):
     assert code == 0 and "one configuration" in out and "dimensional" not in out
     code, out, _ = run_cli(capsys, "manifold", "--robot", "planar4r", "--point", "1.0", "0.2")
     assert code == 0 and "2-dimensional" in out
+
+
+# ---------------------------------------------------------------------------------------------
+# Exact post-failure boundaries of n-joint arms (single failures)
+
+
+def test_a_4r_arm_with_a_frozen_last_joint_has_the_exact_areas_of_its_3r_arm():
+    # Joint 4 of zero width at 0°: the arm is the 3R arm with links l1, l2, l3 + l4, and the
+    # generic n-joint engine (strata of the arm left, their crossings) must give every area the
+    # 3R closed forms give; W4 (joint 4 locked at its one angle) is the physical workspace.
+    from ftw.measure.exact import exact_a0max
+
+    four = ftw.Arm.from_degrees(
+        "4r0", [0.4, 0.35, 0.3, 0.25], [-150, -140, -150, 0], [150, 140, 150, 0], [0, 40, 50, 0], failures=(1, 2, 3)
+    )
+    three = ftw.Arm.from_degrees("3r", [0.4, 0.35, 0.55], [-150, -140, -150], [150, 140, 150], [0, 40, 50])
+    got = ftw.exact_areas(four, ftw.symmetric_limits(four, [30, 25, 20, 0]), boundaries=False)
+    want = ftw.exact_areas(three, ftw.symmetric_limits(three, [30, 25, 20]), boundaries=False)
+    for key in ("A0", "AF"):
+        assert getattr(got, key) == pytest.approx(getattr(want, key), abs=1e-12)
+    assert np.allclose(got.Ai[:3], want.Ai, rtol=0, atol=1e-12)
+    assert got.Ai[3] == pytest.approx(exact_a0max(three), abs=1e-12)
+
+
+def _generic_wi(arm, limits, region):
+    """W_i of a 3R arm by the n-joint engine instead of the 3R closed forms."""
+    from ftw.boundary.candidates import chain_box_candidates
+    from ftw.boundary.corners import chain_corner_candidates, chain_flip_candidates
+    from ftw.boundary.regions import _boundary_from_candidates, _region_setup
+    from ftw.membership import limits_array
+
+    box, kinds, member = _region_setup(arm, limits_array(limits, arm), region)
+    locked = int(region[1:]) - 1
+    candidates = chain_box_candidates(arm, box, kinds) + chain_flip_candidates(arm, box, kinds, locked)
+    corners = chain_corner_candidates(arm, box, kinds, locked)
+    return _boundary_from_candidates(arm, region, candidates, member, corners)
+
+
+def test_the_n_joint_engine_on_3r_arms_gives_the_3r_closed_forms():
+    # The 3R W1-W3 use closed forms for their slice arcs, corner curves and notch circles; the
+    # n-joint engine derives them from the strata of the arm left.  Random 3R arms and limits.
+    from ftw.boundary import region_boundary
+
+    rng = np.random.default_rng(7)
+    compared = 0
+    for k in range(25):
+        arm = ftw.preset("pa10")
+        dtheta = [24.4, 45.1, 40.9]
+        if k:
+            physical = rng.uniform(90, 170, 3)
+            nominal = [0, *rng.uniform(-80, 80, 2)]
+            arm = ftw.Arm.from_degrees("r", list(rng.uniform(0.2, 0.6, 3)), list(-physical), list(physical), nominal)
+            dtheta = rng.uniform(3, 60, 3)
+        try:
+            limits = ftw.symmetric_limits(arm, dtheta)
+        except ftw.FtwInputError:
+            continue
+        for region in ("W1", "W2", "W3"):
+            assert _generic_wi(arm, limits, region).area == pytest.approx(
+                region_boundary(arm, limits, region).area, abs=1e-12
+            )
+            compared += 1
+    assert compared >= 45
+
+
+@pytest.mark.parametrize(
+    "make, dtheta",
+    [
+        (lambda: ftw.preset("planar4r"), [20, 20, 20, 20]),
+        (arm4, [33.5, 36.9, 26.2, 30.5]),
+        pytest.param(arm5, [25] * 5, marks=pytest.mark.slow),
+    ],
+)
+def test_exact_post_failure_areas_of_nr_arms_against_a_fine_grid(make, dtheta):
+    # Each A_i and AF within 6 standard deviations of the cell-counting error along its boundary:
+    # a missing or wrong arc moves an area by far more.
+    arm = make()
+    limits = ftw.symmetric_limits(arm, dtheta)
+    parts = ftw.exact_boundaries(arm, limits)
+    resolution = 400 if arm.n == 4 else 160
+    grid = ftw.grid_areas(arm, limits, resolution=resolution)
+    cell = 2 * arm.reach / resolution
+    counted = {"WF": grid.AF, **{f"W{j + 1}": area for j, area in enumerate(grid.Ai)}}
+    for name, area in counted.items():
+        boundary = parts[name]
+        length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+        assert abs(boundary.area - area) < 6 * 0.33 * math.sqrt(length * cell**3), name
+    assert any(arc.kind == "corner" for name in counted for arc in parts[name].arcs)
+
+
+def test_exact_post_failure_areas_of_a_4r_arm_are_monotone_and_nested():
+    # A_i shrinks as joint i's locked range grows; WF ⊆ W0 and WF ⊆ W_i, so AF <= A0, A_i.
+    arm = arm4()
+    small = ftw.exact_areas(arm, ftw.symmetric_limits(arm, [10, 15, 10, 15]), boundaries=False)
+    large = ftw.exact_areas(arm, ftw.symmetric_limits(arm, [25, 30, 20, 35]), boundaries=False)
+    assert all(a > b for a, b in zip(small.Ai, large.Ai, strict=True))
+    for result in (small, large):
+        assert result.AF <= min(result.A0, *result.Ai) + 1e-12

@@ -326,7 +326,8 @@ def maximise_area(
     if arm.n != 3:
         raise FtwInputError(
             "robot",
-            f"gradient optimisation needs exact areas, which exist for 3-joint arms; this arm has {arm.n}",
+            f"gradient optimisation needs exact area gradients, which exist for 3-joint arms; this arm "
+            f"has {arm.n}",
         )
     failures = failure_set(arm, failures)
     bounds = check_link_bounds(arm, link_bounds) if links else None
@@ -631,7 +632,8 @@ def exact_front(
     refine = check_integer(refine, "refine", minimum=0, maximum=20000)
     if arm.n != 3:
         raise FtwInputError(
-            "robot", f"the exact front needs exact areas, which exist for 3-joint arms; this arm has {arm.n}"
+            "robot",
+            f"the exact front needs exact area gradients, which exist for 3-joint arms; this arm has {arm.n}",
         )
     failures = failure_set(arm, failures)
     if link_bounds is not None and not links:

@@ -97,11 +97,11 @@ def explorer_view(arm: Arm, lower, upper, *, failures=None) -> View:
     except FtwInputError as error:
         return finish(None, str(error))
     try:
-        if arm.n != 3:
+        if arm.tolerate > 1:
             parts = {"W0": region_boundary(arm, limits, "W0")}
             message = (
-                f"WF and A1-A{arm.n}: exact boundaries of the post-failure workspaces exist for 3-joint "
-                "arms only (this arm's W0 and A0 are exact; ftw area --method grid gives the rest)"
+                f"WF and each A_S: exact boundaries of {arm.tolerate} joints locking together are not "
+                "implemented (this arm's W0 and A0 are exact; ftw area --method grid gives the rest)"
             )
         else:
             parts = exact_boundaries(arm, limits, failures=failures)
@@ -249,7 +249,7 @@ class _Background:
         self.pages: set = set()
         self.lock = threading.Lock()
         if arm.n != 3:
-            self.status = dict.fromkeys(self.status, "needs exact areas (3-joint arms)")
+            self.status = dict.fromkeys(self.status, "exact lattice and front: 3-joint arms only")
             return
         if front is not None:
             self.status["front"] = "read from file"

@@ -144,7 +144,8 @@ def optimise_limits(
     if arm.n != 3 and method == "exact":
         raise FtwInputError(
             "method",
-            f"exact post-failure areas exist for 3-joint arms; this arm has {arm.n} joints: use grid",
+            f"exact NSGA-II runs on 3-joint arms (an exact design of this {arm.n}-joint arm takes seconds, "
+            "a run thousands of them): use grid",
         )
     population = check_integer(population, "population", minimum=4)
     generations = check_integer(generations, "generations", minimum=1)

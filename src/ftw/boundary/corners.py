@@ -739,14 +739,39 @@ def _circle_cuts(owner, t, z, g):
 
 def _polyline_cuts(params, lines):
     """Where polylines (one per curve: parameters and points) cross one another: (rows, parameters)."""
-    rows, values = [np.zeros(0, int)], [np.zeros(0)]
     polylines = [_Polyline.of(t, z) for t, z in zip(params, lines, strict=True)]
-    for m in range(len(polylines)):
-        for n in range(m + 1, len(polylines)):
-            s_m, s_n = _polyline_crossings(polylines[m], polylines[n])
-            rows += [np.full(len(s_m), m), np.full(len(s_n), n)]
-            values += [s_m, s_n]
-    return np.concatenate(rows), np.concatenate(values)
+    m, n, s_m, s_n = _all_polyline_crossings(polylines)
+    return np.concatenate([m, n]), np.concatenate([s_m, s_n])
+
+
+def _all_polyline_crossings(polylines):
+    """Every crossing of two of the polylines: arrays (m, n, s_m, s_n), m < n.
+
+    Only pairs whose bounding boxes meet are tested (one array test for all pairs: with the
+    hundreds of corner curves of a 4- or 5-joint arm most pairs are far apart).
+    """
+    empty = np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0)
+    if len(polylines) < 2:
+        return empty
+    low = np.array([p.box[0] for p in polylines])
+    high = np.array([p.box[1] for p in polylines])
+    meet = (
+        (low.real[:, None] <= high.real[None, :])
+        & (high.real[:, None] >= low.real[None, :])
+        & (low.imag[:, None] <= high.imag[None, :])
+        & (high.imag[:, None] >= low.imag[None, :])
+    )
+    out = [[], [], [], []]
+    for m, n in zip(*np.nonzero(np.triu(meet, 1)), strict=True):
+        s_m, s_n = _polyline_crossings(polylines[m], polylines[n])
+        if len(s_m):
+            out[0].append(np.full(len(s_m), m))
+            out[1].append(np.full(len(s_n), n))
+            out[2].append(s_m)
+            out[3].append(s_n)
+    if not out[0]:
+        return empty
+    return tuple(np.concatenate(part) for part in out)
 
 
 @dataclasses.dataclass(frozen=True)

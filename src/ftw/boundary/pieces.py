@@ -19,8 +19,8 @@ from ftw.boundary.corners import (
     _corner_velocity,
     _meeting_cuts,
     _newton_roots,
+    _all_polyline_crossings,
     _Polyline,
-    _polyline_crossings,
     _roots,
     _sample_curves,
 )
@@ -176,12 +176,10 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
         add(*_touching(coefficients, sign, owner, t, g, circles))
     bounds = np.cumsum(counts)[:-1]
     polylines = [_Polyline.of(*p) for p in zip(np.split(t, bounds), np.split(z, bounds), strict=True)]
-    for m in range(len(corners)):
-        for n in range(m + 1, len(corners)):
-            for s_m, s_n in zip(*_polyline_crossings(polylines[m], polylines[n]), strict=True):
-                s_m, s_n = _refine_crossing(corners[m], corners[n], s_m, s_n)
-                cuts[m].append(s_m)
-                cuts[n].append(s_n)
+    for m, n, s_m, s_n in zip(*_all_polyline_crossings(polylines), strict=True):
+        s_m, s_n = _refine_crossing(corners[m], corners[n], float(s_m), float(s_n))
+        cuts[m].append(s_m)
+        cuts[n].append(s_n)
     locked = np.array([c.locked for c in corners])
     for row, parameter in zip(*_meeting_cuts(locked, coefficients, sign, lower, upper), strict=True):
         cuts[row].append(float(parameter))

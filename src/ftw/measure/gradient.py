@@ -323,6 +323,14 @@ def area_gradients(arm: Arm, limits, *, failures=None, links: bool = False, chec
     0.620903
     """
     check_arm(arm)
+    if arm.n != 3:
+        from ftw._validation import FtwInputError
+
+        raise FtwInputError(
+            "robot",
+            f"exact area gradients are implemented for 3-joint arms; this arm has {arm.n} joints "
+            "(its exact areas: ftw.exact_areas)",
+        )
     if isinstance(limits, Limits):
         limits = limits_array(limits, arm)
     limits = np.array(limits_array(limits, arm), dtype=float)
