@@ -713,7 +713,12 @@ def test_a_4r_arm_with_a_frozen_last_joint_has_the_exact_areas_of_its_3r_arm():
     from ftw.measure.exact import exact_a0max
 
     four = ftw.Arm.from_degrees(
-        "4r0", [0.4, 0.35, 0.3, 0.25], [-150, -140, -150, 0], [150, 140, 150, 0], [0, 40, 50, 0], failures=(1, 2, 3)
+        "4r0",
+        [0.4, 0.35, 0.3, 0.25],
+        [-150, -140, -150, 0],
+        [150, 140, 150, 0],
+        [0, 40, 50, 0],
+        failures=(1, 2, 3),
     )
     three = ftw.Arm.from_degrees("3r", [0.4, 0.35, 0.55], [-150, -140, -150], [150, 140, 150], [0, 40, 50])
     got = ftw.exact_areas(four, ftw.symmetric_limits(four, [30, 25, 20, 0]), boundaries=False)
@@ -751,7 +756,9 @@ def test_the_n_joint_engine_on_3r_arms_gives_the_3r_closed_forms():
         if k:
             physical = rng.uniform(90, 170, 3)
             nominal = [0, *rng.uniform(-80, 80, 2)]
-            arm = ftw.Arm.from_degrees("r", list(rng.uniform(0.2, 0.6, 3)), list(-physical), list(physical), nominal)
+            arm = ftw.Arm.from_degrees(
+                "r", list(rng.uniform(0.2, 0.6, 3)), list(-physical), list(physical), nominal
+            )
             dtheta = rng.uniform(3, 60, 3)
         try:
             limits = ftw.symmetric_limits(arm, dtheta)

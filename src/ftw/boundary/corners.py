@@ -191,17 +191,27 @@ def corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     return _pair_corners(locked, pairs, coefficients, np.linspace(box[locked, 0], box[locked, 1], 241))
 
 
-def _pair_corners(locked: int, pairs, coefficients, theta, *, tangent: float = -1.0) -> list[_Corner]:
+def _pair_corners(
+    locked: int, pairs, coefficients, theta, *, tangent: float = -1.0, on_arcs=None
+) -> list[_Corner]:
     """Corner curves of pairs of slice circles: where each pair crosses, over the locked range.
 
     ``coefficients`` (P, 10) for the pairs, ``theta`` the locked joint's samples.  A pair whose
     discriminant h² stays within ``tangent`` (m⁴) of 0 at every sample touches along the whole
-    range (a face of a stratum against the stratum) and makes no corner.
+    range (a face of a stratum against the stratum) and makes no corner.  ``on_arcs(sign, points)``
+    (optional) says, per pair and sample, whether the crossing on that side lies on both slice
+    arcs (their joints inside their ranges); each curve is then kept where it does, padded to
+    the samples around (elsewhere it is no vertex of any slice, so no boundary).
     """
     _, h2 = _corner_geometry(coefficients[:, None, :], 1.0, theta[None, :])
     valid = h2 >= 0
     if tangent > 0:
         valid &= ~(np.abs(h2) <= tangent).all(axis=1)[:, None]
+    arcs = {}
+    if on_arcs is not None:
+        for sign in (1.0, -1.0):
+            points = _corner_geometry(coefficients[:, None, :], sign, theta[None, :])[0]
+            arcs[sign] = _maybe_on(on_arcs(sign, points))
     # Where the two circles start or stop crossing, refined all at once.
     pair, k = np.nonzero(np.diff(valid.astype(int), axis=1))
     roots = (
@@ -225,9 +235,50 @@ def _pair_corners(locked: int, pairs, coefficients, theta, *, tangent: float = -
             if hi - lo <= 1e-12:
                 continue
             for sign in (1.0, -1.0):
-                out.append(
-                    _Corner(locked, first, second, sign, float(lo), float(hi), tuple(coefficients[index]))
-                )
+                spans = [(lo, hi)]
+                if on_arcs is not None:
+                    spans = _spans(arcs[sign][index], theta, lo_index, hi_index, lo, hi)
+                for a, b in spans:
+                    out.append(
+                        _Corner(locked, first, second, sign, float(a), float(b), tuple(coefficients[index]))
+                    )
+    return out
+
+
+_ARC_SLACK = 0.01  # rad: how far outside its range a joint may seem to be between samples
+
+
+def _maybe_on(margin):
+    """Samples next to a sample interval where a crossing may lie on both slice arcs.
+
+    ``margin`` (P, S): the least distance (rad) of the slices' joints inside their ranges,
+    negative outside.  Between two samples it can rise by about its change there (more near a
+    tangency, where that change is large too), so an interval counts where the larger end
+    margin is within that change (and ``_ARC_SLACK``) of 0.
+    """
+    change = np.abs(np.diff(margin, axis=1))
+    near = np.maximum(margin[:, :-1], margin[:, 1:]) >= -(change + _ARC_SLACK)
+    near |= ~np.isfinite(change)
+    flags = np.zeros(margin.shape, dtype=bool)
+    flags[:, :-1] |= near
+    flags[:, 1:] |= near
+    return flags
+
+
+def _spans(flags, theta, lo_index: int, hi_index: int, lo: float, hi: float):
+    """Sub-intervals of [lo, hi] where ``flags`` (per sample) hold, padded by one sample each way."""
+    marks = flags.copy()
+    marks[:lo_index] = False
+    marks[hi_index:] = False
+    padded = marks.copy()
+    padded[1:] |= marks[:-1]
+    padded[:-1] |= marks[1:]
+    edges = np.flatnonzero(np.diff(np.r_[0, padded.astype(int), 0]))
+    out = []
+    for begin, end in zip(edges[::2], edges[1::2], strict=True):
+        a, b = max(lo, theta[max(begin - 1, 0)]), min(hi, theta[min(end, len(theta) - 1)])
+        if b - a > 1e-12:
+            out.append((a, b))
     return out
 
 
@@ -386,7 +437,9 @@ def chain_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]
     g = gap(every[:, None], theta[None, :])
     flat = (np.abs(g) <= 1e-13 * scale**2).all(axis=1)  # the same circle at every lock
     rows, k = np.nonzero((np.sign(g[:, :-1]) * np.sign(g[:, 1:]) < 0) & ~flat[:, None])
-    roots = list(zip(rows, _roots(lambda t: gap(rows, t), theta[k], theta[k + 1]), strict=True)) if len(rows) else []
+    roots = []
+    if len(rows):
+        roots = list(zip(rows, _roots(lambda t: gap(rows, t), theta[k], theta[k + 1]), strict=True))
     rows, k = np.nonzero((g == 0) & ~flat[:, None])
     roots += list(zip(rows, theta[k], strict=True))
     out = []
@@ -421,7 +474,75 @@ def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     pairs = [(slices[f], slices[s]) for f, s in zip(first, second, strict=True)]
     coefficients = np.concatenate([table[first], table[second]], axis=1)
     theta = np.linspace(box[locked, 0], box[locked, 1], 241)
-    return _pair_corners(locked, pairs, coefficients, theta, tangent=1e-13 * scale**4)
+    centre, offset, fine = _slice_frames(slices, arm.links, box, locked, theta)
+    lows = np.array([box[s.joint, 0] for s in slices])
+    widths = np.array([box[s.joint, 1] - box[s.joint, 0] for s in slices])
+
+    def on_arcs(sign, points):
+        margin = np.full(points.shape, np.inf)
+        for side in (first, second):
+            turn = np.angle(points - centre[side]) - offset[side]
+            margin = np.minimum(margin, np.minimum(fine[side], _range_margin(turn, lows[side], widths[side])))
+        return margin
+
+    return _pair_corners(locked, pairs, coefficients, theta, tangent=1e-13 * scale**4, on_arcs=on_arcs)
+
+
+def _range_margin(angle, low, width):
+    """Signed distance (rad) of angles inside [low, low + width] mod 2π: negative outside."""
+    low, width = np.asarray(low, dtype=float), np.asarray(width, dtype=float)
+    if low.ndim:
+        low, width = low[:, None], width[:, None]
+    if np.ndim(width) == 0 and width >= TWO_PI - 1e-12:
+        return np.full(np.shape(angle), np.inf)
+    u = np.mod(angle - low, TWO_PI)
+    inside = np.minimum(u, width - u)
+    outside = -np.minimum(u - width, TWO_PI - u)
+    return np.where(width >= TWO_PI - 1e-12, np.inf, np.where(u <= width, inside, outside))
+
+
+def _slice_frames(slices, links, box, locked: int, theta):
+    """Per slice circle and locked angle: centre, zero direction, collinear joints' margins.
+
+    Each (K, S): the circle's centre; the turning joint's zero direction; how far inside their
+    ranges the collinear joints are (rad, negative outside).  A point x on the circle is reached
+    with the turning joint at arg(x - centre) - offset.
+    """
+    links = [float(v) for v in links]
+    n = len(links)
+    shape = (len(slices), len(theta))
+    centre, offset = np.zeros(shape, complex), np.zeros(shape)
+    fine = np.full(shape, np.inf)
+    for k, stratum in enumerate(slices):
+        q = [np.full(len(theta), 0.0 if math.isnan(v) else v) for v in stratum.held]
+        q[locked] = np.asarray(theta, dtype=float)
+        joint = stratum.joint
+        heading = np.zeros(len(theta))
+        for t in range(joint):
+            heading = heading + q[t]
+            centre[k] += links[t] * np.exp(1j * heading)
+        free = [joint, *[j for j, _ in stratum.collinear]]
+        flips = [0, *[f for _, f in stratum.collinear]]
+        vectors = []
+        for m, start in enumerate(free):
+            stop = free[m + 1] if m + 1 < len(free) else n
+            vector, turn = np.zeros(len(theta), complex), np.zeros(len(theta))
+            for t in range(start, stop):
+                if t > start:
+                    turn = turn + q[t]
+                vector = vector + links[t] * np.exp(1j * turn)
+            vectors.append((vector, turn))
+        total, sign = np.zeros(len(theta)), 1.0
+        for m in range(len(free)):
+            sign = -sign if flips[m] else sign
+            total = total + sign * np.abs(vectors[m][0])
+            if m:
+                before, between = vectors[m - 1]
+                angle = np.angle(before) - between - np.angle(vectors[m][0]) + math.pi * flips[m]
+                g = free[m]
+                fine[k] = np.minimum(fine[k], _range_margin(angle, box[g, 0], box[g, 1] - box[g, 0]))
+        offset[k] = heading + np.angle(vectors[0][0]) + np.where(total < 0, math.pi, 0.0)
+    return centre, offset, fine
 
 
 def _newton_roots(function, a, b, *, iterations: int = 30):
@@ -530,7 +651,8 @@ def _active_corners(arm: Arm, corners, member, circles, held=(), samples: int = 
     upper = np.array([c.upper for c in corners])
     t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
     z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
-    rows, middles = _unsampled_pieces(coefficients, sign, lower, upper, samples, circles, held)
+    meet = isinstance(corners[0].first, _ChainSlice)  # strata touching their faces: n >= 4 only
+    rows, middles = _unsampled_pieces(coefficients, sign, lower, upper, samples, circles, held, meet)
     extra, velocity = _corner_velocity(coefficients[rows], sign[rows], middles)
     points = np.concatenate([z.ravel(), extra])
     tangent = np.concatenate([np.gradient(z, axis=1).ravel(), velocity])
@@ -568,14 +690,14 @@ def _sample_interval(parameters, lower, upper, samples: int) -> np.ndarray:
     return np.clip(np.nan_to_num(index).astype(int), 0, samples - 2)
 
 
-def _unsampled_pieces(coefficients, sign, lower, upper, samples: int, circles, held):
+def _unsampled_pieces(coefficients, sign, lower, upper, samples: int, circles, held, meet: bool = False):
     """(rows, parameters): the middle of every piece of a corner curve with no coarse sample inside.
 
     The pieces run between the curve's cuts (:func:`_corner_cuts`).  A sample at a piece's end is
     a vertex where other curves meet, whose probes say nothing of the piece: only samples strictly
     inside count.
     """
-    rows, values = _corner_cuts(coefficients, sign, lower, upper, circles, held)
+    rows, values = _corner_cuts(coefficients, sign, lower, upper, circles, held, meet=meet)
     order = np.lexsort((values, rows))
     rows, values = rows[order], values[order]
     pair = np.flatnonzero((rows[1:] == rows[:-1]) & (values[1:] - values[:-1] > _PROBED))
@@ -603,7 +725,7 @@ def _sample_curves(coefficients, sign, lower, upper, step: float = _STEP):
     return counts, owner, t, _corner_geometry(coefficients[owner], sign[owner], t)[0]
 
 
-def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = _STEP):
+def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = _STEP, *, meet: bool = False):
     """(rows, parameters) where corner curves may change from boundary to not: every end and cut.
 
     Cuts: crossings with the ``circles`` ((centres, radii): a secant between samples about ``step``
@@ -630,9 +752,10 @@ def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 
     found = _polyline_cuts(np.split(t, bounds), np.split(z, bounds))
     rows.append(found[0])
     values.append(found[1])
-    found = _meeting_cuts(np.zeros(count, int), coefficients, sign, lower, upper)
-    rows.append(found[0])
-    values.append(found[1])
+    if meet:
+        found = _meeting_cuts(np.zeros(count, int), coefficients, sign, lower, upper)
+        rows.append(found[0])
+        values.append(found[1])
     return np.concatenate(rows).astype(int), np.concatenate(values)
 
 

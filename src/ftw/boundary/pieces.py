@@ -14,12 +14,13 @@ import numpy as np
 from ftw.boundary._shared import _GROUP_TOL, _MIN_RADIUS, _angle_in
 from ftw.boundary.candidates import _circle_arrays
 from ftw.boundary.corners import (
+    _all_polyline_crossings,
+    _ChainSlice,
     _corner_geometry,
     _corner_table,
     _corner_velocity,
     _meeting_cuts,
     _newton_roots,
-    _all_polyline_crossings,
     _Polyline,
     _roots,
     _sample_curves,
@@ -180,9 +181,10 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
         s_m, s_n = _refine_crossing(corners[m], corners[n], float(s_m), float(s_n))
         cuts[m].append(s_m)
         cuts[n].append(s_n)
-    locked = np.array([c.locked for c in corners])
-    for row, parameter in zip(*_meeting_cuts(locked, coefficients, sign, lower, upper), strict=True):
-        cuts[row].append(float(parameter))
+    if isinstance(corners[0].first, _ChainSlice):  # strata that touch their faces: n >= 4 only
+        locked = np.array([c.locked for c in corners])
+        for row, parameter in zip(*_meeting_cuts(locked, coefficients, sign, lower, upper), strict=True):
+            cuts[row].append(float(parameter))
     # A corner curve touches, without crossing, the singular curve of a face where the locked
     # joint takes that curve's fixed value (one elbow branch turns there): cut it at every fixed
     # value of its locked joint, and cut each circle through the point.
@@ -195,8 +197,13 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
     for index, corner in enumerate(corners):
         cuts[index] += [v for v in values[corner.locked] if corner.lower < v < corner.upper]
     if len(radii):
-        rows = np.array([index for index, row in enumerate(cuts) for _ in row], dtype=int)
-        parameters = np.array([v for row in cuts for v in row])
+        # Every cut, and each curve's two ends (a corner can end on a circle it merges into
+        # tangentially, with no crossing to cut that circle there: arms of four or more joints).
+        count = len(corners)
+        rows = np.array(
+            [index for index, row in enumerate(cuts) for _ in row] + [*range(count), *range(count)], dtype=int
+        )
+        parameters = np.array([v for row in cuts for v in row] + list(lower) + list(upper))
         if len(rows):
             points = _corner_geometry(coefficients[rows], sign[rows], parameters)[0]
             residual = np.abs(np.abs(points[:, None] - centres[None, :]) - radii[None, :])
