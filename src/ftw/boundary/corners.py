@@ -465,10 +465,15 @@ def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     slices = chain_slices(arm, box, kinds, locked)
     table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
     scale = float(arm.reach)
-    same = (np.abs(table[:, None, 0] - table[None, :, 0]) < 1e-12 * scale) & (
-        np.abs(table[:, None, 1] - table[None, :, 1]) < 1e-12 * scale
-    )
-    first, second = np.nonzero(np.triu(~same, 1))
+    close = np.abs(table[:, None, :] - table[None, :, :]) < 1e-12 * scale
+    # One circle for strata on the same circle at every lock (q4 = ±b4 of a symmetric range
+    # give one circle of joint 3): their crossings would be one curve twice, over different
+    # stretches.  A crossing is on the circle's arcs where it is on any of theirs.
+    leader = close.all(axis=2).argmax(axis=1)
+    unique = np.flatnonzero(leader == np.arange(len(slices)))
+    members = [np.flatnonzero(leader == u) for u in unique]
+    same = close[np.ix_(unique, unique)][:, :, :2].all(axis=2)  # one centre at every lock
+    first, second = (unique[side] for side in np.nonzero(np.triu(~same, 1)))
     if not len(first):
         return []
     pairs = [(slices[f], slices[s]) for f, s in zip(first, second, strict=True)]
@@ -477,15 +482,24 @@ def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     centre, offset, fine = _slice_frames(slices, arm.links, box, locked, theta)
     lows = np.array([box[s.joint, 0] for s in slices])
     widths = np.array([box[s.joint, 1] - box[s.joint, 0] for s in slices])
+    depth = max(len(m) for m in members)
+    # per slice kept: its group's members, the first repeated to a common length
+    grouped = {int(u): np.resize(m, depth) for u, m in zip(unique, members, strict=True)}
 
     def on_arcs(sign, points):
         margin = np.full(points.shape, np.inf)
         for side in (first, second):
-            turn = np.angle(points - centre[side]) - offset[side]
-            margin = np.minimum(margin, np.minimum(fine[side], _range_margin(turn, lows[side], widths[side])))
+            rows = np.array([grouped[int(v)] for v in side])
+            best = np.full(points.shape, -np.inf)
+            for column in range(depth):
+                member = rows[:, column]
+                turn = np.angle(points - centre[member]) - offset[member]
+                here = np.minimum(fine[member], _range_margin(turn, lows[member], widths[member]))
+                best = np.maximum(best, here)
+            margin = np.minimum(margin, best)
         return margin
 
-    return _pair_corners(locked, pairs, coefficients, theta, tangent=1e-13 * scale**4, on_arcs=on_arcs)
+    return _pair_corners(locked, pairs, coefficients, theta, tangent=1e-13 * scale**2, on_arcs=on_arcs)
 
 
 def _range_margin(angle, low, width):
@@ -778,15 +792,45 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
     for index, row in enumerate(coefficients):
         for half in (row[:5], row[5:]):
             keys.setdefault((int(locked[index]), half.tobytes()), []).append(index)
-    pairs = set()
-    for members in keys.values():
+    pairs = {}
+    for (_, shared), members in keys.items():
         for m_index, m in enumerate(members):
             for n in members[m_index + 1 :]:
                 if m != n and lower[n] < upper[m] and lower[m] < upper[n]:
-                    pairs.add((min(m, n), max(m, n)))
+                    pairs[(min(m, n), max(m, n))] = shared
     if not pairs:
         return empty
     first, second = (np.array(side) for side in zip(*sorted(pairs), strict=True))
+
+    # Only where the two other circles touch all along (their crossings elsewhere are points
+    # where the curves cross, which the polylines find).
+    def other_half(row, shared):
+        halves = (coefficients[row][:5], coefficients[row][5:])
+        return [half for half in halves if half.tobytes() != shared][:1]
+
+    others = np.array(
+        [
+            other_half(m, pairs[(m, n)]) + other_half(n, pairs[(m, n)])
+            for m, n in zip(first, second, strict=True)
+        ],
+        dtype=object,
+    )
+    keep = [len(row) == 2 for row in others]
+    first, second, others = first[keep], second[keep], others[keep]
+    if not len(first):
+        return empty
+    other = np.array([np.concatenate(row) for row in others], dtype=complex)
+    scale = float(np.abs(coefficients).max()) ** 2
+    probe = np.linspace(0.0, 1.0, 5)
+    at = (
+        np.maximum(lower[first], lower[second])[:, None]
+        + (np.minimum(upper[first], upper[second]) - np.maximum(lower[first], lower[second]))[:, None]
+        * probe[None, :]
+    )
+    touching = (np.abs(_corner_geometry(other[:, None, :], 1.0, at)[1]) <= 1e-13 * scale).all(axis=1)
+    first, second = first[touching], second[touching]
+    if not len(first):
+        return empty
     lo, hi = np.maximum(lower[first], lower[second]), np.minimum(upper[first], upper[second])
     t = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
 
