@@ -646,8 +646,8 @@ def _boundary_tables(boundaries: dict, n: int) -> str:
 def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries).
 
-    For an arm that is not 3R only W0 is exact: it is printed (and drawn), the other regions are
-    named on one line and the exit status is 3.
+    For any number of joints W0, each W_i and WF are exact; with --tolerate 2 or more, the W_S of
+    joints locking together are not computed: they and WF are named on one line, exit status 3.
     """
     from ftw.measure.exact import resolved_boundaries
 
@@ -655,7 +655,7 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     guard = None
-    if plot is not None and arm.n == 3:
+    if plot is not None and arm.tolerate == 1:
         guard = _plot_guard(plot, ["fig5_w0", "fig6_wf"], [arm.to_dict(), limits.to_dict(), failures], force)
     elif plot is not None:  # only W0 is exact, only its figure is written
         guard = _plot_guard(plot, ["fig5_w0"], [arm.to_dict(), limits.to_dict(), failures], force)

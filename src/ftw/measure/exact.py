@@ -250,6 +250,8 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     ((2, 5), 0.2223)
     """
     check_arm(arm)
+    if arm.tolerate > 1:
+        raise FtwInputError("tolerate", _sets_unresolved(arm) + "; exact_areas(..., partial=True) gives the rest")
     if isinstance(limits, (str, bytes)) or not hasattr(limits, "__len__"):
         raise FtwInputError(
             "limits", f"expected an (m, {arm.n}, 2) array or a list of Limits, got {type(limits).__name__}"
