@@ -80,7 +80,7 @@ def test_holes_are_drawn_as_holes():
     assert len(polygon) == 2
     assert _ring_area(polygon[0]) > 0 > _ring_area(polygon[1])
     assert sum(_ring_area(r) for r in polygon) == pytest.approx(2 * math.pi, rel=5e-3)
-    assert "3-joint arms only" in view.message and math.isnan(view.areas["AF"])
+    assert "no redundancy" in view.message and math.isnan(view.areas["AF"])
 
 
 def test_bad_limits_and_unresolved_designs_are_messages(monkeypatch):

@@ -633,7 +633,7 @@ def _boundary_tables(boundaries: dict, n: int) -> str:
     "--json",
     "as_json",
     is_flag=True,
-    help="Print one JSON object with lists W0, W1, W2, W3, WF (W0 only for an arm that is not 3R).",
+    help="Print one JSON object with lists W0, W1 .. Wn, WF (no WF with --tolerate 2 or more).",
 )
 @click.option(
     "--plot",

@@ -240,7 +240,7 @@ def plot_boundary(boundary, *, ax=None, labels: bool = True, title: str | None =
 def plot_region_cells(arm, limits, region: str = "WF", *, resolution: int = 200, ax=None) -> dict:
     """The grid cells of a region (any arm and tolerance), drawn as an image.
 
-    A region without an exact boundary (WF of an arm that is not 3R) is drawn as
+    A region without an exact boundary (WF of an arm tolerating two locks, say) is drawn as
     ``ftw area --method grid`` counts it.
 
     Parameters

@@ -107,6 +107,11 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
             unresolved[name] = str(error)
 
     attempt("W0", lambda: region_boundary(arm, limits, "W0"))
+    try:
+        arm.check_tolerate()
+    except FtwInputError as error:  # a 2-joint arm: no failure leaves it an area
+        unresolved.update(dict.fromkeys(_post_failure_regions(arm, failures), str(error)))
+        return parts, unresolved
     for j in range(1, arm.n + 1):
         attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
     regions = _post_failure_regions(arm, failures)
@@ -152,8 +157,8 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
         Include the boundary arcs (as JSON-ready lists) in ``details["boundary"]``.
     partial : bool, keyword-only
         Return what resolves instead of raising: the areas of regions left unresolved are NaN and
-        ``details["unresolved"]`` (present only then) maps each to the reason (for an arm that is
-        not 3R, A0 and A0max are exact and every post-failure area is NaN).
+        ``details["unresolved"]`` (present only then) maps each to the reason (with a tolerance of
+        two or more joints locking together, each W_S of those joints and WF are NaN).
 
     Raises
     ------
@@ -168,11 +173,16 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     >>> round(areas.A0, 4), round(areas.AF, 4)
     (0.9932, 0.2223)
     >>> four = preset("planar4r")
-    >>> some = exact_areas(four, symmetric_limits(four, [20] * 4), partial=True)
-    >>> round(some.A0, 6), some.AF, sorted(some.details["unresolved"])[:2]
-    (0.609269, nan, ['W1', 'W2'])
+    >>> round(exact_areas(four, symmetric_limits(four, [20] * 4)).AF, 6)
+    0.321353
+    >>> import dataclasses
+    >>> two = dataclasses.replace(four, tolerate=2)
+    >>> some = exact_areas(two, symmetric_limits(two, [20] * 4), partial=True)
+    >>> round(some.A0, 6), round(some.Ai[0], 6), some.AF, sorted(some.details["unresolved"])[:2]
+    (0.609269, 2.902246, nan, ['W12', 'W13'])
     """
     if not partial:
+        check_arm(arm).check_tolerate()
         parts = exact_boundaries(arm, limits, failures=failures)
         return areas_from_boundaries(arm, parts, boundaries=boundaries)
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
@@ -249,9 +259,11 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     >>> many.shape, round(float(many[0, 1]), 4)
     ((2, 5), 0.2223)
     """
-    check_arm(arm)
+    check_arm(arm).check_tolerate()
     if arm.tolerate > 1:
-        raise FtwInputError("tolerate", _sets_unresolved(arm) + "; exact_areas(..., partial=True) gives the rest")
+        raise FtwInputError(
+            "tolerate", _sets_unresolved(arm) + "; exact_areas(..., partial=True) gives the rest"
+        )
     if isinstance(limits, (str, bytes)) or not hasattr(limits, "__len__"):
         raise FtwInputError(
             "limits", f"expected an (m, {arm.n}, 2) array or a list of Limits, got {type(limits).__name__}"
