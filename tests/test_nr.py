@@ -805,3 +805,44 @@ def test_exact_post_failure_areas_of_a_4r_arm_are_monotone_and_nested():
     assert all(a > b for a, b in zip(small.Ai, large.Ai, strict=True))
     for result in (small, large):
         assert result.AF <= min(result.A0, *result.Ai) + 1e-12
+
+
+def _region_cells(arm, limits, region, resolution):
+    """Area of one W_i counted on a grid, and 6 σ of the counting error along a boundary."""
+    from ftw.measure.grid import make_grid
+
+    grid = make_grid(arm, resolution)
+    inside = ftw.in_wi(arm, grid.points, limits, int(region[1:]))
+    return inside.sum() * grid.cell_area, grid.cell
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        # a corner curve that merges tangentially into a notch circle at θ2 = 0 (links 1-2
+        # straight): the corner's end now cuts the circle
+        {"preset": "planar4r", "dtheta": [5, 50, 5, 5], "region": "W2"},
+        # two corner curves on one slice circle that touch where it passes the touching point of a
+        # stratum and its face (cut by the meeting search); random arm, full precision
+        {
+            "links": [0.40379835260860375, 0.4043555537866132, 0.5012120830808711, 0.25916881431398264],
+            "upper": [2.6207678886511134, 2.3590142382040007, 2.5583151990725495, 1.4150743594247186],
+            "nominal": [0.0, 0.6332700182193866, -0.6464896574917596, -0.8763941488031104],
+            "low": [-0.9031718910909906, -0.27592712901957694, -1.5708616609069876, -1.398227593736419],
+            "up": [0.9031718910909906, 1.54246716545835, 0.2778823459234685, -0.35456070386980165],
+            "region": "W2",
+        },
+    ],
+)
+def test_4r_post_failure_boundaries_that_once_did_not_close(case):
+    if "preset" in case:
+        arm = ftw.preset(case["preset"])
+        limits = ftw.symmetric_limits(arm, case["dtheta"])
+    else:
+        upper = np.array(case["upper"])
+        arm = ftw.Arm("r", np.array(case["links"]), -upper, upper, np.array(case["nominal"]))
+        limits = ftw.Limits(arm, np.array(case["low"]), np.array(case["up"]))
+    boundary = ftw.region_boundary(arm, limits, case["region"])
+    counted, cell = _region_cells(arm, limits, case["region"], 300)
+    length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+    assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3)
