@@ -67,7 +67,16 @@ def test_bad_gradient_invocations(capsys):
     assert_user_error(run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--out", "x.csv"), "--out")
     assert_user_error(run_inprocess(capsys, "optimize", "--out", "x.csv"), "--out")
     assert_user_error(
-        run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--robot", "planar4r"),
+        run_inprocess(
+            capsys, "optimize", "--algorithm", "gradient", "--robot", "planar4r", "--links", "free"
+        ),
+        "--links",
+        "3-joint",
+    )
+    assert_user_error(
+        run_inprocess(
+            capsys, "optimize", "--algorithm", "gradient", "--robot", "planar4r", "--objective", "front"
+        ),
         "--robot",
         "3-joint",
     )

@@ -146,3 +146,36 @@ def test_link_derivatives_on_corner_ends_and_meeting_branches(links, lower, uppe
     limits = ftw.symmetric_limits(arm, dtheta)
     g = area_gradients(arm, limits, links=True, check_structure=False)
     assert_matches(g, arm, limits, ["link1", "link2", "link3", "lower2", "upper3"])
+
+
+@pytest.mark.parametrize(
+    "make, dtheta",
+    [
+        (lambda: ftw.preset("planar4r"), [20, 25, 15, 27]),
+        (
+            lambda: ftw.Arm.from_degrees(
+                "4r", [0.4, 0.35, 0.3, 0.25], [-150, -140, -150, -130], [150, 140, 150, 130], [0, 40, 50, 30]
+            ),
+            [20, 25, 15, 27],
+        ),
+    ],
+)
+def test_limit_gradients_of_4r_arms(make, dtheta):
+    # Arcs with collinear joints add nothing of their own (their columns are parallel to the
+    # turning joint's), and corner curves do not move with the artificial limits: the 3R terms
+    # carry over to n joints.
+    arm = make()
+    limits = ftw.symmetric_limits(arm, dtheta)
+    g = area_gradients(arm, limits)
+    assert g.one_sided == {}
+    assert_matches(g, arm, limits, ["lower1", "upper2", "lower3", "upper4", "lower4"])
+
+
+def test_4r_link_gradients_and_two_locks_are_refused():
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    with pytest.raises(ftw.FtwInputError, match="^links: exact derivatives by link length are derived for 3"):
+        area_gradients(arm, limits, links=True)
+    two = ftw.Arm.from_degrees("two", arm.links, [-150] * 4, [150] * 4, [0, 30, 30, 30], tolerate=2)
+    with pytest.raises(ftw.FtwInputError, match="^tolerate: "):
+        area_gradients(two, ftw.symmetric_limits(two, [20] * 4))

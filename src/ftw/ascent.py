@@ -55,6 +55,7 @@ __all__ = [
 
 OBJECTIVES = ("AF", "A0")
 LATTICE_STEP = math.radians(15.0)  # the seeding lattice (symmetric half-widths, or centres and widths)
+SEED_DESIGNS = 250  # about the most seeding designs of an arm of more than 3 joints
 SEEDS = 1  # local solves from the best seeds (a second one found the same optimum to 1e-7 m² on pa10)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
@@ -148,8 +149,11 @@ class _Problem:
     def seeds(self):
         """A coarse lattice of designs: symmetric half-widths, or centres ± widths (the arm's links)."""
         axes = []
+        # at most about SEED_DESIGNS designs for n > 3 (a 15° lattice of a 4R arm has 6,561)
+        most = 2 + int(round(SEED_DESIGNS ** (1.0 / self.n))) if self.n > 3 else None
         for lo, hi in self.bounds[: self.n]:
             count = max(2, int(math.ceil((hi - lo) / LATTICE_STEP)) + 1)
+            count = count if most is None else min(count, most)
             axes.append(np.linspace(lo, hi, count)[1:-1] if self.symmetric else np.linspace(lo, hi, count))
         if self.symmetric:
             grids = np.meshgrid(*[a if len(a) else np.array([0.0]) for a in axes], indexing="ij")
@@ -301,7 +305,8 @@ def maximise_area(
     Parameters
     ----------
     arm : Arm
-        A 3-joint arm (exact post-failure boundaries exist for n = 3).
+        Any number of joints, one locking at a time (with ``links``: 3 joints, whose link
+        derivatives are derived).
     objective : {"AF", "A0"}
     symmetric : bool
         θ* ± Δθ (n variables) or asymmetric [a̲_i, ā_i] (2n variables).
@@ -320,15 +325,11 @@ def maximise_area(
     Optimum
     """
     from ftw.measure.exact import exact_areas
+    from ftw.measure.gradient import _check_gradient_arm
 
     check_arm(arm)
     objective = check_choice(objective, OBJECTIVES, "objective")
-    if arm.n != 3:
-        raise FtwInputError(
-            "robot",
-            f"gradient optimisation needs exact area gradients, which exist for 3-joint arms; this arm "
-            f"has {arm.n}",
-        )
+    _check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
     bounds = check_link_bounds(arm, link_bounds) if links else None
     problem = _Problem(arm, symmetric, failures, bounds)

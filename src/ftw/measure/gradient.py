@@ -295,6 +295,27 @@ def _moved(arm, limits, key, step):
     return arm, values
 
 
+def _check_gradient_arm(arm: Arm, links: bool) -> None:
+    """Refuse what the boundary-velocity terms do not cover: link derivatives beyond 3R, and K >= 2.
+
+    For limits every term is an arc's ∫ ∂x/∂q_j · n ds (a collinear joint adds nothing: its column
+    is parallel to the turning joint's), for any n; corner curves and the notch circles do not
+    move with the artificial limits.  With links they do, and their terms are derived for 3R.
+    """
+    from ftw._validation import FtwInputError
+
+    if links and arm.n != 3:
+        raise FtwInputError(
+            "links",
+            f"exact derivatives by link length are derived for 3-joint arms; this arm has {arm.n} joints "
+            "(its derivatives by the limits are exact)",
+        )
+    if arm.tolerate > 1:
+        raise FtwInputError(
+            "tolerate", f"exact areas of {arm.tolerate} joints locking at once are not implemented"
+        )
+
+
 def area_gradients(arm: Arm, limits, *, failures=None, links: bool = False, check_structure: bool = True):
     """Exact gradients of every area with respect to the artificial limits (and link lengths).
 
@@ -323,14 +344,7 @@ def area_gradients(arm: Arm, limits, *, failures=None, links: bool = False, chec
     0.620903
     """
     check_arm(arm)
-    if arm.n != 3:
-        from ftw._validation import FtwInputError
-
-        raise FtwInputError(
-            "robot",
-            f"exact area gradients are implemented for 3-joint arms; this arm has {arm.n} joints "
-            "(its exact areas: ftw.exact_areas)",
-        )
+    _check_gradient_arm(arm, links)
     if isinstance(limits, Limits):
         limits = limits_array(limits, arm)
     limits = np.array(limits_array(limits, arm), dtype=float)
