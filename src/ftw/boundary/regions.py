@@ -43,7 +43,12 @@ def _boundary_from_candidates(
         locked = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
         held = {c.fixed[locked] for c in candidates if c.varying != locked and math.isfinite(c.fixed[locked])}
         try:
-            active = _active_corners(arm, list(corners), member, (circles.centre, circles.radius), held)
+            # 21 samples a curve for n >= 4 (half the probes of 41, same areas on 48 random 4R
+            # regions to 5e-15 m²: the pieces without a sample inside are probed anyway)
+            samples = 41 if arm.n == 3 else 21
+            active = _active_corners(
+                arm, list(corners), member, (circles.centre, circles.radius), held, samples=samples
+            )
             return _boundary_from_candidates_once(arm, region, candidates, member, active, circles)
         except BoundaryError:
             pass
