@@ -846,3 +846,43 @@ def test_4r_post_failure_boundaries_that_once_did_not_close(case):
     counted, cell = _region_cells(arm, limits, case["region"], 300)
     length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
     assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3)
+
+
+def test_a_4r_arm_with_a_free_joint_has_exact_post_failure_boundaries():
+    # Joint 2 without limits (always free, always on its arcs: an infinite margin, which once
+    # made a warning an error); W3 against a 300² grid.
+    inf = math.inf
+    arm = ftw.Arm.from_degrees(
+        "free2",
+        [0.30464485369972655, 0.3193964573656493, 0.5256902962377121, 0.23676637685403878],
+        [-126.0110578562, -inf, -80.6691180703, -66.0661290066],
+        [126.0110578562, inf, 80.6691180703, 66.0661290066],
+        [0.0, -36.004901135, 25.1892823801, 9.9625060449],
+    )
+    limits = ftw.Limits.from_degrees(
+        arm,
+        [-27.65995507587287, -77.15484715378156, -1.909443996302473, -29.129004713756164],
+        [27.65995507587287, 5.145044883713753, 52.2880087564921, 49.05401680349311],
+    )
+    boundary = ftw.region_boundary(arm, limits, "W3")
+    counted, cell = _region_cells(arm, limits, "W3", 300)
+    length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+    assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3)
+
+
+def test_a_2r_arm_has_no_exact_post_failure_areas_and_says_so(capsys, tmp_path):
+    from hostile_helpers import assert_user_error, run_inprocess
+
+    arm = ftw.Arm.from_degrees("2r", [1.0, 0.5], [-100, -100], [100, 100], [0, 0])
+    with pytest.raises(ftw.FtwInputError, match="no redundancy"):
+        ftw.exact_areas(arm, ftw.symmetric_limits(arm, [30, 30]), partial=True)
+    assert ftw.region_boundary(arm, ftw.symmetric_limits(arm, [30, 30]), "W0").area > 0
+    robot = tmp_path / "two.toml"
+    robot.write_text("links = [1.0, 0.5]\nlower = [-100, -100]\nupper = [100, 100]\nnominal = [0, 0]\n")
+    for command in (
+        ["area", "--method", "exact", "--dtheta", "30", "30"],
+        ["optimize", "--algorithm", "gradient"],
+    ):
+        assert_user_error(
+            run_inprocess(capsys, *command, "--robot-file", str(robot)), "--robot-file", "redundancy"
+        )

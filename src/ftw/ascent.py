@@ -325,11 +325,11 @@ def maximise_area(
     Optimum
     """
     from ftw.measure.exact import exact_areas
-    from ftw.measure.gradient import _check_gradient_arm
+    from ftw.measure.gradient import check_gradient_arm
 
     check_arm(arm)
     objective = check_choice(objective, OBJECTIVES, "objective")
-    _check_gradient_arm(arm, links)
+    check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
     bounds = check_link_bounds(arm, link_bounds) if links else None
     problem = _Problem(arm, symmetric, failures, bounds)

@@ -109,9 +109,10 @@ def explorer_view(arm: Arm, lower, upper, *, failures=None) -> View:
             areas.update(AF=result.AF, A0max=result.A0max)
             areas.update({f"A{j + 1}": value for j, value in enumerate(result.Ai)})
             message = ""
-    except BoundaryError as error:
-        # WF (or a Wi) unresolved: W0 alone is still drawn and measured, when it resolves.
-        message = f"unresolved design: {error}"
+    except (BoundaryError, FtwInputError) as error:
+        # WF (or a Wi) unresolved, or no failure leaves the arm an area (2 joints): W0 alone is
+        # still drawn and measured, when it resolves.
+        message = f"unresolved design: {error}" if isinstance(error, BoundaryError) else str(error)
         try:
             parts = {"W0": region_boundary(arm, limits, "W0")}
         except BoundaryError:

@@ -197,7 +197,7 @@ def _pair_corners(
     """Corner curves of pairs of slice circles: where each pair crosses, over the locked range.
 
     ``coefficients`` (P, 10) for the pairs, ``theta`` the locked joint's samples.  A pair whose
-    discriminant h² stays within ``tangent`` (m⁴) of 0 at every sample touches along the whole
+    discriminant h² stays within ``tangent`` (m²) of 0 at every sample touches along the whole
     range (a face of a stratum against the stratum) and makes no corner.  ``on_arcs(sign, points)``
     (optional) says, per pair and sample, whether the crossing on that side lies on both slice
     arcs (their joints inside their ranges); each curve is then kept where it does, padded to
@@ -246,6 +246,8 @@ def _pair_corners(
 
 
 _ARC_SLACK = 0.01  # rad: how far outside its range a joint may seem to be between samples
+_SAME_CIRCLE = 1e-12  # of the reach: slice coefficients this close are one circle (or one centre)
+_TOUCHING = 1e-13  # of the reach squared: |h²| this small at every sample is two circles touching
 
 
 def _maybe_on(margin):
@@ -256,7 +258,8 @@ def _maybe_on(margin):
     tangency, where that change is large too), so an interval counts where the larger end
     margin is within that change (and ``_ARC_SLACK``) of 0.
     """
-    change = np.abs(np.diff(margin, axis=1))
+    with np.errstate(invalid="ignore"):  # inf - inf: a joint without limits, always on its arc
+        change = np.abs(np.diff(margin, axis=1))
     near = np.maximum(margin[:, :-1], margin[:, 1:]) >= -(change + _ARC_SLACK)
     near |= ~np.isfinite(change)
     flags = np.zeros(margin.shape, dtype=bool)
@@ -417,8 +420,8 @@ def chain_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]
     slices = chain_slices(arm, box, kinds, locked)
     table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
     scale = float(arm.reach)
-    same = (np.abs(table[:, None, 0] - table[None, :, 0]) < 1e-12 * scale) & (
-        np.abs(table[:, None, 1] - table[None, :, 1]) < 1e-12 * scale
+    same = (np.abs(table[:, None, 0] - table[None, :, 0]) < _SAME_CIRCLE * scale) & (
+        np.abs(table[:, None, 1] - table[None, :, 1]) < _SAME_CIRCLE * scale
     )
     first, second = np.nonzero(np.triu(same, 1))
     if not len(first):
@@ -435,7 +438,7 @@ def chain_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]
 
     every = np.arange(len(first))
     g = gap(every[:, None], theta[None, :])
-    flat = (np.abs(g) <= 1e-13 * scale**2).all(axis=1)  # the same circle at every lock
+    flat = (np.abs(g) <= _TOUCHING * scale**2).all(axis=1)  # the same circle at every lock
     rows, k = np.nonzero((np.sign(g[:, :-1]) * np.sign(g[:, 1:]) < 0) & ~flat[:, None])
     roots = []
     if len(rows):
@@ -465,7 +468,7 @@ def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
     slices = chain_slices(arm, box, kinds, locked)
     table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
     scale = float(arm.reach)
-    close = np.abs(table[:, None, :] - table[None, :, :]) < 1e-12 * scale
+    close = np.abs(table[:, None, :] - table[None, :, :]) < _SAME_CIRCLE * scale
     # One circle for strata on the same circle at every lock (q4 = ±b4 of a symmetric range
     # give one circle of joint 3): their crossings would be one curve twice, over different
     # stretches.  A crossing is on the circle's arcs where it is on any of theirs.
@@ -499,7 +502,7 @@ def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
             margin = np.minimum(margin, best)
         return margin
 
-    return _pair_corners(locked, pairs, coefficients, theta, tangent=1e-13 * scale**2, on_arcs=on_arcs)
+    return _pair_corners(locked, pairs, coefficients, theta, tangent=_TOUCHING * scale**2, on_arcs=on_arcs)
 
 
 def _range_margin(angle, low, width):
@@ -827,7 +830,7 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
         + (np.minimum(upper[first], upper[second]) - np.maximum(lower[first], lower[second]))[:, None]
         * probe[None, :]
     )
-    touching = (np.abs(_corner_geometry(other[:, None, :], 1.0, at)[1]) <= 1e-13 * scale).all(axis=1)
+    touching = (np.abs(_corner_geometry(other[:, None, :], 1.0, at)[1]) <= _TOUCHING * scale).all(axis=1)
     first, second = first[touching], second[touching]
     if not len(first):
         return empty

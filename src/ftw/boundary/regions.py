@@ -132,7 +132,9 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
     if region not in names:
         from ftw._validation import FtwInputError
 
-        if region.startswith("W") and region[1:].isdigit() and len(region) > 2:
+        joints = [int(c) for c in region[1:]] if region[1:].isdigit() else []
+        a_set = len(joints) > 1 and joints == sorted(set(joints)) and 1 <= joints[0] and joints[-1] <= arm.n
+        if region.startswith("W") and a_set:
             raise BoundaryError(
                 f"exact boundaries of {region} (joints locking together) are not implemented; "
                 "ftw area --method grid gives its area"

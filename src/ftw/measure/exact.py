@@ -95,7 +95,7 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
         many times); the W_S of several joints locking together (tolerance k ≥ 2) are not, and
         neither is WF then.
     """
-    check_arm(arm)
+    check_arm(arm).check_tolerate()  # a 2-joint arm: no failure leaves it an area
     limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     parts, unresolved = {}, {}
@@ -107,11 +107,6 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
             unresolved[name] = str(error)
 
     attempt("W0", lambda: region_boundary(arm, limits, "W0"))
-    try:
-        arm.check_tolerate()
-    except FtwInputError as error:  # a 2-joint arm: no failure leaves it an area
-        unresolved.update(dict.fromkeys(_post_failure_regions(arm, failures), str(error)))
-        return parts, unresolved
     for j in range(1, arm.n + 1):
         attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
     regions = _post_failure_regions(arm, failures)
@@ -182,7 +177,6 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     (0.609269, 2.902246, nan, ['W12', 'W13'])
     """
     if not partial:
-        check_arm(arm).check_tolerate()
         parts = exact_boundaries(arm, limits, failures=failures)
         return areas_from_boundaries(arm, parts, boundaries=boundaries)
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)

@@ -295,7 +295,7 @@ def _moved(arm, limits, key, step):
     return arm, values
 
 
-def _check_gradient_arm(arm: Arm, links: bool) -> None:
+def check_gradient_arm(arm: Arm, links: bool) -> None:
     """Refuse what the boundary-velocity terms do not cover: link derivatives beyond 3R, and K >= 2.
 
     For limits every term is an arc's ∫ ∂x/∂q_j · n ds (a collinear joint adds nothing: its column
@@ -304,6 +304,7 @@ def _check_gradient_arm(arm: Arm, links: bool) -> None:
     """
     from ftw._validation import FtwInputError
 
+    arm.check_tolerate()
     if links and arm.n != 3:
         raise FtwInputError(
             "links",
@@ -344,7 +345,7 @@ def area_gradients(arm: Arm, limits, *, failures=None, links: bool = False, chec
     0.620903
     """
     check_arm(arm)
-    _check_gradient_arm(arm, links)
+    check_gradient_arm(arm, links)
     if isinstance(limits, Limits):
         limits = limits_array(limits, arm)
     limits = np.array(limits_array(limits, arm), dtype=float)
