@@ -467,18 +467,21 @@ def _probe_steps(arm, circles, pieces, middle):
         gap[rows, pieces.source[rows]] = np.inf
         step = np.minimum(step, 0.25 * gap.min(axis=1))
     if pieces.corners:
-        gap = _corner_distances(pieces.corners, middle, 4 * step.max())
-        rows = np.flatnonzero(~pieces.circle)
-        gap[rows, pieces.source[rows]] = np.inf
-        step = np.minimum(step, 0.25 * gap.min(axis=1))
+        own = np.where(pieces.circle, -1, pieces.source)
+        step = np.minimum(step, 0.25 * _nearest_corner(pieces.corners, middle, 4 * step.max(), own))
     return np.maximum(step, _MIN_PROBE * arm.reach)
 
 
-def _corner_distances(corners, points, within, samples: int = 65):
-    """(P, K) distances from points to corner curves, exact where under ``within``, else a bound.
+_PAIRS = 200_000  # (point, corner) pairs refined at once: bounded memory for 5-joint arms
 
-    The nearest of ``samples`` samples gives a distance good to half a chord; pairs that may be
-    closer than ``within`` are refined by Gauss-Newton steps on the foot of the perpendicular.
+
+def _nearest_corner(corners, points, within, own, samples: int = 65):
+    """(P,) distance from each point to the nearest corner curve but its own (``own``, -1 for none).
+
+    Exact where under ``within``, else at least ``within`` or a lower bound above it.  The nearest
+    of ``samples`` samples gives a distance good to half a chord; pairs that may be closer than
+    ``within`` are refined by Gauss-Newton steps on the foot of the perpendicular.  Points and
+    pairs go in blocks, so memory stays bounded with the thousands of corners of a 5R arm.
     """
     coefficients, sign = _corner_table(corners)
     lower = np.array([c.lower for c in corners])
@@ -486,34 +489,47 @@ def _corner_distances(corners, points, within, samples: int = 65):
     t = lower[:, None] + (upper - lower)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
     z = _corner_geometry(coefficients[:, None, :], sign[:, None], t)[0]
     chord = 0.5 * np.abs(np.diff(z, axis=1)).max(axis=1)
-    # Most points are far from every corner curve: a box around the samples tells them apart.
-    margin = (within + chord)[None, :]
-    out = np.full((len(points), len(corners)), within)
-    near = (
-        (points.real[:, None] > z.real.min(axis=1)[None, :] - margin)
-        & (points.real[:, None] < z.real.max(axis=1)[None, :] + margin)
-        & (points.imag[:, None] > z.imag.min(axis=1)[None, :] - margin)
-        & (points.imag[:, None] < z.imag.max(axis=1)[None, :] + margin)
-    )
-    p, k = np.nonzero(near)
-    if not len(p):
-        return out
-    distance = np.abs(points[p, None] - z[k])
+    low, high = z.real.min(axis=1), z.real.max(axis=1)
+    bottom, top = z.imag.min(axis=1), z.imag.max(axis=1)
+    out = np.full(len(points), float(within))
+    block = max(1, _PAIRS // max(1, len(corners)))
+    for start in range(0, len(points), block):
+        rows = np.arange(start, min(start + block, len(points)))
+        chunk = points[rows]
+        # Most points are far from every corner curve: a box around the samples tells them apart.
+        margin = (within + chord)[None, :]
+        near = (
+            (chunk.real[:, None] > low[None, :] - margin)
+            & (chunk.real[:, None] < high[None, :] + margin)
+            & (chunk.imag[:, None] > bottom[None, :] - margin)
+            & (chunk.imag[:, None] < top[None, :] + margin)
+        )
+        near[np.flatnonzero(own[rows] >= 0), own[rows][own[rows] >= 0]] = False
+        p, k = np.nonzero(near)
+        for first in range(0, len(p), _PAIRS):
+            pp, kk = p[first : first + _PAIRS], k[first : first + _PAIRS]
+            found = _pair_distances(coefficients, sign, lower, upper, t, z, chord, chunk[pp], kk, within)
+            np.minimum.at(out, rows[pp], found)
+    return out
+
+
+def _pair_distances(coefficients, sign, lower, upper, t, z, chord, points, k, within):
+    """Distances from ``points`` to corner curves ``k`` (pairwise), exact under ``within``."""
+    distance = np.abs(points[:, None] - z[k])
     nearest = distance.argmin(axis=1)
-    coarse = distance[np.arange(len(p)), nearest] - chord[k]
-    close = coarse < within
-    out[p[~close], k[~close]] = coarse[~close]
-    p, k, nearest = p[close], k[close], nearest[close]
-    if not len(p):
+    out = distance[np.arange(len(k)), nearest] - chord[k]
+    close = np.flatnonzero(out < within)
+    if not len(close):
         return out
-    theta = t[k, nearest]
+    kc, pc = k[close], points[close]
+    theta = t[kc, nearest[close]]
     for _ in range(3):
-        point, velocity = _corner_velocity(coefficients[k], sign[k], theta)
+        point, velocity = _corner_velocity(coefficients[kc], sign[kc], theta)
         speed = np.abs(velocity) ** 2
         with np.errstate(divide="ignore", invalid="ignore"):
-            move = np.where(speed > 0, (np.conj(point - points[p]) * velocity).real / speed, 0.0)
-        theta = np.clip(theta - move, lower[k], upper[k])
-    out[p, k] = np.abs(_corner_geometry(coefficients[k], sign[k], theta)[0] - points[p])
+            move = np.where(speed > 0, (np.conj(point - pc) * velocity).real / speed, 0.0)
+        theta = np.clip(theta - move, lower[kc], upper[kc])
+    out[close] = np.abs(_corner_geometry(coefficients[kc], sign[kc], theta)[0] - pc)
     return out
 
 
