@@ -177,5 +177,5 @@ def test_4r_link_gradients_and_two_locks_are_refused():
     with pytest.raises(ftw.FtwInputError, match="^links: exact derivatives by link length are derived for 3"):
         area_gradients(arm, limits, links=True)
     two = ftw.Arm.from_degrees("two", arm.links, [-150] * 4, [150] * 4, [0, 30, 30, 30], tolerate=2)
-    with pytest.raises(ftw.FtwInputError, match="^tolerate: "):
+    with pytest.raises(ftw.FtwInputError, match="^robot: tolerates 2 joints locking at once"):
         area_gradients(two, ftw.symmetric_limits(two, [20] * 4))

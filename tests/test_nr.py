@@ -886,3 +886,35 @@ def test_a_2r_arm_has_no_exact_post_failure_areas_and_says_so(capsys, tmp_path):
         assert_user_error(
             run_inprocess(capsys, *command, "--robot-file", str(robot)), "--robot-file", "redundancy"
         )
+
+
+def test_wf_of_two_locks_is_never_the_single_failure_wf():
+    # region_boundary("WF") once intersected W0 with the single-failure W_i whatever the arm's
+    # tolerance: 0.3214 m² for planar4r tolerating two locks, whose WF is about 0.016 m².
+    import dataclasses
+
+    from ftw.boundary import BoundaryError
+
+    arm = dataclasses.replace(ftw.preset("planar4r"), tolerate=2)
+    with pytest.raises(BoundaryError, match="WF for 2 joints locking together"):
+        ftw.region_boundary(arm, ftw.symmetric_limits(arm, [20] * 4), "WF")
+
+
+def test_an_exact_sweep_keeps_the_areas_that_resolve(monkeypatch):
+    from ftw.boundary import BoundaryError
+    from ftw.measure import exact
+
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    whole = exact.exact_areas(arm, limits, boundaries=False)
+    original = exact._wi_boundary
+
+    def third_unresolved(arm, limits, joint):
+        if joint == 3:
+            raise BoundaryError("W3: the boundary does not close near (0, 0) m")
+        return original(arm, limits, joint)
+
+    monkeypatch.setattr(exact, "_wi_boundary", third_unresolved)
+    row = exact.exact_areas_many(arm, [limits])[0]
+    assert row[0] == whole.A0 and np.isnan(row[1]) and np.isnan(row[4])
+    assert row[2] == whole.Ai[0] and row[5] == whole.Ai[3]

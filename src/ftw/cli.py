@@ -644,7 +644,7 @@ def _boundary_tables(boundaries: dict, n: int) -> str:
 )
 @_force_option
 def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
-    """Exact boundary curves of W0, W1-W3 and WF, as in Tables II-III (library: ftw.exact_boundaries).
+    """Exact boundary curves of W0, W1 .. Wn and WF, as in Tables II-III (library: ftw.exact_boundaries).
 
     For any number of joints W0, each W_i and WF are exact; with --tolerate 2 or more, the W_S of
     joints locking together are not computed: they and WF are named on one line, exit status 3.

@@ -111,8 +111,8 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
     ----------
     arm : Arm
     limits : Limits or (3, 2) array
-    region : {"W0", "W1", "W2", "W3", "WF", "W0max"}
-        W0max is W0 with physical limits only (its area is A0max).
+    region : {"W0", "W1", ..., "Wn", "WF", "W0max"}
+        W0max is W0 with physical limits only (its area is A0max); WF of single failures only.
     failures : sequence of int, optional, keyword-only
         Failure index set for WF (1-based), default ``arm.failures``.
     parts : dict, optional, keyword-only
@@ -159,6 +159,11 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
             corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
             candidates += slice_flip_candidates(arm, box, kinds, int(region[1]) - 1)
         return _boundary_from_candidates(arm, region, candidates, member, corners)
+    if arm.tolerate > 1:  # WF of K >= 2 locks needs the W_S of K joints, which are not computed
+        raise BoundaryError(
+            f"exact boundaries of WF for {arm.tolerate} joints locking together are not implemented; "
+            "ftw area --method grid gives its area"
+        )
     failures = failure_set(arm, failures)
     parts = dict(parts or {})
     names = ["W0"] + [f"W{j}" for j in failures]

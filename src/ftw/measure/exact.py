@@ -242,8 +242,9 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
 
     Returns
     -------
-    (m, n + 2) float array; a row of NaN where a design's boundary cannot be resolved (what
-    :func:`exact_areas` raises :class:`BoundaryError` for).  A0max is ``exact_a0max(arm)``.
+    (m, n + 2) float array; NaN for each area whose boundary cannot be resolved (what
+    :func:`exact_areas` raises :class:`BoundaryError` for; the areas that do resolve are kept,
+    and AF needs W0 and every W_i of F).  A0max is ``exact_a0max(arm)``.
 
     Examples
     --------
@@ -270,10 +271,8 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     designs = [limits_array(one, arm) for one in limits]
     out = np.full((len(designs), arm.n + 2), np.nan)
     for k, one in enumerate(designs):
-        try:
-            result = exact_areas(arm, one, failures=failures, boundaries=False)
-        except BoundaryError:
-            continue
+        # what resolves is kept: one W_i that does not close leaves A0 and the other A_j exact
+        result = exact_areas(arm, one, failures=failures, boundaries=False, partial=True)
         out[k] = [result.A0, result.AF, *result.Ai]
     return out
 

@@ -311,9 +311,10 @@ def check_gradient_arm(arm: Arm, links: bool) -> None:
             f"exact derivatives by link length are derived for 3-joint arms; this arm has {arm.n} joints "
             "(its derivatives by the limits are exact)",
         )
-    if arm.tolerate > 1:
+    if arm.tolerate > 1:  # the arm's own tolerance (a robot file's tolerate key): name the robot
         raise FtwInputError(
-            "tolerate", f"exact areas of {arm.tolerate} joints locking at once are not implemented"
+            "robot",
+            f"tolerates {arm.tolerate} joints locking at once, whose exact areas are not implemented",
         )
 
 
