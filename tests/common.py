@@ -69,3 +69,19 @@ def run_cli(capsys, *argv):
         raise SystemExit(0)
     out, err = capsys.readouterr()
     return info.value.code or 0, out, err
+
+
+def leave_unresolved(monkeypatch, joint: int, where: str = "(1.0, 2.0)"):
+    """Make W<joint> unresolved in ftw.measure.exact (as a boundary that does not close)."""
+    from ftw.boundary import BoundaryError
+    from ftw.measure import exact
+
+    found = exact._wi_boundary
+
+    def unresolved(arm, limits, j):
+        if j == joint:
+            raise BoundaryError(f"W{joint}: the boundary does not close near {where} m")
+        return found(arm, limits, j)
+
+    monkeypatch.setattr(exact, "_wi_boundary", unresolved)
+    exact._WI_CACHE.clear()

@@ -161,20 +161,10 @@ def test_exact_area_and_boundary_json(capsys):
 
 
 def test_unresolved_design_says_so_with_status_3(capsys, monkeypatch):
-    import importlib
-
-    exact = importlib.import_module("ftw.measure.exact")
+    from common import leave_unresolved
     from ftw.boundary import BoundaryError
 
-    found = exact._wi_boundary
-
-    def unresolved(arm, limits, joint):
-        if joint == 3:
-            raise BoundaryError("W3: the boundary does not close near (1.0, 2.0) m")
-        return found(arm, limits, joint)
-
-    monkeypatch.setattr(exact, "_wi_boundary", unresolved)
-    exact._WI_CACHE.clear()
+    leave_unresolved(monkeypatch, 3)
     code, out, err = run(capsys, "area", "--dtheta", "30", "30", "30", "--method", "exact")
     # what resolves is printed, what does not is named: no number for A3 or AF
     assert code == 3 and "Traceback" not in err

@@ -901,20 +901,13 @@ def test_wf_of_two_locks_is_never_the_single_failure_wf():
 
 
 def test_an_exact_sweep_keeps_the_areas_that_resolve(monkeypatch):
-    from ftw.boundary import BoundaryError
+    from common import leave_unresolved
     from ftw.measure import exact
 
     arm = ftw.preset("planar4r")
     limits = ftw.symmetric_limits(arm, [20] * 4)
     whole = exact.exact_areas(arm, limits, boundaries=False)
-    original = exact._wi_boundary
-
-    def third_unresolved(arm, limits, joint):
-        if joint == 3:
-            raise BoundaryError("W3: the boundary does not close near (0, 0) m")
-        return original(arm, limits, joint)
-
-    monkeypatch.setattr(exact, "_wi_boundary", third_unresolved)
+    leave_unresolved(monkeypatch, 3)
     row = exact.exact_areas_many(arm, [limits])[0]
     assert row[0] == whole.A0 and np.isnan(row[1]) and np.isnan(row[4])
     assert row[2] == whole.Ai[0] and row[5] == whole.Ai[3]

@@ -258,36 +258,49 @@ def chain_box_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
     box = np.asarray(box, dtype=float)
     n = arm.n
     links = np.asarray(arm.links, dtype=float)
-    unlimited = [k for k in range(n) if box[k, 1] - box[k, 0] >= TWO_PI - 1e-12]
     out = []
-    for size in range(1, n + 1):
-        for free in itertools.combinations(range(n), size):
+    for free, angles, conditions, flips in strata(box, kinds, range(n)):
+        held = list(angles)
+        for a in range(1, len(free)):
+            held[free[a]] = _collinear_angle(links, held, free[a - 1], free[a]) + math.pi * flips[a - 1]
+            conditions[free[a]] = f"q{free[a] + 1} on the line of q{free[a - 1] + 1} (singular)"
+        for k in free[1:]:
+            inside = _angle_in(held[k], box[k])
+            if inside is None:
+                break
+            held[k] = inside
+        else:
+            varying = free[0]
+            named = tuple(conditions[k] for k in range(n) if k != varying)
+            out.append(_Candidate(varying, tuple(held), named, *box[varying]))
+    return out
+
+
+def strata(box, kinds, joints):
+    """The critical strata of a box over ``joints``: (free, held, names, flips), in one order.
+
+    ``free``: the free joints (those with a full turn of range always among them); ``held``: per
+    joint of the box, the limit of each joint of ``joints`` not free (NaN elsewhere); ``names``:
+    their limits' names ("" elsewhere; a fresh list each time); ``flips``: per free joint after the
+    first, 0 on the line of the one before, 1 folded back onto it.
+    """
+    box = np.asarray(box, dtype=float)
+    n = len(box)
+    joints = list(joints)
+    unlimited = [k for k in joints if box[k, 1] - box[k, 0] >= TWO_PI - 1e-12]
+    for size in range(1, len(joints) + 1):
+        for free in itertools.combinations(joints, size):
             if any(k not in free for k in unlimited):
                 continue
-            fixed_joints = [k for k in range(n) if k not in free]
-            for values in itertools.product(*[(0, 1)] * len(fixed_joints)):
-                angles = [math.nan] * n
-                conditions = [""] * n
-                for k, v in zip(fixed_joints, values, strict=True):
-                    angles[k] = float(box[k, v])
-                    conditions[k] = _limit_name(kinds[k][v], k)
+            fixed = [k for k in joints if k not in free]
+            for values in itertools.product((0, 1), repeat=len(fixed)):
+                held = [math.nan] * n
+                names = [""] * n
+                for k, v in zip(fixed, values, strict=True):
+                    held[k] = float(box[k, v])
+                    names[k] = _limit_name(kinds[k][v], k)
                 for flips in itertools.product((0, 1), repeat=size - 1):
-                    held = list(angles)
-                    for a in range(1, size):
-                        held[free[a]] = (
-                            _collinear_angle(links, held, free[a - 1], free[a]) + math.pi * flips[a - 1]
-                        )
-                        conditions[free[a]] = f"q{free[a] + 1} on the line of q{free[a - 1] + 1} (singular)"
-                    for k in free[1:]:
-                        inside = _angle_in(held[k], box[k])
-                        if inside is None:
-                            break
-                        held[k] = inside
-                    else:
-                        varying = free[0]
-                        named = tuple(conditions[k] for k in range(n) if k != varying)
-                        out.append(_Candidate(varying, tuple(held), named, *box[varying]))
-    return out
+                    yield free, held, list(names), flips
 
 
 def _candidate_at(arm: Arm, box, stratum, locked: int, theta: float, text: str):

@@ -9,13 +9,12 @@ that many are evaluated at once and differentiated in closed form.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 
 import numpy as np
 
 from ftw.boundary._shared import _limit_name
-from ftw.boundary.candidates import _Candidate, _candidate_at
+from ftw.boundary.candidates import _Candidate, _candidate_at, strata
 from ftw.robot import TWO_PI, Arm
 
 
@@ -383,27 +382,14 @@ def chain_slices(arm: Arm, box, kinds, locked: int) -> list[_ChainSlice]:
     box = np.asarray(box, dtype=float)
     n = arm.n
     links = [float(v) for v in arm.links]
-    others = [k for k in range(n) if k != locked]
-    unlimited = [k for k in others if box[k, 1] - box[k, 0] >= TWO_PI - 1e-12]
     out = []
-    for size in range(1, len(others) + 1):
-        for free in itertools.combinations(others, size):
-            if any(k not in free for k in unlimited):
-                continue
-            fixed = [k for k in others if k not in free]
-            for values in itertools.product((0, 1), repeat=len(fixed)):
-                held = [math.nan] * n
-                names = [""] * n
-                for k, v in zip(fixed, values, strict=True):
-                    held[k] = float(box[k, v])
-                    names[k] = _limit_name(kinds[k][v], k)
-                for flips in itertools.product((0, 1), repeat=size - 1):
-                    collinear = tuple(zip(free[1:], flips, strict=True))
-                    for (j, f), p in zip(collinear, free, strict=False):
-                        names[j] = f"q{j + 1} {'folded onto' if f else 'on'} the line of q{p + 1} (singular)"
-                    values_held = [0.0 if math.isnan(v) else v for v in held]
-                    coefficients = _chain_slice_coefficients(links, locked, free[0], values_held, collinear)
-                    out.append(_ChainSlice(free[0], tuple(held), collinear, tuple(names), coefficients))
+    for free, held, names, flips in strata(box, kinds, [k for k in range(n) if k != locked]):
+        collinear = tuple(zip(free[1:], flips, strict=True))
+        for (j, f), p in zip(collinear, free, strict=False):
+            names[j] = f"q{j + 1} {'folded onto' if f else 'on'} the line of q{p + 1} (singular)"
+        values_held = [0.0 if math.isnan(v) else v for v in held]
+        coefficients = _chain_slice_coefficients(links, locked, free[0], values_held, collinear)
+        out.append(_ChainSlice(free[0], tuple(held), collinear, tuple(names), coefficients))
     return out
 
 
