@@ -1,9 +1,12 @@
-"""Corner curves of W2 and W3: the non-circular boundary curves the paper's tables do not have.
+"""Corner curves of the W_i: the non-circular boundary curves the paper's tables do not have.
 
-With joint 2 or 3 locked at θ, the two-link arm left changes shape with θ, and a corner of its
-workspace (one elbow branch's limit arc crossing the other branch's) moves along a curve that is
-not a circle.  Each is held as two circles with centre A + B e^{iθ} and radius |C + D e^{iθ}|, so
-that many are evaluated at once and differentiated in closed form.
+With joint 2 or 3 of a 3R arm locked at θ, the two-link arm left changes shape with θ, and a
+corner of its workspace (one elbow branch's limit arc crossing the other branch's) moves along a
+curve that is not a circle.  Each is held as two circles with centre A + B e^{iθ} and radius
+||C + D e^{iθ}| + E| (E = 0 for 3R), so that many are evaluated at once and differentiated in
+closed form.  For an arm of n joints the circles are the critical strata of the arm left after
+any lock (:func:`chain_slices`, :func:`chain_corner_candidates`); the 3R closed forms
+(:func:`corner_candidates`) are the n = 3 instance.
 """
 
 from __future__ import annotations
