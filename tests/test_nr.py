@@ -911,3 +911,24 @@ def test_an_exact_sweep_keeps_the_areas_that_resolve(monkeypatch):
     row = exact.exact_areas_many(arm, [limits])[0]
     assert row[0] == whole.A0 and np.isnan(row[1]) and np.isnan(row[4])
     assert row[2] == whole.Ai[0] and row[5] == whole.Ai[3]
+
+
+def test_limit_messages_name_the_side_and_the_joint(capsys):
+    from hostile_helpers import assert_user_error, run_inprocess
+
+    four = ["--robot", "planar4r"]
+    run = run_inprocess(
+        capsys, "area", *four, "--lower", "-20", "10", "10", "10", "--upper", "20", "50", "50", "160"
+    )
+    assert_user_error(run, "--upper", "joint 4", not_names=("--lower",))
+    run = run_inprocess(
+        capsys, "area", *four, "--lower", "-20", "10", "10", "10", "--upper", "20", "50", "50", "5"
+    )
+    assert_user_error(run, "--lower", "joint 4", "exceeds")
+    run = run_inprocess(capsys, "segment", *four, "--through", "10", "10", "10", "20", "20", "20")
+    assert_user_error(run, "--robot", "3-joint")
+    free = ftw.Arm.from_degrees(
+        "free", [0.35] * 4, [-150, -150, -math.inf, -150], [150, 150, math.inf, 150], [0, 30, 30, 30]
+    )
+    with pytest.raises(ftw.FtwInputError, match="^dtheta: joint 3: 200 deg; a half-width is at most 180 deg"):
+        ftw.symmetric_limits(free, [10, 10, 200, 10])

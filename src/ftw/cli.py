@@ -347,7 +347,7 @@ def _load_limits(arm, dtheta, lower, upper):
         try:
             return symmetric_limits(arm, dtheta)
         except FtwInputError as error:
-            if error.argument == "limits":
+            if error.argument in ("limits", "lower", "upper"):
                 raise FtwInputError("dtheta", error.message) from None
             raise
     if (lower is None) != (upper is None):
@@ -735,6 +735,10 @@ def segment(robot, through, samples, as_json, plot, force):
     from ftw.structure import PAPER_SEGMENT, boundary_changes
 
     arm = _load_robot(robot)
+    if arm.n != 3:  # before --through, which takes three numbers a design
+        raise FtwInputError(
+            "robot", f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
+        )
     through = [list(p) for p in through] if through else [list(p) for p in PAPER_SEGMENT]
     if len(through) < 2:
         raise FtwInputError("through", "give at least two designs (three numbers each)")

@@ -238,13 +238,20 @@ class Limits:
             check_arm(self.arm)
             lower = check_finite_array(lower, "lower", shape=(self.arm.n,))
             upper = check_finite_array(upper, "upper", shape=(self.arm.n,))
-            if not (lower <= upper).all():
-                raise FtwInputError("limits", "each artificial lower limit must not exceed its upper limit")
+            crossed = np.flatnonzero(lower > upper)
+            if len(crossed):
+                j = int(crossed[0])
+                raise FtwInputError(
+                    "limits",
+                    f"joint {j + 1}: the artificial lower limit {math.degrees(lower[j]):g} deg exceeds "
+                    f"the upper {math.degrees(upper[j]):g} deg (each lower limit must not exceed its upper)",
+                )
             tol = 1e-9
             for j in range(self.arm.n):
                 if lower[j] < self.arm.lower[j] - tol or upper[j] > self.arm.upper[j] + tol:
+                    side = "lower" if lower[j] < self.arm.lower[j] - tol else "upper"
                     raise FtwInputError(
-                        "limits",
+                        side,
                         f"joint {j + 1}: [{math.degrees(lower[j]):g}, {math.degrees(upper[j]):g}] deg "
                         f"leaves the physical range [{math.degrees(self.arm.lower[j]):g}, "
                         f"{math.degrees(self.arm.upper[j]):g}] deg",
@@ -325,6 +332,10 @@ def symmetric_limits(arm: Arm, dtheta_degrees, *, argument: str = "dtheta") -> L
                 argument,
                 f"joint {j + 1}: {dtheta[j]:g} deg puts an artificial limit outside the physical "
                 f"range [{lo:g}, {hi:g}] deg; allowed 0 to {most:g} deg",
+            )
+        if dtheta[j] > 180.0 + 1e-9:  # a joint without limits: a half-width of half a turn at most
+            raise FtwInputError(
+                argument, f"joint {j + 1}: {dtheta[j]:g} deg; a half-width is at most 180 deg"
             )
     return Limits(arm, np.clip(lower, arm.lower, arm.upper), np.clip(upper, arm.lower, arm.upper))
 

@@ -121,9 +121,9 @@ def boundary_changes(
     SegmentReport
     """
     check_arm(arm)
-    if arm.n != 3:
-        raise BoundaryError(
-            f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
+    if arm.n != 3:  # an arm ftw cannot check: bad input (exit 2), not an unresolved design
+        raise FtwInputError(
+            "robot", f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
         )
     failures = failure_set(arm, failures)
     samples = check_integer(samples, "samples", minimum=2)
