@@ -29,6 +29,10 @@ class _SliceArc:
     value: float
     condition: str
 
+    def values(self) -> dict:
+        """The joint held on this arc and its value (0-based key), as :meth:`_ChainSlice.values`."""
+        return {self.joint: self.value}
+
 
 def _slice_coefficients(links, locked: int, arc: _SliceArc):
     """(A, B, C, D, E) with the slice arc's circle centred at A + B w, of radius |C + D w|, w = e^{iθ}.
@@ -312,15 +316,11 @@ class _ChainSlice:
         return {j: v for j, v in enumerate(self.held) if math.isfinite(v)}
 
 
-def _slice_values(arc) -> dict:
-    """Joints held on a slice arc of either kind (0-based keys)."""
-    return arc.values() if isinstance(arc, _ChainSlice) else {arc.joint: arc.value}
-
-
 def _segment(links, held, start: int, stop: int, locked: int):
     """The links start..stop-1 in the frame of link ``start`` as C + D w (w = e^{iθ}, θ the lock).
 
-    D is 0 unless the locked joint lies inside the segment (start < locked < stop).
+    D is 0 unless the locked joint lies inside the segment (start < locked < stop).  Also the turn
+    of the joints held inside it (start < t < stop), to which the lock θ adds when it is inside.
     """
     c, d, turn = 0j, 0j, 0.0
     for t in range(start, stop):
@@ -331,7 +331,7 @@ def _segment(links, held, start: int, stop: int, locked: int):
             d += term
         else:
             c += term
-    return c, d
+    return c, d, turn
 
 
 def _chain_slice_coefficients(links, locked: int, joint: int, held, collinear):
@@ -350,7 +350,7 @@ def _chain_slice_coefficients(links, locked: int, joint: int, held, collinear):
     for m, start in enumerate(free):
         stop = free[m + 1] if m + 1 < len(free) else n
         sign = -sign if flips[m] else sign
-        c, d = _segment(links, held, start, stop, locked)
+        c, d, _ = _segment(links, held, start, stop, locked)
         if d != 0:
             moving = (c, d, sign)
         else:
@@ -396,17 +396,18 @@ def chain_slices(arm: Arm, box, kinds, locked: int) -> list[_ChainSlice]:
     return out
 
 
-def chain_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]:
+def chain_flip_candidates(arm: Arm, box, kinds, locked: int, slices=None) -> list[_Candidate]:
     """Circles where two slice circles on one centre have equal radii at a lock θ0 (any n joints).
 
     Two critical strata of the arm left whose circles share a centre for every lock never cross,
     but where their radii become equal the workspace's boundary switches from one to the other,
     and W_i can have a notch bounded by that circle at θ0: the n-joint form of
     :func:`ftw.boundary.candidates.slice_flip_candidates`.  Returned as circles of the first
-    stratum's turning joint with the locked joint held at θ0.
+    stratum's turning joint with the locked joint held at θ0.  ``slices``: :func:`chain_slices`
+    of the box, if already made.
     """
     box = np.asarray(box, dtype=float)
-    slices = chain_slices(arm, box, kinds, locked)
+    slices = chain_slices(arm, box, kinds, locked) if slices is None else slices
     table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
     scale = float(arm.reach)
     same = (np.abs(table[:, None, 0] - table[None, :, 0]) < _SAME_CIRCLE * scale) & (
@@ -444,17 +445,17 @@ def chain_flip_candidates(arm: Arm, box, kinds, locked: int) -> list[_Candidate]
     return out
 
 
-def chain_corner_candidates(arm: Arm, box, kinds, locked: int) -> list[_Corner]:
+def chain_corner_candidates(arm: Arm, box, kinds, locked: int, slices=None) -> list[_Corner]:
     """Non-circular boundary curves of W_i (i = ``locked`` + 1) of an arm of any number of joints.
 
     With joint i locked at θ the arm left has n - 1 joints, and the corners of its workspace, where
     the circles of two of its critical strata (:func:`chain_slices`) cross, move with θ.  Pairs on
     one centre never cross (they meet where their radii are equal: see
-    :func:`ftw.boundary.candidates.chain_flip_candidates`), and a stratum touches its faces all
-    along (no corner).
+    :func:`chain_flip_candidates`), and a stratum touches its faces all along (no corner).
+    ``slices``: :func:`chain_slices` of the box, if already made.
     """
     box = np.asarray(box, dtype=float)
-    slices = chain_slices(arm, box, kinds, locked)
+    slices = chain_slices(arm, box, kinds, locked) if slices is None else slices
     table = np.array([s.coefficients for s in slices], dtype=complex).reshape(-1, 5)
     scale = float(arm.reach)
     close = np.abs(table[:, None, :] - table[None, :, :]) < _SAME_CIRCLE * scale
@@ -510,34 +511,31 @@ def _range_margin(angle, low, width):
 def _slice_frames(slices, links, box, locked: int, theta):
     """Per slice circle and locked angle: centre, zero direction, collinear joints' margins.
 
-    Each (K, S): the circle's centre; the turning joint's zero direction; how far inside their
-    ranges the collinear joints are (rad, negative outside).  A point x on the circle is reached
-    with the turning joint at arg(x - centre) - offset.
+    Each (K, S): the circle's centre (A + B w of its coefficients); the turning joint's zero
+    direction; how far inside their ranges the collinear joints are (rad, negative outside).  A
+    point x on the circle is reached with the turning joint at arg(x - centre) - offset.  The
+    segments between free joints are :func:`_segment`'s, evaluated at every lock.
     """
     links = [float(v) for v in links]
     n = len(links)
+    theta = np.asarray(theta, dtype=float)
+    w = np.exp(1j * theta)
     shape = (len(slices), len(theta))
     centre, offset = np.zeros(shape, complex), np.zeros(shape)
     fine = np.full(shape, np.inf)
     for k, stratum in enumerate(slices):
-        q = [np.full(len(theta), 0.0 if math.isnan(v) else v) for v in stratum.held]
-        q[locked] = np.asarray(theta, dtype=float)
+        held = [0.0 if math.isnan(v) else v for v in stratum.held]
         joint = stratum.joint
-        heading = np.zeros(len(theta))
-        for t in range(joint):
-            heading = heading + q[t]
-            centre[k] += links[t] * np.exp(1j * heading)
+        a, b = stratum.coefficients[:2]
+        centre[k] = a + b * w
+        heading = sum(held[t] for t in range(joint) if t != locked) + (theta if locked < joint else 0.0)
         free = [joint, *[j for j, _ in stratum.collinear]]
         flips = [0, *[f for _, f in stratum.collinear]]
         vectors = []
         for m, start in enumerate(free):
             stop = free[m + 1] if m + 1 < len(free) else n
-            vector, turn = np.zeros(len(theta), complex), np.zeros(len(theta))
-            for t in range(start, stop):
-                if t > start:
-                    turn = turn + q[t]
-                vector = vector + links[t] * np.exp(1j * turn)
-            vectors.append((vector, turn))
+            c, d, turn = _segment(links, held, start, stop, locked)
+            vectors.append((c + d * w, turn + (theta if start < locked < stop else 0.0)))
         total, sign = np.zeros(len(theta)), 1.0
         for m in range(len(free)):
             sign = -sign if flips[m] else sign

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in
-from ftw.boundary.corners import _corner_area_terms, _corner_points, _slice_values
+from ftw.boundary.corners import _corner_area_terms, _corner_points
 from ftw.boundary.pieces import _Circles
 from ftw.robot import Arm
 
@@ -299,7 +299,7 @@ def _merge(arm, chain, pieces, circles, forward, terms):
             else:
                 t0, t1 = pieces.end[first], pieces.start[last]
             area = float((terms[indices] * np.where(forward[indices], 1, -1)).sum())
-            fixed = {j + 1: v for a in (corner.first, corner.second) for j, v in _slice_values(a).items()}
+            fixed = {j + 1: v for a in (corner.first, corner.second) for j, v in a.values().items()}
             arcs.append(
                 Arc(
                     corner.locked + 1,

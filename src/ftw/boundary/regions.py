@@ -19,6 +19,7 @@ from ftw.boundary.corners import (
     _active_corners,
     chain_corner_candidates,
     chain_flip_candidates,
+    chain_slices,
     corner_candidates,
 )
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
@@ -146,8 +147,9 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         corners = []
         if region not in ("W0", "W0max"):
             locked = int(region[1:]) - 1
-            corners = chain_corner_candidates(arm, box, kinds, locked)
-            candidates += chain_flip_candidates(arm, box, kinds, locked)
+            slices = chain_slices(arm, box, kinds, locked)
+            corners = chain_corner_candidates(arm, box, kinds, locked, slices)
+            candidates += chain_flip_candidates(arm, box, kinds, locked, slices)
         return _boundary_from_candidates(arm, region, candidates, member, corners)
     if region != "WF":
         box, kinds, member = _region_setup(arm, limits, region)
