@@ -183,7 +183,7 @@ def test_settling_a_point_early_changes_no_answer():
         )
     # the sweep's W0 table, filled by blocks where a point's corners agree, equals every entry computed
     axes = [np.radians([0.0, 20.0])] + [np.radians([0.0, 10.0, 25.0])] * 3
-    table = sweep._w0_table(arm, points[:800], axes)
+    first = sweep._w0_first(arm, points[:800], axes)
     centre = arm.nominal
     for index in itertools.product(range(3), repeat=3):
         if sum(k > 0 for k in index) < 2:
@@ -191,7 +191,49 @@ def test_settling_a_point_early_changes_no_answer():
         half = [axes[0][-1]] + [axes[j + 1][k] for j, k in enumerate(index)]
         box = np.stack([centre - half, centre + half], axis=1)
         direct = feasible_intervals(arm, points[:800], 0, box).distance(centre[0])
-        assert np.array_equal(table[(slice(None), *index)], direct)
+        want = np.searchsorted(axes[0], direct - 1e-9, side="left")
+        assert np.array_equal(first[(slice(None), *index)], want)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    links=st.lists(st.floats(0.1, 0.6), min_size=4, max_size=5),
+    lower=st.lists(st.sampled_from([-180.0, -150.0, -90.0, -30.0]), min_size=5, max_size=5),
+    upper=st.lists(st.sampled_from([20.0, 90.0, 150.0, 180.0, math.inf]), min_size=5, max_size=5),
+    widths=st.lists(st.sampled_from([3.0, 20.0, 45.0, 90.0]), min_size=5, max_size=5),
+    seed=st.integers(0, 1000),
+)
+def test_the_sweeps_reach_from_the_rests_boundary_equals_the_projection(links, lower, upper, widths, seed):
+    # The sweep's W0 table turns joint 1 to the nearest crossing of the point's circle with the
+    # exact boundary of what joints 2 ... n reach; the projection of the point's self-motion
+    # manifold (nearest_feasible) must give the same turn, whichever way the point is reached.
+    import importlib
+
+    sweep = importlib.import_module("ftw.sweep")
+    m = importlib.import_module("ftw.membership")
+    n = len(links)
+    low = [-math.inf if u == math.inf else lo for lo, u in zip(lower, upper, strict=False)][:n]
+    high = list(upper[:n])
+    low[0], high[0] = -math.inf, math.inf  # joint 1 free: its whole circle is looked along
+    nominal = [(max(lo, -170.0) + min(u, 170.0)) / 2 for lo, u in zip(low, high, strict=True)]
+    arm = ftw.Arm.from_degrees("r", links, low, high, nominal)
+    half = np.array(widths[:n])
+    box = np.radians(
+        np.stack([np.maximum(low, np.array(nominal) - half), np.minimum(high, np.array(nominal) + half)], 1)
+    )
+    box[0] = arm.nominal[0] + np.array([-np.pi, np.pi])
+    reach = sum(links)
+    points = np.random.default_rng(seed).uniform(-reach, reach, (400, 2))
+    try:
+        got = sweep._reach(arm, points, box, box[0])
+    except Exception as error:  # pragma: no cover - the test reports what went wrong
+        raise AssertionError(f"_reach failed: {error}") from error
+    want = m.nearest_feasible(arm, points, 0, box, window=box[0], centre=float(arm.nominal[0]))
+    assert np.array_equal(np.isinf(got), np.isinf(want))
+    finite = np.isfinite(want)
+    assert np.allclose(got[finite], want[finite], rtol=0, atol=1e-9)
+    # and the boundary was used, not the projection it falls back on
+    assert sweep._rest_region(arm, box[1:]) is not None
 
 
 @settings(max_examples=15)

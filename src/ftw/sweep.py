@@ -34,6 +34,7 @@ from ftw._validation import (
     check_points,
     check_workers,
 )
+from ftw.boundary import BoundaryError, region_boundary
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
 from ftw.membership import (
@@ -409,10 +410,9 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
         raise FtwInputError("axes_radians", "each axis must hold increasing values (as Lattice makes them)")
     sizes = [len(axis) for axis in axes_radians]
     n1, rest = sizes[0], sizes[1:]
-    table = _w0_table(arm, points, axes_radians)  # (N, K2, ..., Kn)
+    first = _w0_first(arm, points, axes_radians)  # (N, K2, ..., Kn)
     half = wi_half_widths(arm, points)
-    # W0 for design index i >= first (v1[i] >= table - tol); Wi for index < last (v[i] <= half + tol).
-    first = np.searchsorted(axes_radians[0], table - _TOL, side="left")
+    # W0 for design index i >= first; Wi for index < last (v[i] <= half + tol).
     last = [np.searchsorted(axis, half[j] + _TOL, side="right") for j, axis in enumerate(axes_radians)]
     inner = int(np.prod(rest))
     combos = np.arange(inner).reshape(rest)[None]
@@ -478,41 +478,44 @@ def _set_constraints(arm: Arm, points, axes_radians, failures, first):
     return np.broadcast_to(stop, first.shape), valid
 
 
-def _w0_table(arm: Arm, points, axes_radians) -> np.ndarray:
-    """(N, K2, ..., Kn): how far joint 1 must reach for each point to be in W0 (see the 3R table).
+def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
+    """(N, K2, ..., Kn): the first index of Δθ1 at which each point is in W0 (K1: never).
 
-    For n > 3 the entries come from :func:`~ftw.membership.nearest_feasible`, one combination of
-    (Δθ2 ... Δθn) at a time, but not for every point: a larger box of the other joints only adds
-    feasible angles of joint 1, so an entry is non-increasing in each index.  Where a point's
-    entries at the two opposite corners of a block of combinations are equal, every entry of the
-    block is that value; other points are tested on the block's halves, down to single entries.
+    The index is that of the least Δθ1 >= the distance joint 1 must reach (the 3R table, or
+    :func:`~ftw.membership.nearest_feasible` for n > 3), less a tolerance of 1e-9 rad.  For n > 3
+    not every entry is computed: a larger box of the other joints only adds feasible angles of
+    joint 1, so an entry is non-increasing in each index.  Where a point's entries at the two
+    opposite corners of a block of combinations are equal, every entry of the block is that
+    index; other points are tested on the block's halves, down to single entries.  Comparing
+    indices rather than distances leaves a block undivided wherever Δθ1's lattice cannot tell
+    the difference.
     """
     v1, *rest = axes_radians
     if arm.n == 3:
-        return w0_distance_table(arm, points, rest[0], rest[1], dtheta1_max=float(v1.max()))
+        table = w0_distance_table(arm, points, rest[0], rest[1], dtheta1_max=float(v1.max()))
+        return np.searchsorted(v1, table - _TOL, side="left")
     centre = arm.nominal
     window = np.array([centre[0] - float(v1.max()), centre[0] + float(v1.max())])
-    table = np.full((len(points), *[len(v) for v in rest]), np.nan)
+    first = np.full((len(points), *[len(v) for v in rest]), -1, dtype=np.int64)
 
     def entry(index, rows):
-        """Fill (and return) table[rows, *index], computing only the entries not yet known."""
+        """Fill (and return) first[rows, *index], computing only the entries not yet known."""
         column = (slice(None), *index)
-        missing = rows[np.isnan(table[column][rows])]
+        missing = rows[first[column][rows] < 0]
         if len(missing):
             box = np.empty((arm.n, 2))
             box[0] = window
             for j, k in enumerate(index, start=1):
                 box[j] = [centre[j] - rest[j - 1][k], centre[j] + rest[j - 1][k]]
-            table[(missing, *index)] = nearest_feasible(
-                arm, points[missing], 0, box, window=window, centre=centre[0]
-            )
-        return table[column][rows]
+            reach = _reach(arm, points[missing], box, window)
+            first[(missing, *index)] = np.searchsorted(v1, reach - _TOL, side="left")
+        return first[column][rows]
 
     def block(low, high, rows):
         at_low, at_high = entry(low, rows), entry(high, rows)
         same = at_low == at_high
         span = tuple(slice(a, b + 1) for a, b in zip(low, high, strict=True))
-        table[(rows[same], *span)] = at_low[same].reshape(-1, *[1] * len(low))
+        first[(rows[same], *span)] = at_low[same].reshape(-1, *[1] * len(low))
         rows = rows[~same]
         widths = [b - a for a, b in zip(low, high, strict=True)]
         if not len(rows) or max(widths) == 0:
@@ -523,9 +526,53 @@ def _w0_table(arm: Arm, points, axes_radians) -> np.ndarray:
         block((*low[:axis], middle + 1, *low[axis + 1 :]), high, rows)
 
     block(tuple(0 for _ in rest), tuple(len(v) - 1 for v in rest), np.arange(len(points)))
-    return table
+    return first
 
 
+def _reach(arm: Arm, points, box, window) -> np.ndarray:
+    """(N,) how far joint 1 must turn from θ1* for the other joints, in ``box[1:]``, to reach each point.
+
+    With θ1 = φ the rest of the arm must reach x' = e^{-iφ} x - l1 (in link 1's frame): x' runs
+    round the circle of radius |x| about -l1 as φ turns, and the answer is 0 where x' at θ1* is
+    in the rest's W0 for ``box[1:]``, else the turn to the first crossing of that circle with the
+    region's exact boundary (inf if none).  The region is the same for every point, so its
+    boundary is found once per box (and kept); where it does not resolve, or a joint of the rest
+    is held (a box of zero width), :func:`~ftw.membership.nearest_feasible` answers instead.
+    """
+    rest = _rest_region(arm, box[1:])
+    if rest is None:
+        return nearest_feasible(arm, points, 0, box, window=window, centre=float(arm.nominal[0]))
+    sub, boundary = rest
+    z = points[:, 0] + 1j * points[:, 1]
+    radius = np.abs(z)
+    psi = np.angle(z) - arm.nominal[0]
+    gap, inside = boundary.circle_gaps(complex(-arm.links[0]), radius, psi)
+    alone = inside < 0  # a circle that never meets the boundary is all inside or all outside
+    if alone.any():
+        at = radius[alone] * np.exp(1j * psi[alone]) - arm.links[0]
+        inside[alone] = in_w0(sub, np.stack([at.real, at.imag], axis=1), box[1:])
+    return np.where(inside > 0, 0.0, gap)
+
+
+def _rest_region(arm: Arm, box):
+    """(arm of joints 2 ... n, exact boundary of its W0 for ``box``), or None; kept per process."""
+    if (box[:, 1] - box[:, 0] <= 0).any():
+        return None
+    key = (*(tuple(map(float, v)) for v in (arm.links, arm.lower, arm.upper, arm.nominal)), box.tobytes())
+    if key not in _REST_REGIONS:
+        if len(_REST_REGIONS) >= 4096:
+            _REST_REGIONS.clear()
+        sub = Arm(
+            f"{arm.name} joints 2-{arm.n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:]
+        )
+        try:
+            _REST_REGIONS[key] = (sub, region_boundary(sub, box, "W0"))
+        except BoundaryError:
+            _REST_REGIONS[key] = None
+    return _REST_REGIONS[key]
+
+
+_REST_REGIONS: dict = {}
 _JOURNAL_MARK = "ftw-journal.json"
 _NOT_OURS = object()  # a journal stamp that ftw did not write
 _JOURNAL_FILE = re.compile(

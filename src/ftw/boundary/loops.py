@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ import numpy as np
 from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in
 from ftw.boundary.corners import _corner_area_terms, _corner_points
 from ftw.boundary.pieces import _Circles
-from ftw.robot import Arm
+from ftw.robot import TWO_PI, Arm
 
 
 @dataclasses.dataclass(frozen=True)
@@ -144,6 +145,71 @@ class Boundary:
         whether two designs have the same boundary curves (Sec. IV).
         """
         return tuple(sorted(f"θ{a.joint} varies, {a.condition}" for a in self.arcs if abs(a.area) >= 1e-8))
+
+    @functools.cached_property
+    def _circle_table(self) -> tuple[np.ndarray, ...]:
+        """(centre, radius, start direction, sweep) of every arc, for :meth:`circle_gaps`."""
+        if any(arc.kind != "arc" for arc in self.arcs):
+            raise ValueError(f"circle_gaps needs circular arcs, and {self.region} has a corner curve")
+        centre = np.array([arc.centre for arc in self.arcs], dtype=complex)
+        radius = np.array([arc.radius for arc in self.arcs], dtype=float)
+        first = np.array([complex(*arc.points(2)[0]) for arc in self.arcs], dtype=complex)
+        sweep = np.array([arc.end - arc.start for arc in self.arcs], dtype=float)
+        return centre, radius, np.angle(first - centre), sweep
+
+    def circle_gaps(self, centre: complex, radius, angle) -> tuple[np.ndarray, np.ndarray]:
+        """How far circles turn from ``angle`` to the boundary, and whether they start inside.
+
+        Circle k is centre + radius[k] e^{iψ}.  Returns (gap, inside): gap[k] = min |ψ - angle[k]|
+        (mod 2π, at most π) over the ψ where the circle meets a curve of the boundary, inf where
+        it meets none; inside[k] whether the circle, turning counter-clockwise from
+        ``angle[k]``, first crosses the boundary leaving the region (1: yes, 0: no, -1: it
+        crosses none; a tangency does not count as a crossing).  Only circular arcs are
+        supported (W0, whose boundary has no corner curves).  Each arc counts its crossings on
+        [start, end): a circle through the vertex of two arcs meets it once.
+        """
+        radius = np.asarray(radius, dtype=float)[:, None]
+        angle = np.asarray(angle, dtype=float)
+        arcs, rho, begin, sweep = self._circle_table
+        offset = arcs - centre
+        d = np.abs(offset)
+        apart = d >= _JOIN_TOL * 1e-3  # concentric circles never cross (but where radii are equal)
+        arcs, rho, begin, sweep, offset, d = (x[apart] for x in (arcs, rho, begin, sweep, offset, d))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cosine = (radius**2 + d**2 - rho**2) / (2 * radius * d)  # of the angle at the centre
+        meets = np.abs(cosine) <= 1.0 + 1e-12
+        touches = np.abs(cosine) > 1.0 - 1e-12  # a tangency tells nothing of which side is in
+        cosine = np.clip(cosine, -1.0, 1.0)
+        sine = np.sqrt(1.0 - cosine**2)
+        toward = radius * offset / d  # the spoke towards the arc's centre
+        start = np.exp(1j * angle)[:, None]  # the spoke at ``angle``
+        turn = np.sign(sweep)
+        gap = np.full(len(angle), np.inf)
+        ahead = np.full(len(angle), np.inf)  # a monotone stand-in for the turn to the first crossing
+        inside = np.full(len(angle), -1, dtype=np.int8)
+        rows = np.arange(len(angle))
+        for side in (1.0, -1.0):
+            spoke = toward * (cosine + side * 1j * sine)  # from the circles' centre to the crossing
+            out = spoke + (centre - arcs)  # from the arc's centre to the crossing
+            along = ((np.angle(out) - begin) * turn) % TWO_PI
+            on = meets & (along < np.abs(sweep))
+            relative = spoke * np.conj(start) / radius  # e^{i(ψ - angle)}
+            if relative.shape[1]:
+                k = np.argmax(np.where(on, relative.real, -2.0), axis=1)
+                near = relative[rows, k]
+                gap = np.where(on[rows, k], np.minimum(gap, np.abs(np.angle(near))), gap)
+            # The region is on the arc's left: towards its centre when the arc turns
+            # counter-clockwise.  The circle leaves it where it moves away from that side.
+            leaving = (spoke * 1j * np.conj(out)).real * turn > 0
+            order = np.where(relative.imag >= 0, 1.0 - relative.real, 3.0 + relative.real)
+            order = np.where(on & ~touches, order, np.inf)
+            k = np.argmin(order, axis=1) if order.shape[1] else np.zeros(len(angle), dtype=int)
+            nearest = order[rows, k] if order.shape[1] else np.full(len(angle), np.inf)
+            nearer = nearest < ahead
+            ahead = np.where(nearer, nearest, ahead)
+            if order.shape[1]:
+                inside = np.where(nearer, leaving[rows, k], inside).astype(np.int8)
+        return gap, inside
 
     def to_list(self) -> list[dict]:
         """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
