@@ -14,6 +14,7 @@ import concurrent.futures
 import contextlib
 import csv
 import dataclasses
+import functools
 import itertools
 import json
 import math
@@ -503,10 +504,7 @@ def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
         column = (slice(None), *index)
         missing = rows[first[column][rows] < 0]
         if len(missing):
-            box = np.empty((arm.n, 2))
-            box[0] = window
-            for j, k in enumerate(index, start=1):
-                box[j] = [centre[j] - rest[j - 1][k], centre[j] + rest[j - 1][k]]
+            box = np.concatenate([window[None], _rest_box(arm, rest, index)])
             reach = _reach(arm, points[missing], box, window)
             first[(missing, *index)] = np.searchsorted(v1, reach - _TOL, side="left")
         return first[column][rows]
@@ -554,13 +552,45 @@ def _reach(arm: Arm, points, box, window) -> np.ndarray:
     return np.where(inside > 0, 0.0, gap)
 
 
+def _rest_box(arm: Arm, rest, index) -> np.ndarray:
+    """(n - 1, 2) limits of joints 2 ... n at lattice index ``index`` of their axes ``rest``."""
+    half = np.array([axis[k] for axis, k in zip(rest, index, strict=True)])
+    return np.stack([arm.nominal[1:] - half, arm.nominal[1:] + half], axis=1)
+
+
+def _rest_regions(arm: Arm, boxes) -> dict:
+    """:func:`_rest_region` of each box, as the entries of the per-process cache."""
+    keys = [_rest_key(arm, box) for box in boxes]
+    return {key: _rest_region(arm, box) for key, box in zip(keys, boxes, strict=True)}
+
+
+def _prime_rest_regions(arm: Arm, axes_radians, workers: int) -> None:
+    """Find the rest's W0 boundary for every combination of (Δθ2 ... Δθn) on ``workers`` processes.
+
+    Each worker of a sweep would otherwise find all of them itself (1,000 boundaries, ~3 s, for
+    a 10^4-design 4R lattice); found here, before the sweep's workers are forked, they are shared.
+    """
+    rest = axes_radians[1:]
+    boxes = [_rest_box(arm, rest, index) for index in itertools.product(*(range(len(v)) for v in rest))]
+    boxes = [box for box in boxes if _rest_key(arm, box) not in _REST_REGIONS]
+    if len(boxes) < 2 * workers:
+        return
+    with worker_pool(workers) as pool:
+        for found in pool.map(_rest_regions, [arm] * workers, np.array_split(np.array(boxes), workers)):
+            _REST_REGIONS.update(found)
+
+
+def _rest_key(arm: Arm, box) -> tuple:
+    return (*(tuple(map(float, v)) for v in (arm.links, arm.lower, arm.upper, arm.nominal)), box.tobytes())
+
+
 def _rest_region(arm: Arm, box):
     """(arm of joints 2 ... n, exact boundary of its W0 for ``box``), or None; kept per process."""
     if (box[:, 1] - box[:, 0] <= 0).any():
         return None
-    key = (*(tuple(map(float, v)) for v in (arm.links, arm.lower, arm.upper, arm.nominal)), box.tobytes())
+    key = _rest_key(arm, box)
     if key not in _REST_REGIONS:
-        if len(_REST_REGIONS) >= 4096:
+        if len(_REST_REGIONS) >= _KEEP_REST_REGIONS:
             _REST_REGIONS.clear()
         sub = Arm(
             f"{arm.name} joints 2-{arm.n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:]
@@ -573,6 +603,7 @@ def _rest_region(arm: Arm, box):
 
 
 _REST_REGIONS: dict = {}
+_KEEP_REST_REGIONS = 20_000  # a few kB each
 _JOURNAL_MARK = "ftw-journal.json"
 _NOT_OURS = object()  # a journal stamp that ftw did not write
 _JOURNAL_FILE = re.compile(
@@ -829,12 +860,15 @@ def sweep(
             result = SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg)
         else:
             chunks = np.array_split(np.arange(len(grid.points)), meta["chunks"])
+            prepare = None
             if limits is None:
                 axes = [np.radians(axis) for axis in lattice.axes]
                 tasks = [(lattice_counts, (arm, grid.points[c], axes, failures)) for c in chunks]
+                if arm.n > 3:
+                    prepare = functools.partial(_prime_rest_regions, arm, axes)
             else:
                 tasks = [(_grid_limits_chunk, (arm, grid.points[c], limits_rad, failures)) for c in chunks]
-            results = _run(tasks, workers, book, progress, scheduler)
+            results = _run(tasks, workers, book, progress, scheduler, prepare=prepare)
             counts = sum(r[0] for r in results)
             full = sum(r[1] for r in results)
             result = SweepResult(designs, counts * grid.cell_area, full * grid.cell_area, meta, limits_deg)
@@ -945,12 +979,13 @@ def _exact_chunk(arm: Arm, limits_rad, failures):
     return exact_areas_many(arm, limits_rad, failures=failures), 0
 
 
-def _run(tasks, workers, book, progress, scheduler=None):
+def _run(tasks, workers, book, progress, scheduler=None, *, prepare=None):
     """Run (function, arguments) tasks, journalled; results in task order.
 
     Locally on ``workers`` processes (never more than the tasks left), or on the
     ``dask.distributed`` cluster at ``scheduler``.  On Ctrl-C the workers are stopped at once;
-    what finished stays in the journal.
+    what finished stays in the journal.  ``prepare(workers)``, if given, runs first when tasks are
+    left for more than one local worker (work the workers would each repeat, done once).
     """
     n = len(tasks)
     results = {k: book.load(k) for k in range(n)}
@@ -975,6 +1010,8 @@ def _run(tasks, workers, book, progress, scheduler=None):
             function, arguments = tasks[k]
             finish(k, function(*arguments))
     else:
+        if prepare is not None:
+            prepare(workers)
         with worker_pool(workers) as pool:
             futures = {pool.submit(tasks[k][0], *tasks[k][1]): k for k in todo}
             for future in concurrent.futures.as_completed(futures):

@@ -148,14 +148,20 @@ class Boundary:
 
     @functools.cached_property
     def _circle_table(self) -> tuple[np.ndarray, ...]:
-        """(centre, radius, start direction, sweep) of every arc, for :meth:`circle_gaps`."""
+        """(centre, radius, start direction, turn, end) of every arc, for :meth:`circle_gaps`.
+
+        ``end`` is the arc's sweep as a pseudo-angle (see :func:`_pseudo_angle`), above 4 for a
+        whole circle.
+        """
         if any(arc.kind != "arc" for arc in self.arcs):
             raise ValueError(f"circle_gaps needs circular arcs, and {self.region} has a corner curve")
         centre = np.array([arc.centre for arc in self.arcs], dtype=complex)
         radius = np.array([arc.radius for arc in self.arcs], dtype=float)
         first = np.array([complex(*arc.points(2)[0]) for arc in self.arcs], dtype=complex)
         sweep = np.array([arc.end - arc.start for arc in self.arcs], dtype=float)
-        return centre, radius, np.angle(first - centre), sweep
+        span = np.abs(sweep)
+        end = np.where(span >= TWO_PI, 5.0, _pseudo_angle(np.cos(span), np.sin(span)))
+        return centre, radius, (first - centre) / radius, np.sign(sweep), end
 
     def circle_gaps(self, centre: complex, radius, angle) -> tuple[np.ndarray, np.ndarray]:
         """How far circles turn from ``angle`` to the boundary, and whether they start inside.
@@ -166,49 +172,63 @@ class Boundary:
         ``angle[k]``, first crosses the boundary leaving the region (1: yes, 0: no, -1: it
         crosses none; a tangency does not count as a crossing).  Only circular arcs are
         supported (W0, whose boundary has no corner curves).  Each arc counts its crossings on
-        [start, end): a circle through the vertex of two arcs meets it once.
+        [start, end): a circle through the vertex of two arcs meets it once.  Real arithmetic on
+        (circles x arcs) arrays, one arctangent per circle.
         """
-        radius = np.asarray(radius, dtype=float)[:, None]
+        radius = np.asarray(radius, dtype=float)
         angle = np.asarray(angle, dtype=float)
-        arcs, rho, begin, sweep = self._circle_table
+        gap = np.full(len(angle), np.inf)
+        inside = np.full(len(angle), -1, dtype=np.int8)
+        # numpy's where and temporaries slow down several times beyond ~10^4 elements: chunks.
+        step = max(64, 12_000 // max(1, len(self.arcs)))
+        for s in range(0, len(angle), step):
+            gap[s : s + step], inside[s : s + step] = self._circle_gaps(
+                centre, radius[s : s + step], angle[s : s + step]
+            )
+        return gap, inside
+
+    def _circle_gaps(self, centre, radius, angle):
+        """:meth:`circle_gaps` of one chunk of circles."""
+        gap = np.full(len(angle), np.inf)
+        inside = np.full(len(angle), -1, dtype=np.int8)
+        arcs, rho, begin, turn, end = self._circle_table
         offset = arcs - centre
+        apart = np.abs(offset) >= _JOIN_TOL * 1e-3  # concentric: they never cross (unless equal)
+        if not apart.any() or not len(angle):
+            return gap, inside
+        # Arcs down, circles along (long inner loops).
+        offset, rho, begin, turn, end = (x[apart][:, None] for x in (offset, rho, begin, turn, end))
         d = np.abs(offset)
-        apart = d >= _JOIN_TOL * 1e-3  # concentric circles never cross (but where radii are equal)
-        arcs, rho, begin, sweep, offset, d = (x[apart] for x in (arcs, rho, begin, sweep, offset, d))
+        ux, uy = offset.real / d, offset.imag / d  # towards the arc's centre
+        r = radius[None, :]
         with np.errstate(invalid="ignore", divide="ignore"):
-            cosine = (radius**2 + d**2 - rho**2) / (2 * radius * d)  # of the angle at the centre
+            cosine = (r * r + (d * d - rho * rho)) / (2 * d * r)  # of the angle at the circles' centre
         meets = np.abs(cosine) <= 1.0 + 1e-12
         touches = np.abs(cosine) > 1.0 - 1e-12  # a tangency tells nothing of which side is in
         cosine = np.clip(cosine, -1.0, 1.0)
-        sine = np.sqrt(1.0 - cosine**2)
-        toward = radius * offset / d  # the spoke towards the arc's centre
-        start = np.exp(1j * angle)[:, None]  # the spoke at ``angle``
-        turn = np.sign(sweep)
-        gap = np.full(len(angle), np.inf)
-        ahead = np.full(len(angle), np.inf)  # a monotone stand-in for the turn to the first crossing
-        inside = np.full(len(angle), -1, dtype=np.int8)
-        rows = np.arange(len(angle))
+        sine = np.sqrt(1.0 - cosine * cosine)
+        sx, sy = np.cos(angle), np.sin(angle)  # the spoke at ``angle``
+        ahead = np.full(len(angle), np.inf)  # pseudo-angle of the turn to the first crossing
+        columns = np.arange(len(angle))
         for side in (1.0, -1.0):
-            spoke = toward * (cosine + side * 1j * sine)  # from the circles' centre to the crossing
-            out = spoke + (centre - arcs)  # from the arc's centre to the crossing
-            along = ((np.angle(out) - begin) * turn) % TWO_PI
-            on = meets & (along < np.abs(sweep))
-            relative = spoke * np.conj(start) / radius  # e^{i(ψ - angle)}
-            if relative.shape[1]:
-                k = np.argmax(np.where(on, relative.real, -2.0), axis=1)
-                near = relative[rows, k]
-                gap = np.where(on[rows, k], np.minimum(gap, np.abs(np.angle(near))), gap)
+            ex = ux * cosine - side * uy * sine  # direction of the crossing from the circles' centre
+            ey = uy * cosine + side * ux * sine
+            outx, outy = r * ex - offset.real, r * ey - offset.imag  # from the arc's centre
+            bx, by = begin.real, begin.imag
+            along = _pseudo_angle((outx * bx + outy * by) / rho, (outy * bx - outx * by) * turn / rho)
+            on = meets & (along < end)
+            relx, rely = ex * sx + ey * sy, ey * sx - ex * sy  # e^{i(ψ - angle)}
+            k = np.argmax(np.where(on, relx, -2.0), axis=0)
+            turned = np.abs(np.arctan2(rely[k, columns], relx[k, columns]))
+            gap = np.where(on[k, columns], np.minimum(gap, turned), gap)
             # The region is on the arc's left: towards its centre when the arc turns
             # counter-clockwise.  The circle leaves it where it moves away from that side.
-            leaving = (spoke * 1j * np.conj(out)).real * turn > 0
-            order = np.where(relative.imag >= 0, 1.0 - relative.real, 3.0 + relative.real)
-            order = np.where(on & ~touches, order, np.inf)
-            k = np.argmin(order, axis=1) if order.shape[1] else np.zeros(len(angle), dtype=int)
-            nearest = order[rows, k] if order.shape[1] else np.full(len(angle), np.inf)
-            nearer = nearest < ahead
-            ahead = np.where(nearer, nearest, ahead)
-            if order.shape[1]:
-                inside = np.where(nearer, leaving[rows, k], inside).astype(np.int8)
+            order = np.where(on & ~touches, _pseudo_angle(relx, rely), np.inf)
+            k = np.argmin(order, axis=0)
+            nearer = order[k, columns] < ahead
+            leaving = (ex[k, columns] * outy[k, columns] - ey[k, columns] * outx[k, columns]) * turn[k, 0] > 0
+            ahead = np.where(nearer, order[k, columns], ahead)
+            inside = np.where(nearer, leaving, inside).astype(np.int8)
         return gap, inside
 
     def to_list(self) -> list[dict]:
@@ -222,6 +242,11 @@ class Boundary:
         for index, row in enumerate(out):
             row["curve"] = _curve_name(self.region, index)
         return out
+
+
+def _pseudo_angle(cosine, sine):
+    """A stand-in for the angle in [0, 2π) of (cos, sin), increasing with it, in [0, 4)."""
+    return 2.0 - np.copysign(1.0 + cosine, sine)  # 1 - cos for sin >= 0, 3 + cos below
 
 
 def _curve_name(region: str, index: int) -> str:
