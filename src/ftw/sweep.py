@@ -2,8 +2,9 @@
 
 The grid sweep does the Δθ-independent work once: each grid point's Wi half-widths
 (:func:`~ftw.membership.wi_half_widths`) and its W0 distance table
-(:func:`~ftw.membership.w0_distance_table`) decide its membership for every design of the
-lattice, so 2,160 designs cost about as much as a few designs evaluated one at a time.
+(:func:`~ftw.membership.w0_distance_table`; for n > 3 joints, the turn of joint 1 to the exact
+boundary of what the other joints reach, :func:`_reach`) decide its membership for every design
+of the lattice, so 2,160 designs cost about as much as a few designs evaluated one at a time.
 Work is split into chunks of grid points, run on all cores, and journalled so that an
 interrupted sweep resumes where it stopped.
 """
@@ -483,7 +484,7 @@ def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
     """(N, K2, ..., Kn): the first index of Δθ1 at which each point is in W0 (K1: never).
 
     The index is that of the least Δθ1 >= the distance joint 1 must reach (the 3R table, or
-    :func:`~ftw.membership.nearest_feasible` for n > 3), less a tolerance of 1e-9 rad.  For n > 3
+    :func:`_reach` for n > 3), less a tolerance of 1e-9 rad.  For n > 3
     not every entry is computed: a larger box of the other joints only adds feasible angles of
     joint 1, so an entry is non-increasing in each index.  Where a point's entries at the two
     opposite corners of a block of combinations are equal, every entry of the block is that
