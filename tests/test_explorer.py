@@ -143,6 +143,43 @@ def test_the_page_redraws_when_a_slider_moves():
     assert math.isnan(numbers.data["value"][1])
 
 
+def test_a_4r_arm_gets_its_exact_lattice_and_no_front(monkeypatch):
+    # 4R: an exact lattice of 10° steps (here 40°: 16 designs, to stay quick) in the background,
+    # its points the exact areas of their designs; the exact front is 3R-only and says so.  Five
+    # joints, or two locking at once, get neither, with the reason.
+    import concurrent.futures
+
+    from bokeh.document import Document
+
+    assert explorer.lattice_step(ftw.preset("pa10")) == 5
+    assert explorer.lattice_step(ftw.preset("planar4r")) == 10
+    five = Arm.from_degrees("5r", [0.3] * 5, [-150] * 5, [150] * 5, [0, 30, 30, 30, 30])
+    assert explorer.lattice_step(five) is None
+    assert explorer.lattice_step(ftw.preset("planar4r").with_tolerance(2)) is None
+    assert explorer._Background(five, (1, 2, 3, 4, 5), None).status == {
+        "lattice": "off (arms of 3 or 4 joints)",
+        "front": "off (arms of 3 or 4 joints)",
+    }
+
+    arm = ftw.preset("planar4r")
+    monkeypatch.setattr(explorer, "lattice_step", lambda arm: 40)
+    doc = Document()
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:  # leaving it waits for the job
+        explorer.app(arm, pool=pool)(doc)
+        status = doc.get_model_by_name("status")
+        assert status.text == "40° exact lattice: computing; exact front: off (3-joint arms only)"
+    for callback in list(doc.session_callbacks):  # what the job told the page
+        doc.remove_next_tick_callback(callback)
+        callback.callback()
+    assert status.text == "40° exact lattice: done; exact front: off (3-joint arms only)"
+    lattice = doc.get_model_by_name("lattice").data
+    assert len(lattice["x"]) == 16
+    exact = ftw.exact_areas(arm, ftw.symmetric_limits(arm, [45, 5, 45, 5]))
+    pairs = set(zip(lattice["x"], lattice["y"], strict=True))
+    assert (exact.A0 / exact.A0max, exact.AF / exact.A0) in pairs
+    assert doc.get_model_by_name("exact_front").data["x"] == []
+
+
 # ---------------------------------------------------------------------------------------------
 # ftw explore from a shell: bad input, the server, Ctrl-C
 # ---------------------------------------------------------------------------------------------

@@ -216,12 +216,29 @@ def _in_the_background() -> None:
         os.nice(10)
 
 
-def _lattice_job(arm: Arm, failures):
-    """The exact 5° lattice (:func:`ftw.ascent.lattice_front`'s SweepResult); run in the worker."""
-    _in_the_background()
-    from ftw.ascent import lattice_front
+def lattice_step(arm: Arm) -> int | None:
+    """The step (degrees) of the exact lattice the explorer draws for this arm, or None (none).
 
-    return lattice_front(arm, failures, workers=1)[2]
+    The paper's 5° for 3R arms (2,160 designs, ~15 s on one core); 10° for 4R arms (625 designs of
+    5° ... 45°, ~25 s: an exact 4R design costs tens of times a 3R one); none beyond four joints or
+    for several joints locking at once (their exact areas take minutes, or do not exist).
+    """
+    if arm.tolerate > 1 or arm.n > 4:
+        return None
+    return 5 if arm.n == 3 else 10
+
+
+def _lattice_job(arm: Arm, failures):
+    """The exact lattice of :func:`lattice_step` (a SweepResult); run in the worker."""
+    _in_the_background()
+    if arm.n == 3:
+        from ftw.ascent import lattice_front
+
+        return lattice_front(arm, failures, workers=1)[2]
+    from ftw.sweep import Lattice, sweep
+
+    lattice = Lattice.for_arm(arm, step=lattice_step(arm))
+    return sweep(arm, lattice, method="exact", failures=failures, workers=1)
 
 
 def _front_job(arm: Arm, failures, points: int, lattice):
@@ -249,8 +266,16 @@ class _Background:
         self.status = {"lattice": "computing", "front": "computing"}
         self.pages: set = set()
         self.lock = threading.Lock()
+        if lattice_step(arm) is None:
+            why = "single failures only" if arm.tolerate > 1 else "arms of 3 or 4 joints"
+            self.status = dict.fromkeys(self.status, f"off ({why})")
+            return
         if arm.n != 3:
-            self.status = dict.fromkeys(self.status, "exact lattice and front: 3-joint arms only")
+            self.status["front"] = "off (3-joint arms only)"
+            if pool is None:
+                self.status["lattice"] = "off"
+                return
+            pool.submit(_lattice_job, arm, failures).add_done_callback(self._lattice_done)
             return
         if front is not None:
             self.status["front"] = "read from file"
@@ -276,7 +301,7 @@ class _Background:
         mask = np.zeros(len(ratios), dtype=bool)
         mask[ok] = pareto_mask(ratios[ok])
         self.lattice, self.status["lattice"] = (ratios, mask), "done"
-        if self.front is None:
+        if self.front is None and self.arm.n == 3:
             try:
                 job = self.pool.submit(_front_job, self.arm, self.failures, self.front_points, result)
             except RuntimeError as error:  # the server is stopping
@@ -357,6 +382,8 @@ class _Page:
 
     def __init__(self, arm, limits, failures, background):
         self.arm, self.failures, self.background = arm, failures, background
+        step = lattice_step(arm)
+        self._step_text = f"{step}°" if step else "no"
         self.nominal = [float(v) for v in np.degrees(arm.nominal)]
         self.lower = [round(v, 9) for v in np.degrees(limits.lower).tolist()]
         self.upper = [round(v, 9) for v in np.degrees(limits.upper).tolist()]
@@ -501,7 +528,8 @@ class _Page:
         plot = figure(
             width=600,
             height=270,
-            title="Trade-off (Fig. 3): 5° exact lattice (grey), its front (black), exact front (orange)",
+            title=f"Trade-off (Fig. 3): {self._step_text} exact lattice (grey), its front (black), "
+            "exact front (orange)",
             x_axis_label="A0 / A0max",
             x_range=(0, 1),
             y_range=(0, 1.05),
@@ -645,7 +673,7 @@ class _Page:
     def _status(self):
         status = self.background.status
         self.status_div.text = _escape(
-            f"5° exact lattice: {status['lattice']}; exact front: {status['front']}"
+            f"{self._step_text} exact lattice: {status['lattice']}; exact front: {status['front']}"
         )
 
     def show_background(self):
