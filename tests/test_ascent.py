@@ -82,6 +82,28 @@ def test_bad_gradient_invocations(capsys):
     )
 
 
+def test_a_4r_arm_is_seeded_by_the_best_designs_of_a_grid_sweep(monkeypatch):
+    # n > 3: the seeding lattice is ranked by one grid sweep and only its best few are evaluated
+    # exactly.  Here 3 values a joint (81 designs) at a coarse grid, to stay quick.
+    from ftw import ascent
+    from ftw.sweep import Lattice, sweep
+
+    monkeypatch.setattr(ascent, "GRID_SEED_DESIGNS", 81)
+    monkeypatch.setattr(ascent, "GRID_SEED_RESOLUTION", 40)
+    arm = ftw.preset("planar4r")  # physical ±150°, θ* = (0, 30, 30, 30)
+    lattice = Lattice([50, 100, 150], [40, 80, 120], [40, 80, 120], [40, 80, 120])
+    result = sweep(arm, lattice, resolution=40)
+    jitter = 1.0 - ascent.GRID_SEED_JITTER * np.arange(1, 5) / 4  # off the lattice's kinks
+    for objective, column in (("AF", 1), ("A0", 0)):
+        best = result.designs[np.argsort(-result.areas[:, column], kind="stable")[: ascent.GRID_SEEDS_EXACT]]
+        seeds = ascent._grid_seeds(ascent._Problem(arm, True, arm.failures), objective)
+        assert np.allclose(np.degrees(seeds), best * jitter, atol=1e-9)
+    asymmetric = ascent._grid_seeds(ascent._Problem(arm, False, arm.failures), "AF")
+    order = np.argsort(-result.areas[:, 1], kind="stable")[: ascent.GRID_SEEDS_EXACT]
+    half = np.radians(result.designs[order]) * jitter
+    assert np.allclose(asymmetric, np.concatenate([arm.nominal - half, arm.nominal + half], axis=1))
+
+
 @pytest.mark.slow
 def test_exact_front_is_never_dominated_by_the_lattice(tmp_path):
     from ftw.sweep import Lattice, sweep

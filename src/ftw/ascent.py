@@ -57,6 +57,12 @@ OBJECTIVES = ("AF", "A0")
 LATTICE_STEP = math.radians(15.0)  # the seeding lattice (symmetric half-widths, or centres and widths)
 SEED_DESIGNS = 250  # about the most seeding designs of an arm of more than 3 joints
 SEEDS = 1  # local solves from the best seeds (a second one found the same optimum to 1e-7 m² on pa10)
+# Arms of more than 3 joints: an exact design costs 0.2-8 s, so the seeding lattice is ranked by a
+# grid sweep (about this many designs, at this resolution) and only its best few are evaluated exactly.
+GRID_SEED_DESIGNS = 10_000
+GRID_SEED_RESOLUTION = 100
+GRID_SEEDS_EXACT = 4
+GRID_SEED_JITTER = 0.005  # each seed's Δθj is shrunk by this times j / n (see _grid_seeds)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
 # Bump on any change to how the front is traced (targets, slack, iterations, seeds): caches of a
@@ -335,7 +341,7 @@ def maximise_area(
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
-    seeds = problem.seeds()
+    seeds = problem.seeds() if arm.n == 3 or links else _grid_seeds(problem, objective, workers)
     for x, found in zip(seeds, _evaluate_many(problem, seeds, workers), strict=True):
         if found is not None:
             scored.append((goal(found[0]), tuple(x)))
@@ -353,6 +359,36 @@ def maximise_area(
     areas = exact_areas(best_arm, limits, failures=failures, boundaries=False)
     value = float(getattr(areas, objective))
     return Optimum(best_arm, limits, objective, value, areas, problem.evaluations, min(SEEDS, len(scored)))
+
+
+def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
+    """The best designs of a symmetric lattice by grid areas: the seeds of an arm of n > 3 joints.
+
+    About ``GRID_SEED_DESIGNS`` designs (Δθ from the largest the physical limits allow down, evenly,
+    on every joint) in one grid sweep at ``GRID_SEED_RESOLUTION``; the ``GRID_SEEDS_EXACT`` with the
+    largest grid ``objective`` are returned (as symmetric half-widths, or θ* ∓ them), to be
+    evaluated exactly.  The grid only chooses where the exact solve starts.
+    """
+    from ftw.sweep import Lattice, sweep
+
+    n = problem.n
+    per_joint = max(2, int(round(GRID_SEED_DESIGNS ** (1.0 / n))))
+    nominal = np.asarray(problem.arm.nominal, dtype=float)
+    room = np.minimum(np.minimum(nominal - problem.arm.lower, problem.arm.upper - nominal), math.pi)
+    axes = [np.round(np.degrees(np.linspace(0.0, r, per_joint + 1)[1:]), 9) for r in room]
+    result = sweep(
+        problem.arm,
+        Lattice(*axes),
+        resolution=GRID_SEED_RESOLUTION,
+        failures=problem.failures,
+        workers=workers,
+    )
+    score = result.areas[:, 1 if objective == "AF" else 0]
+    half = np.radians(result.designs[np.argsort(-score, kind="stable")[:GRID_SEEDS_EXACT]])
+    # Lattice designs give equal limits to joints of equal links, where boundary circles of
+    # different regions coincide and the area has a kink: the solve starts a little off them.
+    half = half * (1.0 - GRID_SEED_JITTER * np.arange(1, n + 1) / n)
+    return half if problem.symmetric else np.concatenate([nominal - half, nominal + half], axis=1)
 
 
 def _evaluate_share(problem: _Problem, designs):
