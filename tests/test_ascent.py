@@ -95,11 +95,11 @@ def test_a_4r_arm_is_seeded_by_the_best_designs_of_a_grid_sweep(monkeypatch):
     result = sweep(arm, lattice, resolution=40)
     jitter = 1.0 - ascent.GRID_SEED_JITTER * np.arange(1, 5) / 4  # off the lattice's kinks
     for objective, column in (("AF", 1), ("A0", 0)):
-        best = result.designs[np.argsort(-result.areas[:, column], kind="stable")[: ascent.GRID_SEEDS_EXACT]]
+        best = result.designs[np.argsort(-result.areas[:, column], kind="stable")[: ascent.GRID_SEEDS_RANKED]]
         seeds = ascent._grid_seeds(ascent._Problem(arm, True, arm.failures), objective)
         assert np.allclose(np.degrees(seeds), best * jitter, atol=1e-9)
     asymmetric = ascent._grid_seeds(ascent._Problem(arm, False, arm.failures), "AF")
-    order = np.argsort(-result.areas[:, 1], kind="stable")[: ascent.GRID_SEEDS_EXACT]
+    order = np.argsort(-result.areas[:, 1], kind="stable")[: ascent.GRID_SEEDS_RANKED]
     half = np.radians(result.designs[order]) * jitter
     assert np.allclose(asymmetric, np.concatenate([arm.nominal - half, arm.nominal + half], axis=1))
 

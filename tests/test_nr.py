@@ -195,45 +195,80 @@ def test_settling_a_point_early_changes_no_answer():
         assert np.array_equal(first[(slice(None), *index)], want)
 
 
+def _reach_and_projection(arm, half_deg, points, v1=180.0):
+    """The sweep's turn of joint 1 (from the rest's boundary) and the projection's, for one box."""
+    import importlib
+
+    sweep = importlib.import_module("ftw.sweep")
+    m = importlib.import_module("ftw.membership")
+    box = np.stack([arm.nominal - np.radians(half_deg), arm.nominal + np.radians(half_deg)], axis=1)
+    box[0] = arm.nominal[0] + np.radians([-v1, v1])
+    points = np.asarray(points, dtype=float)
+    got = sweep._reach(arm, points, box, box[0])
+    want = m.nearest_feasible(arm, points, 0, box, window=box[0], centre=float(arm.nominal[0]))
+    return got, want
+
+
+def _same_turns(got, want):
+    assert np.array_equal(np.isinf(got), np.isinf(want))
+    finite = np.isfinite(want)
+    assert np.allclose(got[finite], want[finite], rtol=0, atol=1e-9)
+
+
 @settings(max_examples=25, deadline=None)
 @given(
     links=st.lists(st.floats(0.1, 0.6), min_size=4, max_size=5),
     lower=st.lists(st.sampled_from([-180.0, -150.0, -90.0, -30.0]), min_size=5, max_size=5),
     upper=st.lists(st.sampled_from([20.0, 90.0, 150.0, 180.0, math.inf]), min_size=5, max_size=5),
-    widths=st.lists(st.sampled_from([3.0, 20.0, 45.0, 90.0]), min_size=5, max_size=5),
+    widths=st.lists(st.sampled_from([3.0, 20.0, 45.0, 90.0, 150.0, 180.0]), min_size=5, max_size=5),
     seed=st.integers(0, 1000),
 )
 def test_the_sweeps_reach_from_the_rests_boundary_equals_the_projection(links, lower, upper, widths, seed):
     # The sweep's W0 table turns joint 1 to the nearest crossing of the point's circle with the
     # exact boundary of what joints 2 ... n reach; the projection of the point's self-motion
-    # manifold (nearest_feasible) must give the same turn, whichever way the point is reached.
+    # manifold (nearest_feasible) must give the same turn, whichever way the point is reached:
+    # random points, grid points (which fall on vertices and circles of equal-link arms), points
+    # whose circle runs through a vertex of the rest's boundary, and points near the base (whose
+    # circle may lie wholly inside the rest's region).
     import importlib
 
+    from ftw.measure.grid import make_grid
+
     sweep = importlib.import_module("ftw.sweep")
-    m = importlib.import_module("ftw.membership")
     n = len(links)
     low = [-math.inf if u == math.inf else lo for lo, u in zip(lower, upper, strict=False)][:n]
     high = list(upper[:n])
     low[0], high[0] = -math.inf, math.inf  # joint 1 free: its whole circle is looked along
     nominal = [(max(lo, -170.0) + min(u, 170.0)) / 2 for lo, u in zip(low, high, strict=True)]
     arm = ftw.Arm.from_degrees("r", links, low, high, nominal)
-    half = np.array(widths[:n])
-    box = np.radians(
-        np.stack([np.maximum(low, np.array(nominal) - half), np.minimum(high, np.array(nominal) + half)], 1)
-    )
-    box[0] = arm.nominal[0] + np.array([-np.pi, np.pi])
+    room = np.minimum(np.array(nominal) - np.array(low), np.array(high) - np.array(nominal))
+    half = np.minimum(np.array(widths[:n]), room)
+    rng = np.random.default_rng(seed)
     reach = sum(links)
-    points = np.random.default_rng(seed).uniform(-reach, reach, (400, 2))
-    try:
-        got = sweep._reach(arm, points, box, box[0])
-    except Exception as error:  # pragma: no cover - the test reports what went wrong
-        raise AssertionError(f"_reach failed: {error}") from error
-    want = m.nearest_feasible(arm, points, 0, box, window=box[0], centre=float(arm.nominal[0]))
-    assert np.array_equal(np.isinf(got), np.isinf(want))
-    finite = np.isfinite(want)
-    assert np.allclose(got[finite], want[finite], rtol=0, atol=1e-9)
-    # and the boundary was used, not the projection it falls back on
-    assert sweep._rest_region(arm, box[1:]) is not None
+    points = [rng.uniform(-reach, reach, (300, 2)), make_grid(arm, 20).points, rng.normal(0, 0.02, (20, 2))]
+    box = np.radians(np.stack([np.array(nominal) - half, np.array(nominal) + half], axis=1))
+    region = sweep._rest_region(arm, box[1:])
+    assert region is not None  # the boundary is what is tested, not the projection it falls back on
+    for arc in region[1].arcs:  # circles through the vertices, at random turns of joint 1
+        vertex = complex(*arc.points(2)[0]) + arm.links[0]
+        turn = np.exp(1j * (arm.nominal[0] + rng.uniform(-np.pi, np.pi, 3)))
+        points.append(np.stack([(vertex * turn).real, (vertex * turn).imag], axis=1))
+    _same_turns(*_reach_and_projection(arm, half, np.concatenate(points)))
+
+
+def test_the_sweeps_reach_where_rounding_could_mislead_it():
+    # Found by review, each once a wrong turn: a grid point of planar4r whose circle runs
+    # through a vertex of the rest's boundary (the crossing fell between the two arcs' ranges:
+    # 0 instead of 90°); a circle lying on an arc (l1 = l2, joint 2's box ending at 180°); a
+    # grid point 1e-16 m from the base.
+    four = ftw.preset("planar4r")
+    _same_turns(
+        *_reach_and_projection(four, [0, 120, 40, 40], [(-1.0499999999999998, -0.3500000000000001)], 150)
+    )
+    equal = ftw.Arm.from_degrees("eq", [0.3] * 4, [-180] * 4, [180] * 4, [0, 30, 30, 30])
+    _same_turns(*_reach_and_projection(equal, [0, 150, 150, 150], [(0.0, -0.6)]))
+    small = ftw.Arm.from_degrees("r09", [0.225] * 4, [-180] * 4, [180] * 4, [0] * 4)
+    _same_turns(*_reach_and_projection(small, [0, 30, 150, 30], [(1.1102230246251565e-16,) * 2]))
 
 
 @settings(max_examples=15)

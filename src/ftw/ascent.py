@@ -61,7 +61,8 @@ SEEDS = 1  # local solves from the best seeds (a second one found the same optim
 # grid sweep (about this many designs, at this resolution) and only its best few are evaluated exactly.
 GRID_SEED_DESIGNS = 10_000
 GRID_SEED_RESOLUTION = 100
-GRID_SEEDS_EXACT = 4
+GRID_SEEDS_EXACT = 4  # evaluated exactly at a time, down the ranking until one resolves
+GRID_SEEDS_RANKED = 32
 GRID_SEED_JITTER = 0.005  # each seed's Δθj is shrunk by this times j / n (see _grid_seeds)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
@@ -341,10 +342,16 @@ def maximise_area(
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
-    seeds = problem.seeds() if arm.n == 3 or links else _grid_seeds(problem, objective, workers)
-    for x, found in zip(seeds, _evaluate_many(problem, seeds, workers), strict=True):
-        if found is not None:
-            scored.append((goal(found[0]), tuple(x)))
+    ranked = problem.seeds() if arm.n == 3 or links else _grid_seeds(problem, objective, workers)
+    # 3 joints: every seed; more: the grid's best few, and the next few while none resolves.
+    batch = len(ranked) if arm.n == 3 or links else GRID_SEEDS_EXACT
+    for start in range(0, len(ranked), batch):
+        seeds = ranked[start : start + batch]
+        for x, found in zip(seeds, _evaluate_many(problem, seeds, workers), strict=True):
+            if found is not None:
+                scored.append((goal(found[0]), tuple(x)))
+        if scored:
+            break
     if not scored:
         raise BoundaryError("no design of the seeding lattice resolves exactly")
     scored.sort(reverse=True)
@@ -365,9 +372,10 @@ def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
     """The best designs of a symmetric lattice by grid areas: the seeds of an arm of n > 3 joints.
 
     About ``GRID_SEED_DESIGNS`` designs (Δθ from the largest the physical limits allow down, evenly,
-    on every joint) in one grid sweep at ``GRID_SEED_RESOLUTION``; the ``GRID_SEEDS_EXACT`` with the
-    largest grid ``objective`` are returned (as symmetric half-widths, or θ* ∓ them), to be
-    evaluated exactly.  The grid only chooses where the exact solve starts.
+    on every joint) in one grid sweep at ``GRID_SEED_RESOLUTION``; the ``GRID_SEEDS_RANKED`` with
+    the largest grid ``objective`` are returned, best first (as symmetric half-widths, or θ* ∓
+    them), to be evaluated exactly a few at a time until one resolves.  The grid only chooses
+    where the exact solve starts.
     """
     from ftw.sweep import Lattice, sweep
 
@@ -384,7 +392,7 @@ def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
         workers=workers,
     )
     score = result.areas[:, 1 if objective == "AF" else 0]
-    half = np.radians(result.designs[np.argsort(-score, kind="stable")[:GRID_SEEDS_EXACT]])
+    half = np.radians(result.designs[np.argsort(-score, kind="stable")[:GRID_SEEDS_RANKED]])
     # Lattice designs give equal limits to joints of equal links, where boundary circles of
     # different regions coincide and the area has a kink: the solve starts a little off them.
     half = half * (1.0 - GRID_SEED_JITTER * np.arange(1, n + 1) / n)

@@ -1279,7 +1279,7 @@ def check(robot, dtheta, lower, upper, fail, tolerate, points, as_json):
 @click.option(
     "--no-lattice",
     is_flag=True,
-    help="Do not compute the 5° exact lattice and the exact front for the trade-off plot.",
+    help="Do not compute the exact lattice (5°; 10° for 4R arms) and the exact front for the trade-off plot.",
 )
 def explore(robot, dtheta, lower, upper, fail, tolerate, port, host, no_browser, front, no_lattice):
     """A live explorer in the browser: limits on sliders, W0 and WF redrawn exactly.

@@ -220,10 +220,10 @@ def lattice_step(arm: Arm) -> int | None:
     """The step (degrees) of the exact lattice the explorer draws for this arm, or None (none).
 
     The paper's 5° for 3R arms (2,160 designs, ~15 s on one core); 10° for 4R arms (625 designs of
-    5° ... 45°, ~25 s: an exact 4R design costs tens of times a 3R one); none beyond four joints or
-    for several joints locking at once (their exact areas take minutes, or do not exist).
+    5° ... 45°, ~45 s: an exact 4R design costs tens of times a 3R one); none for other arms or for
+    several joints locking at once (their exact areas take minutes, or do not exist).
     """
-    if arm.tolerate > 1 or arm.n > 4:
+    if arm.tolerate > 1 or not 3 <= arm.n <= 4:
         return None
     return 5 if arm.n == 3 else 10
 
@@ -271,7 +271,7 @@ class _Background:
             self.status = dict.fromkeys(self.status, f"off ({why})")
             return
         if arm.n != 3:
-            self.status["front"] = "off (3-joint arms only)"
+            self.status["front"] = "read from file" if front is not None else "off (3-joint arms only)"
             if pool is None:
                 self.status["lattice"] = "off"
                 return
@@ -354,7 +354,7 @@ def app(arm: Arm, limits=None, *, failures=None, pool=None, front=None, front_po
         Where the controls start (default :func:`default_limits`).
     failures : sequence of int, optional, keyword-only
     pool : concurrent.futures.Executor, optional, keyword-only
-        Where the 5° exact lattice and the exact front are computed for the Pareto plot (a
+        Where the exact lattice (:func:`lattice_step`) and the exact front are computed for the Pareto plot (a
         process pool keeps the page responsive); without one, the plot shows the design only.
     front : (k, 2) array, optional, keyword-only
         An exact front (A0/A0max, AF/A0) to draw instead of computing one
@@ -754,7 +754,8 @@ def serve(
     on_start : callable(url), optional
         Called once the server listens (``ftw explore`` prints the URL there).
     compute_background : bool
-        Compute the 5° exact lattice and the exact front in a worker process for the Pareto plot.
+        Compute the exact lattice (5°; 10° for 4R arms) and the exact front in a worker process
+        for the Pareto plot.
     """
     from ftw._compat import import_uninterrupted
 

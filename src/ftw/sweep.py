@@ -546,11 +546,17 @@ def _reach(arm: Arm, points, box, window) -> np.ndarray:
     radius = np.abs(z)
     psi = np.angle(z) - arm.nominal[0]
     gap, inside = boundary.circle_gaps(complex(-arm.links[0]), radius, psi)
-    alone = inside < 0  # a circle that never meets the boundary is all inside or all outside
+    alone = inside == -1  # a circle that never meets the boundary is all inside or all outside
     if alone.any():
         at = radius[alone] * np.exp(1j * psi[alone]) - arm.links[0]
         inside[alone] = in_w0(sub, np.stack([at.real, at.imag], axis=1), box[1:])
-    return np.where(inside > 0, 0.0, gap)
+    out = np.where(inside > 0, 0.0, gap)
+    unsure = inside == -2  # through a vertex, nearly tangent, along an arc, or at the base
+    if unsure.any():
+        out[unsure] = nearest_feasible(
+            arm, points[unsure], 0, box, window=window, centre=float(arm.nominal[0])
+        )
+    return out
 
 
 def _rest_box(arm: Arm, rest, index) -> np.ndarray:
@@ -559,25 +565,26 @@ def _rest_box(arm: Arm, rest, index) -> np.ndarray:
     return np.stack([arm.nominal[1:] - half, arm.nominal[1:] + half], axis=1)
 
 
-def _rest_regions(arm: Arm, boxes) -> dict:
-    """:func:`_rest_region` of each box, as the entries of the per-process cache."""
-    keys = [_rest_key(arm, box) for box in boxes]
-    return {key: _rest_region(arm, box) for key, box in zip(keys, boxes, strict=True)}
+def _found_rest_regions(arm: Arm, boxes) -> dict:
+    """:func:`_rest_region` of each box, as entries of the per-process cache (a worker's share)."""
+    return {_rest_key(arm, box): _rest_region(arm, box) for box in boxes}
 
 
 def _prime_rest_regions(arm: Arm, axes_radians, workers: int) -> None:
     """Find the rest's W0 boundary for every combination of (Δθ2 ... Δθn) on ``workers`` processes.
 
     Each worker of a sweep would otherwise find all of them itself (1,000 boundaries, ~3 s, for
-    a 10^4-design 4R lattice); found here, before the sweep's workers are forked, they are shared.
+    a 10^4-design 4R lattice); found here, before the sweep's workers are forked, they are shared
+    (where processes fork, as on Linux; elsewhere each worker still finds its own).  Skipped when
+    they would not all fit in the cache.
     """
     rest = axes_radians[1:]
     boxes = [_rest_box(arm, rest, index) for index in itertools.product(*(range(len(v)) for v in rest))]
     boxes = [box for box in boxes if _rest_key(arm, box) not in _REST_REGIONS]
-    if len(boxes) < 2 * workers:
+    if len(boxes) < 2 * workers or len(_REST_REGIONS) + len(boxes) > _KEEP_REST_REGIONS:
         return
     with worker_pool(workers) as pool:
-        for found in pool.map(_rest_regions, [arm] * workers, np.array_split(np.array(boxes), workers)):
+        for found in pool.map(_found_rest_regions, [arm] * workers, np.array_split(np.array(boxes), workers)):
             _REST_REGIONS.update(found)
 
 
@@ -590,21 +597,27 @@ def _rest_region(arm: Arm, box):
     if (box[:, 1] - box[:, 0] <= 0).any():
         return None
     key = _rest_key(arm, box)
-    if key not in _REST_REGIONS:
-        if len(_REST_REGIONS) >= _KEEP_REST_REGIONS:
-            _REST_REGIONS.clear()
+    found = _REST_REGIONS.get(key, _MISSING)
+    if found is _MISSING:
         sub = Arm(
             f"{arm.name} joints 2-{arm.n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:]
         )
         try:
-            _REST_REGIONS[key] = (sub, region_boundary(sub, box, "W0"))
+            boundary = region_boundary(sub, box, "W0")
         except BoundaryError:
-            _REST_REGIONS[key] = None
-    return _REST_REGIONS[key]
+            found = None
+        else:  # only the arcs' circles and ends are used: not the candidates they came from
+            loops = [[dataclasses.replace(arc, source=None) for arc in loop] for loop in boundary.loops]
+            found = (sub, dataclasses.replace(boundary, loops=loops))
+        if len(_REST_REGIONS) >= _KEEP_REST_REGIONS:
+            _REST_REGIONS.clear()
+        _REST_REGIONS[key] = found
+    return found
 
 
 _REST_REGIONS: dict = {}
-_KEEP_REST_REGIONS = 20_000  # a few kB each
+_KEEP_REST_REGIONS = 20_000  # about 3 kB each (4R)
+_MISSING = object()
 _JOURNAL_MARK = "ftw-journal.json"
 _NOT_OURS = object()  # a journal stamp that ftw did not write
 _JOURNAL_FILE = re.compile(

@@ -148,7 +148,7 @@ class Boundary:
 
     @functools.cached_property
     def _circle_table(self) -> tuple[np.ndarray, ...]:
-        """(centre, radius, start direction, turn, end) of every arc, for :meth:`circle_gaps`.
+        """(centre, radius, start and end directions, turn, end) of every arc, for :meth:`circle_gaps`.
 
         ``end`` is the arc's sweep as a pseudo-angle (see :func:`_pseudo_angle`), above 4 for a
         whole circle.
@@ -161,7 +161,8 @@ class Boundary:
         sweep = np.array([arc.end - arc.start for arc in self.arcs], dtype=float)
         span = np.abs(sweep)
         end = np.where(span >= TWO_PI, 5.0, _pseudo_angle(np.cos(span), np.sin(span)))
-        return centre, radius, (first - centre) / radius, np.sign(sweep), end
+        begin = (first - centre) / radius
+        return centre, radius, begin, begin * np.exp(1j * sweep), np.sign(sweep), end
 
     def circle_gaps(self, centre: complex, radius, angle) -> tuple[np.ndarray, np.ndarray]:
         """How far circles turn from ``angle`` to the boundary, and whether they start inside.
@@ -169,11 +170,13 @@ class Boundary:
         Circle k is centre + radius[k] e^{iψ}.  Returns (gap, inside): gap[k] = min |ψ - angle[k]|
         (mod 2π, at most π) over the ψ where the circle meets a curve of the boundary, inf where
         it meets none; inside[k] whether the circle, turning counter-clockwise from
-        ``angle[k]``, first crosses the boundary leaving the region (1: yes, 0: no, -1: it
-        crosses none; a tangency does not count as a crossing).  Only circular arcs are
-        supported (W0, whose boundary has no corner curves).  Each arc counts its crossings on
-        [start, end): a circle through the vertex of two arcs meets it once.  Real arithmetic on
-        (circles x arcs) arrays, one arctangent per circle.
+        ``angle[k]``, first crosses the boundary leaving the region: 1 yes, 0 no, -1 it crosses
+        none, -2 unsure.  Unsure are the circles that rounding could misjudge: one that meets
+        the boundary within ``UNSURE`` (m) of an arc's end (a vertex: the two arcs' half-open
+        ranges could both miss it) or nearly tangentially (two crossings ~1e-4 rad apart, or a
+        touch), one that runs along an arc, and one of radius under ``UNSURE``; the caller
+        decides those another way.  Only circular arcs are supported (W0, whose boundary has no
+        corner curves).  Real arithmetic on (arcs x circles) arrays, one arctangent per circle.
         """
         radius = np.asarray(radius, dtype=float)
         angle = np.asarray(angle, dtype=float)
@@ -191,20 +194,25 @@ class Boundary:
         """:meth:`circle_gaps` of one chunk of circles."""
         gap = np.full(len(angle), np.inf)
         inside = np.full(len(angle), -1, dtype=np.int8)
-        arcs, rho, begin, turn, end = self._circle_table
+        arcs, rho, begin, finish, turn, end = self._circle_table
         offset = arcs - centre
-        apart = np.abs(offset) >= _JOIN_TOL * 1e-3  # concentric: they never cross (unless equal)
+        apart = np.abs(offset) >= UNSURE  # concentric: they never cross, unless they coincide
+        unsure = radius < UNSURE
+        for k in np.flatnonzero(~apart):
+            unsure |= np.abs(radius - rho[k]) < UNSURE
         if not apart.any() or not len(angle):
-            return gap, inside
+            return gap, np.where(unsure, -2, inside).astype(np.int8)
         # Arcs down, circles along (long inner loops).
-        offset, rho, begin, turn, end = (x[apart][:, None] for x in (offset, rho, begin, turn, end))
+        offset, rho, begin, finish, turn, end = (
+            x[apart][:, None] for x in (offset, rho, begin, finish, turn, end)
+        )
         d = np.abs(offset)
         ux, uy = offset.real / d, offset.imag / d  # towards the arc's centre
         r = radius[None, :]
         with np.errstate(invalid="ignore", divide="ignore"):
             cosine = (r * r + (d * d - rho * rho)) / (2 * d * r)  # of the angle at the circles' centre
         meets = np.abs(cosine) <= 1.0 + 1e-12
-        touches = np.abs(cosine) > 1.0 - 1e-12  # a tangency tells nothing of which side is in
+        touches = np.abs(cosine) > 1.0 - 1e-9  # nearly tangent: which side is in is unsure
         cosine = np.clip(cosine, -1.0, 1.0)
         sine = np.sqrt(1.0 - cosine * cosine)
         sx, sy = np.cos(angle), np.sin(angle)  # the spoke at ``angle``
@@ -217,6 +225,10 @@ class Boundary:
             bx, by = begin.real, begin.imag
             along = _pseudo_angle((outx * bx + outy * by) / rho, (outy * bx - outx * by) * turn / rho)
             on = meets & (along < end)
+            near_end = (np.abs(outx + 1j * outy - rho * begin) < UNSURE) | (
+                np.abs(outx + 1j * outy - rho * finish) < UNSURE
+            )
+            unsure |= ((meets & near_end) | (on & touches)).any(axis=0)
             relx, rely = ex * sx + ey * sy, ey * sx - ex * sy  # e^{i(ψ - angle)}
             k = np.argmax(np.where(on, relx, -2.0), axis=0)
             turned = np.abs(np.arctan2(rely[k, columns], relx[k, columns]))
@@ -229,7 +241,7 @@ class Boundary:
             leaving = (ex[k, columns] * outy[k, columns] - ey[k, columns] * outx[k, columns]) * turn[k, 0] > 0
             ahead = np.where(nearer, order[k, columns], ahead)
             inside = np.where(nearer, leaving, inside).astype(np.int8)
-        return gap, inside
+        return gap, np.where(unsure, -2, inside).astype(np.int8)
 
     def to_list(self) -> list[dict]:
         """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
@@ -242,6 +254,9 @@ class Boundary:
         for index, row in enumerate(out):
             row["curve"] = _curve_name(self.region, index)
         return out
+
+
+UNSURE = 1e-9  # m: crossings this near an arc's end, and circles this small, are decided another way
 
 
 def _pseudo_angle(cosine, sine):
