@@ -82,6 +82,23 @@ def test_bad_gradient_invocations(capsys):
     )
 
 
+def test_a_budget_of_exact_evaluations_stops_the_solve_at_its_best_design(capsys):
+    # --evaluations N: the local solve stops after N exact evaluations, at the best design it
+    # evaluated (never worse than its seed), and says so; the areas printed are that design's.
+    arm = ftw.preset("pa10")
+    lines = []
+    short = ftw.maximise_area(arm, evaluations=2, progress=lines.append)
+    assert short.stopped is not None and "after 2 exact evaluations" in short.stopped
+    assert sum(line.startswith("exact evaluation") for line in lines) == 2
+    full = ftw.maximise_area(arm)
+    assert full.stopped is None and full.value >= short.value - 1e-12
+    exact = ftw.exact_areas(arm, short.limits)
+    assert short.value == exact.AF
+    front = ("optimize", "--algorithm", "gradient", "--objective", "front", "--evaluations", "3")
+    assert_user_error(run_inprocess(capsys, *front), "--evaluations")
+    assert_user_error(run_inprocess(capsys, "optimize", "--evaluations", "3"), "--evaluations")
+
+
 def test_a_4r_arm_is_seeded_by_the_best_designs_of_a_grid_sweep(monkeypatch):
     # n > 3: the seeding lattice is ranked by one grid sweep and only its best few are evaluated
     # exactly.  Here 3 values a joint (81 designs) at a coarse grid, to stay quick.

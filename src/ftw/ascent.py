@@ -63,6 +63,7 @@ GRID_SEED_DESIGNS = 10_000
 GRID_SEED_RESOLUTION = 100
 GRID_SEEDS_EXACT = 4  # evaluated exactly at a time, down the ranking until one resolves
 GRID_SEEDS_RANKED = 32
+NR_EVALUATIONS = 30  # default budget of exact evaluations of the local solve for n > 3 joints
 GRID_SEED_JITTER = 0.005  # each seed's Δθj is shrunk by this times j / n (see _grid_seeds)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
@@ -209,37 +210,65 @@ class Optimum:
     areas: object
     evaluations: int
     seeds: int
+    stopped: str | None = None  # why the local solve stopped early, if it did
 
     def to_dict(self) -> dict:
         """JSON-ready: the design in degrees, the areas and ratios, the evaluations."""
         out = {"objective": self.objective, "value": self.value, "evaluations": self.evaluations}
+        out["stopped"] = self.stopped
         out.update(self.limits.to_dict())
         out["links"] = [float(v) for v in self.arm.links]
         out.update(self.areas.to_dict())
         return out
 
 
-def _solve(problem: _Problem, start, objective, constraints=(), iterations: int = 80):
+class _Spent(Exception):
+    """The local solve's budget of exact evaluations is used up."""
+
+
+def _solve(
+    problem: _Problem, start, objective, constraints=(), iterations: int = 80, *, budget=None, progress=None
+):
+    """(x, whether the budget ran out): SLSQP from ``start``.
+
+    With ``budget``, stopped after that many exact evaluations at the best feasible design it
+    evaluated (for problems without constraints beyond their own).  ``progress`` (a callable
+    taking a line of text) hears of every evaluation.
+    """
     from scipy.optimize import minimize
 
+    spent, best = [0], [-np.inf, np.asarray(start, dtype=float)]
+
     def function(x):
+        if budget is not None and spent[0] >= budget:
+            raise _Spent
+        spent[0] += 1
         found = problem.evaluate(x)
         if found is None:
             return 0.0, np.zeros(len(x))
         values, grads = found
-        return -objective(values), -objective.gradient(values, grads)
+        value = objective(values)
+        if problem.feasible(x) and value > best[0]:
+            best[:] = [value, np.array(x, dtype=float)]
+        if progress is not None:
+            progress(f"exact evaluation {spent[0]}: {value:.6f} (best {best[0]:.6f})")
+        return -value, -objective.gradient(values, grads)
 
-    result = minimize(
-        function,
-        np.asarray(start, dtype=float),
-        jac=True,
-        method="SLSQP",
-        bounds=problem.bounds,
-        constraints=[*problem.constraints(), *constraints],
-        options={"ftol": 1e-12, "maxiter": iterations},
-    )
-    x = np.clip(result.x, [b[0] for b in problem.bounds], [b[1] for b in problem.bounds])
-    return x
+    ran_out = False
+    try:
+        result = minimize(
+            function,
+            np.asarray(start, dtype=float),
+            jac=True,
+            method="SLSQP",
+            bounds=problem.bounds,
+            constraints=[*problem.constraints(), *constraints],
+            options={"ftol": 1e-12, "maxiter": iterations},
+        )
+        x = result.x
+    except _Spent:
+        x, ran_out = best[1], True
+    return np.clip(x, [b[0] for b in problem.bounds], [b[1] for b in problem.bounds]), ran_out
 
 
 class _Area:
@@ -306,6 +335,8 @@ def maximise_area(
     links: bool = False,
     link_bounds=None,
     workers=None,
+    evaluations: int | None = None,
+    progress=None,
 ) -> Optimum:
     """The artificial limits (and link lengths) that maximise AF (or A0), by SLSQP on exact gradients.
 
@@ -326,6 +357,12 @@ def maximise_area(
         reach).
     workers : int, optional
         Processes for the seeding lattice's evaluations (default every core; the solve is one).
+    evaluations : int, optional
+        At most this many exact evaluations in the local solve, which then stops at the best
+        design it evaluated (``Optimum.stopped`` says so).  Default: no limit for 3 joints,
+        ``NR_EVALUATIONS`` for more (an exact design of a 4R arm with wide ranges costs 10-60 s).
+    progress : callable, optional
+        Called with a line of text at each stage and exact evaluation.
 
     Returns
     -------
@@ -339,10 +376,21 @@ def maximise_area(
     check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
     bounds = check_link_bounds(arm, link_bounds) if links else None
+    if evaluations is None:
+        evaluations = None if arm.n == 3 else NR_EVALUATIONS
+    else:
+        evaluations = check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
+    say = progress if progress is not None else (lambda line: None)
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
-    ranked = problem.seeds() if arm.n == 3 or links else _grid_seeds(problem, objective, workers)
+    if arm.n == 3 or links:
+        ranked = problem.seeds()
+        say(f"{len(ranked)} seeding designs, exact")
+    else:
+        say(f"ranking about {GRID_SEED_DESIGNS:,} symmetric designs by grid areas ({GRID_SEED_RESOLUTION}²)")
+        ranked = _grid_seeds(problem, objective, workers)
+        say(f"the grid's best {GRID_SEEDS_EXACT}, exact")
     # 3 joints: every seed; more: the grid's best few, and the next few while none resolves.
     batch = len(ranked) if arm.n == 3 or links else GRID_SEEDS_EXACT
     for start in range(0, len(ranked), batch):
@@ -356,16 +404,25 @@ def maximise_area(
         raise BoundaryError("no design of the seeding lattice resolves exactly")
     scored.sort(reverse=True)
     best_value, best_x = scored[0][0], np.array(scored[0][1])
-    for _, start in scored[:SEEDS]:
-        x = _solve(problem, start, goal)
+    stopped = None
+    for value, start in scored[:SEEDS]:
+        say(f"local solve (SLSQP) from {objective} = {value:.6f}")
+        x, ran_out = _solve(problem, start, goal, budget=evaluations, progress=say)
         found = problem.evaluate(x)
         if found is not None and problem.feasible(x) and goal(found[0]) > best_value:
             best_value, best_x = goal(found[0]), x
+    if ran_out:
+        stopped = (
+            f"the local solve stopped after {evaluations} exact evaluations (its budget"
+            f"{'' if arm.n == 3 else ' for arms of more than 3 joints'}): the best design it evaluated"
+        )
     best_arm = problem.arm_at(best_x)
     limits = _to_limits(problem, best_x, best_arm)
     areas = exact_areas(best_arm, limits, failures=failures, boundaries=False)
     value = float(getattr(areas, objective))
-    return Optimum(best_arm, limits, objective, value, areas, problem.evaluations, min(SEEDS, len(scored)))
+    return Optimum(
+        best_arm, limits, objective, value, areas, problem.evaluations, min(SEEDS, len(scored)), stopped
+    )
 
 
 def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
@@ -948,7 +1005,7 @@ def _front_point(problem, kind: str, t: float, start, ratio, share):
         "fun": lambda x: _bound_value(problem, x, bound) - t,
         "jac": lambda x: _objective_gradient(problem, x, bound),
     }
-    x = _solve(problem, start, objective, [constraint], iterations=SOLVE_ITERATIONS)
+    x, _ = _solve(problem, start, objective, [constraint], iterations=SOLVE_ITERATIONS)
     if (
         problem.evaluate(x) is None
         or not problem.feasible(x)

@@ -775,6 +775,13 @@ def segment(robot, through, samples, as_json, plot, force):
         plt.close(artists["ax"].figure)
 
 
+def _progress_lines(label):
+    """A callable printing progress lines on stderr when it is a terminal (None in logs and pipes)."""
+    if not sys.stderr.isatty():
+        return None
+    return lambda line: click.echo(f"{label}: {line}", err=True)
+
+
 def _progress_bar(label):
     if not sys.stderr.isatty():
         return None  # no bar in logs and pipes
@@ -1420,6 +1427,13 @@ def reproduce(out, resolution, front_points, force):
     help="With --links free: bounds on each link in metres (one pair for all, or one per link; default "
     "5 % to 90 % of the reach).",
 )
+@click.option(
+    "--evaluations",
+    type=click.IntRange(1, 100_000),
+    default=None,
+    help="With --algorithm gradient --objective AF or A0: at most this many exact evaluations in the "
+    "local solve (default: no limit for 3 joints, 30 for more, where one takes 10-60 s).",
+)
 @_force_option
 @click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (2n variables) instead of Δθ (n).")
 @click.option(
@@ -1473,6 +1487,7 @@ def optimize(
     plot,
     links,
     link_bounds,
+    evaluations,
     force,
     asymmetric,
     population,
@@ -1503,12 +1518,16 @@ def optimize(
             for name in ("points", "refine"):
                 if given(name):
                     raise FtwInputError(name, "applies to --objective front")
+        elif evaluations is not None:
+            raise FtwInputError("evaluations", "applies to --objective AF or A0")
         codesign = {"links": links == "free", "link_bounds": link_bounds, "refine": refine}
+        codesign["evaluations"] = evaluations
         _gradient_optimum(arm, objective, points, (out, plot), force, asymmetric, workers, as_json, codesign)
         return
     for name, value in (
         ("out", out),
         ("plot", plot),
+        ("evaluations", evaluations),
         ("link_bounds", link_bounds),
         ("links", None if links == "fixed" else links),
     ):
@@ -1568,11 +1587,18 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     if codesign["link_bounds"] is not None and not codesign["links"]:
         raise FtwInputError("link_bounds", "applies with --links free")
     refine = codesign.pop("refine", 0)
+    evaluations = codesign.pop("evaluations", None)
     if objective != "front":
         if out is not None:
             raise FtwInputError("out", "applies to --objective front")
         result = maximise_area(
-            arm, objective=objective, symmetric=not asymmetric, workers=workers, **codesign
+            arm,
+            objective=objective,
+            symmetric=not asymmetric,
+            workers=workers,
+            evaluations=evaluations,
+            progress=_progress_lines("optimize"),
+            **codesign,
         )
         data = result.to_dict()
         data.update({"robot": arm.to_dict(), "failures": list(arm.failures), "algorithm": "gradient"})
@@ -1601,6 +1627,8 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
             f"A0 {data['A0']:.6f} m^2, AF {data['AF']:.6f} m^2, A0max {data['A0max']:.6f} m^2, "
             f"A0/A0max {data['A0_over_A0max']:.6f}, AF/A0 {data['AF_over_A0']:.6f}"
         )
+        if result.stopped:
+            click.echo(f"note: {result.stopped} (--evaluations N allows more)")
         return
     from ftw._io import OutputGuard, check_output_path, config_key
 
