@@ -110,15 +110,20 @@ def test_a_4r_arm_is_seeded_by_the_best_designs_of_a_grid_sweep(monkeypatch):
     arm = ftw.preset("planar4r")  # physical ±150°, θ* = (0, 30, 30, 30)
     lattice = Lattice([50, 100, 150], [40, 80, 120], [40, 80, 120], [40, 80, 120])
     result = sweep(arm, lattice, resolution=40)
-    jitter = 1.0 - ascent.GRID_SEED_JITTER * np.arange(1, 5) / 4  # off the lattice's kinks
     for objective, column in (("AF", 1), ("A0", 0)):
         best = result.designs[np.argsort(-result.areas[:, column], kind="stable")[: ascent.GRID_SEEDS_RANKED]]
         seeds = ascent._grid_seeds(ascent._Problem(arm, True, arm.failures), objective)
-        assert np.allclose(np.degrees(seeds), best * jitter, atol=1e-9)
+        assert np.allclose(np.degrees(seeds), best, atol=1e-9)
     asymmetric = ascent._grid_seeds(ascent._Problem(arm, False, arm.failures), "AF")
     order = np.argsort(-result.areas[:, 1], kind="stable")[: ascent.GRID_SEEDS_RANKED]
-    half = np.radians(result.designs[order]) * jitter
+    half = np.radians(result.designs[order])
     assert np.allclose(asymmetric, np.concatenate([arm.nominal - half, arm.nominal + half], axis=1))
+    # the solve starts a little inside the lattice design (off the kinks of equal limits)
+    shrink = 1.0 - ascent.GRID_SEED_JITTER * np.arange(1, 5) / 4
+    problem = ascent._Problem(arm, False, arm.failures)
+    inside = ascent._off_lattice(problem, asymmetric[0])
+    assert np.allclose(inside[4:] - inside[:4], (asymmetric[0][4:] - asymmetric[0][:4]) * shrink)
+    assert np.allclose(inside[4:] + inside[:4], 2 * arm.nominal)
 
 
 @pytest.mark.slow

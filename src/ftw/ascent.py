@@ -64,7 +64,7 @@ GRID_SEED_RESOLUTION = 100
 GRID_SEEDS_EXACT = 4  # evaluated exactly at a time, down the ranking until one resolves
 GRID_SEEDS_RANKED = 32
 NR_EVALUATIONS = 30  # default budget of exact evaluations of the local solve for n > 3 joints
-GRID_SEED_JITTER = 0.005  # each seed's Δθj is shrunk by this times j / n (see _grid_seeds)
+GRID_SEED_JITTER = 0.005  # the solve starts with each Δθj shrunk by this times j / n (_off_lattice)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
 # Bump on any change to how the front is traced (targets, slack, iterations, seeds): caches of a
@@ -407,6 +407,7 @@ def maximise_area(
     stopped = None
     for value, start in scored[:SEEDS]:
         say(f"local solve (SLSQP) from {objective} = {value:.6f}")
+        start = start if arm.n == 3 or links else _off_lattice(problem, start)
         x, ran_out = _solve(problem, start, goal, budget=evaluations, progress=say)
         found = problem.evaluate(x)
         if found is not None and problem.feasible(x) and goal(found[0]) > best_value:
@@ -450,10 +451,26 @@ def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
     )
     score = result.areas[:, 1 if objective == "AF" else 0]
     half = np.radians(result.designs[np.argsort(-score, kind="stable")[:GRID_SEEDS_RANKED]])
-    # Lattice designs give equal limits to joints of equal links, where boundary circles of
-    # different regions coincide and the area has a kink: the solve starts a little off them.
-    half = half * (1.0 - GRID_SEED_JITTER * np.arange(1, n + 1) / n)
     return half if problem.symmetric else np.concatenate([nominal - half, nominal + half], axis=1)
+
+
+def _off_lattice(problem: _Problem, x) -> np.ndarray:
+    """Design x with each joint j's range about θ* shrunk by ``GRID_SEED_JITTER`` j / n.
+
+    A lattice gives joints of equal links equal limits, where boundary circles of different
+    regions coincide and the area has a kink (SLSQP started on one did not move): the local solve
+    of an arm of n > 3 joints starts a little off its lattice seed.
+    """
+    n = problem.n
+    shrink = 1.0 - GRID_SEED_JITTER * np.arange(1, n + 1) / n
+    x = np.array(x, dtype=float)
+    if problem.symmetric:
+        x[:n] = x[:n] * shrink
+    else:
+        nominal = np.asarray(problem.arm.nominal, dtype=float)
+        x[:n] = nominal - (nominal - x[:n]) * shrink
+        x[n : 2 * n] = nominal + (x[n : 2 * n] - nominal) * shrink
+    return x
 
 
 def _evaluate_share(problem: _Problem, designs):
