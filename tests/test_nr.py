@@ -256,6 +256,20 @@ def test_the_sweeps_reach_from_the_rests_boundary_equals_the_projection(links, l
     _same_turns(*_reach_and_projection(arm, half, np.concatenate(points)))
 
 
+def test_a_sweep_counts_boundary_cells_as_the_design_does():
+    # Cell centres of planar4r at resolution 60 lie exactly on W0's boundary at round half-widths
+    # (q = [-30, 30, 150, 120] deg reaches (0.35, -0.35) with three joints at limits); the sweep
+    # once counted them (turn = Δθ1 within 1e-9 rad) where ftw area did not.  Ties are decided
+    # as the design's own grid decides them.
+    from ftw.sweep import Lattice
+
+    arm = ftw.preset("planar4r")
+    for design in ([0, 60, 60, 120], [30, 30, 120, 90]):
+        swept = ftw.sweep(arm, Lattice(*[[v] for v in design]), resolution=60, workers=1)
+        alone = ftw.grid_areas(arm, ftw.symmetric_limits(arm, design), resolution=60)
+        assert swept.areas[0, 0] == alone.A0 and swept.areas[0, 1] == alone.AF
+
+
 def test_the_sweeps_reach_where_rounding_could_mislead_it():
     # Found by review, each once a wrong turn: a grid point of planar4r whose circle runs
     # through a vertex of the rest's boundary (the crossing fell between the two arcs' ranges:

@@ -507,7 +507,9 @@ def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
         if len(missing):
             box = np.concatenate([window[None], _rest_box(arm, rest, index)])
             reach = _reach(arm, points[missing], box, window)
-            first[(missing, *index)] = np.searchsorted(v1, reach - _TOL, side="left")
+            found = np.searchsorted(v1, reach - _TOL, side="left")
+            _settle_ties(arm, points[missing], box, v1, reach, found)
+            first[(missing, *index)] = found
         return first[column][rows]
 
     def block(low, high, rows):
@@ -526,6 +528,24 @@ def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
 
     block(tuple(0 for _ in rest), tuple(len(v) - 1 for v in rest), np.arange(len(points)))
     return first
+
+
+def _settle_ties(arm: Arm, points, box, v1, reach, found) -> None:
+    """Where a point's reach is a lattice value of Δθ1 (within 1e-9 rad), decide as ftw area does.
+
+    Such a point lies on W0's boundary for that design (a grid cell centre on a vertex or arc of
+    equal-link arms at round half-widths); its membership is what :func:`~ftw.membership.in_w0`
+    says for the design, so that a sweep counts the cells a design's own grid areas count.
+    ``found`` (the index of the first Δθ1 reaching the point) is moved on by one where it does not.
+    """
+    at = np.minimum(found, len(v1) - 1)
+    tie = np.flatnonzero((found < len(v1)) & (np.abs(v1[at] - reach) <= _TOL))
+    centre = arm.nominal[0]
+    for k in np.unique(found[tie]):
+        rows = tie[found[tie] == k]
+        design = box.copy()
+        design[0] = [centre - v1[k], centre + v1[k]]
+        found[rows[~in_w0(arm, points[rows], design)]] += 1
 
 
 def _reach(arm: Arm, points, box, window) -> np.ndarray:
