@@ -1023,3 +1023,17 @@ def test_limit_messages_name_the_side_and_the_joint(capsys):
     )
     with pytest.raises(ftw.FtwInputError, match="^dtheta: joint 3: 200 deg; a half-width is at most 180 deg"):
         ftw.symmetric_limits(free, [10, 10, 200, 10])
+
+
+def test_the_default_lattice_fits_a_joint_with_less_room_than_its_first_value():
+    # A joint 3° from its physical limits gets the one value 3° (the default starts at 5°, which
+    # once made `ftw sweep` with no --from/--to an error blamed on --to).
+    from ftw.sweep import Lattice
+
+    arm = ftw.Arm.from_degrees(
+        "narrow", [0.35] * 4, [-150, 27, -150, -150], [150, 33, 150, 150], [0, 30, 30, 30]
+    )
+    lattice = Lattice.for_arm(arm)
+    lattice.check(arm)
+    assert lattice.values[1] == (3.0,)
+    assert lattice.values[0][0] == 5.0 and lattice.values[0][-1] == 45.0

@@ -171,14 +171,15 @@ class Lattice:
         """The default lattice of an arm: the paper's for 3 joints; 5° to 45° per joint otherwise.
 
         Where a joint's physical limits are nearer than 45° to θ*, its upper end is the largest
-        multiple of ``step`` that fits.  ``start``/``stop`` override either end.
+        multiple of ``step`` that fits (nearer than 5°: its one value is that room).
+        ``start``/``stop`` override either end.
         """
         if arm.n == 3 and start is None and stop is None:
             return cls.from_range(step=step)
-        if start is None:
-            start = [5.0] * arm.n
+        room = np.degrees(np.minimum(arm.nominal - arm.physical.lower, arm.physical.upper - arm.nominal))
+        if start is None:  # 5°, or the whole room of a joint with less
+            start = np.round(np.minimum(5.0, room), 10)
         if stop is None:
-            room = np.degrees(np.minimum(arm.nominal - arm.physical.lower, arm.physical.upper - arm.nominal))
             ends = (90.0, 50.0, 60.0) if arm.n == 3 else (45.0,) * arm.n
             stop = np.maximum(np.asarray(start, dtype=float), np.minimum(ends, room))
         lattice = cls.from_range(start, stop, step)
