@@ -376,8 +376,10 @@ def maximise_area(
     check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
     bounds = check_link_bounds(arm, link_bounds) if links else None
+    budget_text = "the budget asked for"
     if evaluations is None:
         evaluations = None if arm.n == 3 else NR_EVALUATIONS
+        budget_text = "the default budget for arms of more than 3 joints"
     else:
         evaluations = check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
     say = progress if progress is not None else (lambda line: None)
@@ -414,8 +416,8 @@ def maximise_area(
             best_value, best_x = goal(found[0]), x
     if ran_out:
         stopped = (
-            f"the local solve stopped after {evaluations} exact evaluations (its budget"
-            f"{'' if arm.n == 3 else ' for arms of more than 3 joints'}): the best design it evaluated"
+            f"the local solve stopped after {evaluations} exact evaluations ({budget_text}); "
+            "this is the best design evaluated"
         )
     best_arm = problem.arm_at(best_x)
     limits = _to_limits(problem, best_x, best_arm)
