@@ -204,7 +204,7 @@ def _reach_and_projection(arm, half_deg, points, v1=180.0):
     box = np.stack([arm.nominal - np.radians(half_deg), arm.nominal + np.radians(half_deg)], axis=1)
     box[0] = arm.nominal[0] + np.radians([-v1, v1])
     points = np.asarray(points, dtype=float)
-    got = sweep._reach(arm, points, box, box[0])
+    got = sweep._reach(arm, points, box, box[0])[0]
     want = m.nearest_feasible(arm, points, 0, box, window=box[0], centre=float(arm.nominal[0]))
     return got, want
 

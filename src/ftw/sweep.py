@@ -507,9 +507,9 @@ def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
         missing = rows[first[column][rows] < 0]
         if len(missing):
             box = np.concatenate([window[None], _rest_box(arm, rest, index)])
-            reach = _reach(arm, points[missing], box, window)
+            reach, edge = _reach(arm, points[missing], box, window)
             found = np.searchsorted(v1, reach - _TOL, side="left")
-            _settle_ties(arm, points[missing], box, v1, reach, found)
+            _settle_ties(arm, points[missing], box, v1, np.where(reach > 0, reach, edge), found)
             first[(missing, *index)] = found
         return first[column][rows]
 
@@ -534,6 +534,9 @@ def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
 def _settle_ties(arm: Arm, points, box, v1, reach, found) -> None:
     """Where a point's reach is a lattice value of Δθ1 (within 1e-9 rad), decide as ftw area does.
 
+    (For a point reached at θ1* itself, ``reach`` is its circle's turn to the rest's boundary: a
+    tie with Δθ1 = 0 only where the point is on that boundary.)
+
     Such a point lies on W0's boundary for that design (a grid cell centre on a vertex or arc of
     equal-link arms at round half-widths); its membership is what :func:`~ftw.membership.in_w0`
     says for the design, so that a sweep counts the cells a design's own grid areas count.
@@ -549,8 +552,11 @@ def _settle_ties(arm: Arm, points, box, v1, reach, found) -> None:
         found[rows[~in_w0(arm, points[rows], design)]] += 1
 
 
-def _reach(arm: Arm, points, box, window) -> np.ndarray:
-    """(N,) how far joint 1 must turn from θ1* for the other joints, in ``box[1:]``, to reach each point.
+def _reach(arm: Arm, points, box, window) -> tuple[np.ndarray, np.ndarray]:
+    """How far joint 1 must turn from θ1* for the other joints, in ``box[1:]``, to reach each point.
+
+    Returns (turn, edge), each (N,): edge is the turn of the point's circle to the rest's
+    boundary (0 where the projection answered), which tells a point on it from one inside.
 
     With θ1 = φ the rest of the arm must reach x' = e^{-iφ} x - l1 (in link 1's frame): x' runs
     round the circle of radius |x| about -l1 as φ turns, and the answer is 0 where x' at θ1* is
@@ -561,7 +567,8 @@ def _reach(arm: Arm, points, box, window) -> np.ndarray:
     """
     rest = _rest_region(arm, box[1:])
     if rest is None:
-        return nearest_feasible(arm, points, 0, box, window=window, centre=float(arm.nominal[0]))
+        reach = nearest_feasible(arm, points, 0, box, window=window, centre=float(arm.nominal[0]))
+        return reach, np.zeros(len(reach))
     sub, boundary = rest
     z = points[:, 0] + 1j * points[:, 1]
     radius = np.abs(z)
@@ -577,7 +584,8 @@ def _reach(arm: Arm, points, box, window) -> np.ndarray:
         out[unsure] = nearest_feasible(
             arm, points[unsure], 0, box, window=window, centre=float(arm.nominal[0])
         )
-    return out
+        gap[unsure] = 0.0
+    return out, gap
 
 
 def _rest_box(arm: Arm, rest, index) -> np.ndarray:
