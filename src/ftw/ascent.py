@@ -55,7 +55,6 @@ __all__ = [
 
 OBJECTIVES = ("AF", "A0")
 LATTICE_STEP = math.radians(15.0)  # the seeding lattice (symmetric half-widths, or centres and widths)
-SEED_DESIGNS = 250  # about the most seeding designs of an arm of more than 3 joints
 SEEDS = 1  # local solves from the best seeds (a second one found the same optimum to 1e-7 m² on pa10)
 # Arms of more than 3 joints: an exact design costs 0.2-8 s, so the seeding lattice is ranked by a
 # grid sweep (about this many designs, at this resolution) and only its best few are evaluated exactly.
@@ -155,13 +154,13 @@ class _Problem:
         return out
 
     def seeds(self):
-        """A coarse lattice of designs: symmetric half-widths, or centres ± widths (the arm's links)."""
+        """A coarse lattice of designs: symmetric half-widths, or centres ± widths (the arm's links).
+
+        The seeds of 3-joint arms; an arm of more joints is seeded by :func:`_grid_seeds`.
+        """
         axes = []
-        # at most about SEED_DESIGNS designs for n > 3 (a 15° lattice of a 4R arm has 6,561)
-        most = 2 + int(round(SEED_DESIGNS ** (1.0 / self.n))) if self.n > 3 else None
         for lo, hi in self.bounds[: self.n]:
             count = max(2, int(math.ceil((hi - lo) / LATTICE_STEP)) + 1)
-            count = count if most is None else min(count, most)
             axes.append(np.linspace(lo, hi, count)[1:-1] if self.symmetric else np.linspace(lo, hi, count))
         if self.symmetric:
             grids = np.meshgrid(*[a if len(a) else np.array([0.0]) for a in axes], indexing="ij")
@@ -386,15 +385,16 @@ def maximise_area(
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
-    if arm.n == 3 or links:
-        ranked = problem.seeds()
-        say(f"{len(ranked)} seeding designs, exact")
-    else:
+    grid_seeded = arm.n > 3  # (links free need 3 joints: check_gradient_arm)
+    if grid_seeded:
         say(f"ranking about {GRID_SEED_DESIGNS:,} symmetric designs by grid areas ({GRID_SEED_RESOLUTION}²)")
         ranked = _grid_seeds(problem, objective, workers)
         say(f"the grid's best {GRID_SEEDS_EXACT}, exact")
+    else:
+        ranked = problem.seeds()
+        say(f"{len(ranked)} seeding designs, exact")
     # 3 joints: every seed; more: the grid's best few, and the next few while none resolves.
-    batch = len(ranked) if arm.n == 3 or links else GRID_SEEDS_EXACT
+    batch = GRID_SEEDS_EXACT if grid_seeded else len(ranked)
     for start in range(0, len(ranked), batch):
         seeds = ranked[start : start + batch]
         for x, found in zip(seeds, _evaluate_many(problem, seeds, workers), strict=True):
@@ -409,16 +409,16 @@ def maximise_area(
     stopped = None
     for value, start in scored[:SEEDS]:
         say(f"local solve (SLSQP) from {objective} = {value:.6f}")
-        start = start if arm.n == 3 or links else _off_lattice(problem, start)
+        start = _off_lattice(problem, start) if grid_seeded else start
         x, ran_out = _solve(problem, start, goal, budget=evaluations, progress=say)
         found = problem.evaluate(x)
         if found is not None and problem.feasible(x) and goal(found[0]) > best_value:
             best_value, best_x = goal(found[0]), x
-    if ran_out:
-        stopped = (
-            f"the local solve stopped after {evaluations} exact evaluations ({budget_text}); "
-            "this is the best design evaluated"
-        )
+        if ran_out:
+            stopped = (
+                f"the local solve stopped after {evaluations} exact evaluations ({budget_text}); "
+                "this is the best design evaluated"
+            )
     best_arm = problem.arm_at(best_x)
     limits = _to_limits(problem, best_x, best_arm)
     areas = exact_areas(best_arm, limits, failures=failures, boundaries=False)

@@ -732,13 +732,10 @@ def _plot_guard(folder, stems, config, force, argument="plot"):
 @_force_option
 def segment(robot, through, samples, as_json, plot, force):
     """Where the curves of W0 and WF change along a path of designs (library: ftw.boundary_changes)."""
-    from ftw.structure import PAPER_SEGMENT, boundary_changes
+    from ftw.structure import PAPER_SEGMENT, boundary_changes, check_segment_arm
 
     arm = _load_robot(robot)
-    if arm.n != 3:  # before --through, which takes three numbers a design
-        raise FtwInputError(
-            "robot", f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
-        )
+    check_segment_arm(arm)  # before --through, which takes three numbers a design
     through = [list(p) for p in through] if through else [list(p) for p in PAPER_SEGMENT]
     if len(through) < 2:
         raise FtwInputError("through", "give at least two designs (three numbers each)")

@@ -270,18 +270,13 @@ class _Background:
             why = "single failures only" if arm.tolerate > 1 else "arms of 3 or 4 joints"
             self.status = dict.fromkeys(self.status, f"off ({why})")
             return
-        if arm.n != 3:
-            self.status["front"] = "read from file" if front is not None else "off (3-joint arms only)"
-            if pool is None:
-                self.status["lattice"] = "off"
-                return
-            pool.submit(_lattice_job, arm, failures).add_done_callback(self._lattice_done)
-            return
         if front is not None:
             self.status["front"] = "read from file"
+        elif arm.n != 3:
+            self.status["front"] = "off (3-joint arms only)"
         if pool is None:
             self.status["lattice"] = "off"
-            if front is None:
+            if front is None and arm.n == 3:
                 self.status["front"] = "off"
             return
         pool.submit(_lattice_job, arm, failures).add_done_callback(self._lattice_done)

@@ -19,7 +19,7 @@ from ftw.measure.exact import exact_a0max, exact_boundaries
 from ftw.membership import failure_set
 from ftw.robot import Arm, symmetric_limits
 
-__all__ = ["PAPER_SEGMENT", "StructureChange", "SegmentReport", "boundary_changes"]
+__all__ = ["PAPER_SEGMENT", "StructureChange", "SegmentReport", "boundary_changes", "check_segment_arm"]
 
 PAPER_SEGMENT = ([23.3, 44.2, 39.9], [24.4, 45.1, 40.9], [29.9, 50.6, 46.8])  # P1, P2, P3
 
@@ -93,6 +93,15 @@ def _signatures(arm, dtheta, regions, failures):
     return {r: parts[r].signature for r in regions}, parts
 
 
+def check_segment_arm(arm: Arm) -> None:
+    """Refuse an arm :func:`boundary_changes` cannot check: bad input (exit 2), not an unresolved design."""
+    check_arm(arm)
+    if arm.n != 3:
+        raise FtwInputError(
+            "robot", f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
+        )
+
+
 def boundary_changes(
     arm: Arm,
     through=PAPER_SEGMENT,
@@ -120,11 +129,7 @@ def boundary_changes(
     -------
     SegmentReport
     """
-    check_arm(arm)
-    if arm.n != 3:  # an arm ftw cannot check: bad input (exit 2), not an unresolved design
-        raise FtwInputError(
-            "robot", f"the boundary-change check is implemented for 3-joint arms; this arm has {arm.n}"
-        )
+    check_segment_arm(arm)
     failures = failure_set(arm, failures)
     samples = check_integer(samples, "samples", minimum=2)
     corners = check_finite_array(through, argument, shape=(-1, 3), nonnegative=True)
