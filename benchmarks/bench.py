@@ -95,6 +95,12 @@ def nr_benchmarks(large=False):
         )
     t5, _ = timed(lambda: ftw.grid_areas(five, ftw.symmetric_limits(five, [20] * 5), resolution=100))
     print(f"nR: one 5R design, resolution 100                         {t5:8.2f} s")
+    # Every exact area of the 5R design (W1-W5 probed through their slices, see
+    # ftw.boundary.regions._Slices), beside the 5R grid above.
+    e5, _ = timed(lambda: ftw.exact_areas(five, ftw.symmetric_limits(five, [20] * 5), boundaries=False))
+    e4, _ = timed(lambda: ftw.exact_areas(four, ftw.symmetric_limits(four, [20] * 4), boundaries=False))
+    print(f"nR: one 5R design, every exact area        {e5:8.2f} s  = {e5 / t5:5.2f} x its grid at 100")
+    print(f"nR: one 4R design, every exact area        {e4:8.2f} s  = {e4 / t4:5.2f} x its grid at 400")
     # 4^4 = 256 designs; the 10^4 (10 values a joint) with "nr-large" (about 100 s).
     lattices = [Lattice.from_range([5] * 4, [50] * 4, 15)]
     if large:

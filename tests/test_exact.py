@@ -321,8 +321,8 @@ def _pruned_and_whole(design, monkeypatch):
     monkeypatch.setattr(
         regions,
         "_boundary_from_candidates",
-        lambda arm, region, candidates, member, corners=(), prune=True: whole(
-            arm, region, candidates, member, corners, prune=False
+        lambda arm, region, candidates, member, corners=(), prune=True, locked=None: whole(
+            arm, region, candidates, member, corners, prune=False, locked=locked
         ),
     )
     return pruned, region_boundary(arm, limits, design["region"]).area

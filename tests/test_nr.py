@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 import ftw
 from common import PA10
 from ftw.kinematics import two_link_chain_angles
-from ftw.membership import _inside, feasible_intervals, wi_half_widths
+from ftw.membership import _inside, feasible_intervals, in_slice, in_wi, wi_half_widths
 
 
 def arm4(links=(0.4, 0.35, 0.3, 0.25)):
@@ -1037,3 +1037,36 @@ def test_the_default_lattice_fits_a_joint_with_less_room_than_its_first_value():
     lattice.check(arm)
     assert lattice.values[1] == (3.0,)
     assert lattice.values[0][0] == 5.0 and lattice.values[0][-1] == 45.0
+
+
+@pytest.mark.parametrize("joint", [0, 1, 2, 3])
+def test_a_slice_is_the_chain_left_with_one_joint_held_by_brute_force(joint):
+    # in_slice (paper Eq. 5: joint held at θ, the others within physical limits) against the chain
+    # left (held_chain), one joint of it sampled and the last two solved, at a θ per point.
+    arm = arm4()
+    rng = np.random.default_rng(joint)
+    points = rng.uniform(-1.3, 1.3, (300, 2))
+    theta = rng.uniform(*arm.physical.array[joint], 300)
+    got = in_slice(arm, points, joint, theta)
+    rest = np.delete(arm.physical.array, joint, axis=0)
+    want = np.zeros(len(points), dtype=bool)
+    for k, (point, value) in enumerate(zip(points, theta, strict=True)):
+        chain, moved = ftw.kinematics.held_chain(
+            arm.links.astype(complex)[None, :], np.array([point[0] + 1j * point[1]]), joint, np.array([value])
+        )
+        want[k] = brute_reach(chain[0], np.array([[moved[0].real, moved[0].imag]]), rest, samples=3000)[0]
+    far = far_from_boundary(lambda p: in_slice(arm, p, joint, theta), points, 0.01)
+    assert far.sum() > 200 and got.any() and not got.all()
+    assert np.array_equal(got[far], want[far])
+
+
+def test_a_region_of_one_lock_lies_in_each_of_its_slices():
+    # Wi = ∩ S(θ) over the lock range: what the exact boundary's slice filter relies on.
+    arm = arm4()
+    limits = ftw.symmetric_limits(arm, [20, 30, 25, 35])
+    points = np.random.default_rng(5).uniform(-1.3, 1.3, (3000, 2))
+    for joint in range(4):
+        inside = in_wi(arm, points, limits, joint + 1)
+        assert inside.sum() > 100
+        for theta in np.linspace(*limits.array[joint], 5):
+            assert not (inside & ~in_slice(arm, points, joint, theta)).any()

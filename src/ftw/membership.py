@@ -608,6 +608,26 @@ def in_wi(arm: Arm, points, limits, joint: int) -> np.ndarray:
     return feasible_intervals(arm, points, index, box).covers(limits[index, 0], limits[index, 1])
 
 
+def in_slice(arm: Arm, points, joint: int, theta, limits=None) -> np.ndarray:
+    """(N,) bool: points reached with ``joint`` (0-based) held at ``theta``, the others within ``limits``.
+
+    The slice S(θ) of paper Eq. (5): Wi is the intersection of the S(θ) over the locked joint's
+    range, so a point outside one slice is outside Wi (one closed-form chain test instead of a
+    projection over the whole range).  ``theta``: radians, one per point or one for all;
+    ``limits`` default the physical ones (row ``joint`` is not used).
+    """
+    check_arm(arm)
+    box = arm.physical.array if limits is None else limits_array(limits, arm)
+    z = _as_complex(check_points(points))
+    theta = np.broadcast_to(check_finite_array(theta, "theta"), z.shape).astype(float)
+    # Frozen joints fold into their links first (a chain test inside pieces cannot find the
+    # isolated angles they would leave).
+    links, z, box, index = _without_frozen_joints(arm.links, z, box, joint)
+    _check_joints(np.delete(links, index))  # the held joint does not move
+    chain = _chains(links, len(z))
+    return _pieces_reached(chain, z, box, index, np.arange(len(z)), theta)
+
+
 # --- Several joints locked at once (tolerance k >= 2) --------------------------------------
 #
 # x ∈ W_S iff every lock θ_S in the box of artificial ranges leaves x reachable.  The first locked

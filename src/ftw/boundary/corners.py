@@ -627,6 +627,39 @@ def _corner_area_terms(coefficients, sign, start, end) -> np.ndarray:
     return 0.5 * np.pi * integrand @ weights
 
 
+def _sector_probes(coefficients, theta, points, step):
+    """(4, P) points ``step`` from each corner point into the four sectors its two circles make.
+
+    At a crossing of two slice circles the slice S(θ), if those are its only boundary curves
+    there, is a union of the four sectors between them; the probes tell which.  NaN where the
+    circles (nearly) touch, so that no sector is told apart.
+    """
+    w = np.exp(1j * np.asarray(theta, dtype=float))
+    a1, b1, *_, a2, b2 = _columns(coefficients)[:7]
+    first, second = 1j * (points - (a1 + b1 * w)), 1j * (points - (a2 + b2 * w))  # the tangents
+    with np.errstate(divide="ignore", invalid="ignore"):
+        first, second = first / np.abs(first), second / np.abs(second)
+        out = []
+        for direction in (first + second, first - second, second - first, -first - second):
+            out.append(points + step * direction / np.abs(direction))
+        out = np.array(out)
+    apart = np.abs((np.conj(first) * second).imag) > 1e-6
+    return np.where(apart[None, :], out, np.nan)
+
+
+def _on_slice_boundary(on_slice, coefficients, theta, points, step) -> np.ndarray:
+    """(P,) bool: each corner point may be on the boundary of its slice S(θ) (``on_slice`` tests S).
+
+    False only where its four sectors are all inside S(θ) (the crossing is inside the slice) or
+    all outside (the point is outside the slice, so outside the region too).
+    """
+    probes = _sector_probes(coefficients, theta, points, step)
+    unsure = ~np.isfinite(probes).all(axis=0)
+    flat = np.where(np.isfinite(probes), probes, 0.0).ravel()
+    inside = on_slice(np.stack([flat.real, flat.imag], axis=1), np.tile(theta, 4)).reshape(4, -1)
+    return unsure | (inside.any(axis=0) & ~inside.all(axis=0))
+
+
 def corner_area_term(corner: _Corner, start: float, end: float) -> float:
     """½∫(x dy - y dx) along one corner curve from locked angle ``start`` to ``end`` (m²)."""
     coefficients, sign = _corner_table([corner])
@@ -637,7 +670,7 @@ _ON_CIRCLE = 1e-9  # m; a corner sample this close to a circle all along lies on
 _PROBED = 1e-12  # rad; pieces shorter than this are crossings found twice, not pieces
 
 
-def _active_corners(arm: Arm, corners, member, circles, held=(), samples: int = 41):
+def _active_corners(arm: Arm, corners, member, circles, held=(), samples: int = 41, on_slice=None):
     """Corner curves cut down to where they may be boundary: probed pieces and samples.
 
     A corner curve is boundary, or not, along the whole of each piece between its crossings with
@@ -647,6 +680,14 @@ def _active_corners(arm: Arm, corners, member, circles, held=(), samples: int = 
     (:func:`_unsampled_pieces`; ``circles`` are the candidate circles' (centres, radii)).  The
     stretches kept hold every active sample and piece, padded to the samples around them; the rest
     is left out.  If the loops do not close, the caller retries with every corner whole.
+
+    ``on_slice(points, theta)``, if given, tests the slice S(θ) of the region's locked joint held
+    at θ (the region is the intersection of its slices).  A crossing that bounds the region where
+    the locked joint is at θ is on the boundary of S(θ): a sample whose four sectors are all
+    inside S(θ) (the crossing inside the slice) or all outside (then outside the region too) is
+    not active, and only the others get the region's own, far dearer, test
+    (:func:`_on_slice_boundary`).  A stretch of corner curve inside its slices bounds the region
+    only where another candidate curve runs along it, and that one is kept.
     """
     if not corners:
         return corners
@@ -664,7 +705,16 @@ def _active_corners(arm: Arm, corners, member, circles, held=(), samples: int = 
     normal = np.where(size > 0, 1j * tangent / np.where(size > 0, size, 1), 1j)
     offset = 1e-7 * arm.reach * normal
     probes = np.concatenate([points + offset, points - offset])
-    inside = member(np.stack([probes.real, probes.imag], axis=1)).reshape(2, -1)
+    xy = np.stack([probes.real, probes.imag], axis=1)
+    if on_slice is None:
+        inside = member(xy).reshape(2, -1)
+    else:
+        theta = np.concatenate([t.ravel(), middles])
+        owner = np.concatenate([np.repeat(np.arange(len(corners)), samples), rows])
+        step = 1e-7 * arm.reach
+        ask = np.flatnonzero(_on_slice_boundary(on_slice, coefficients[owner], theta, points, step))
+        inside = np.zeros((2, len(points)), dtype=bool)
+        inside[:, ask] = member(np.concatenate([xy[ask], xy[len(points) + ask]])).reshape(2, -1)
     active = inside[0] != inside[1]
     # Pad by one sample each way: a stretch starts somewhere between its first active sample
     # and the one before.  An active piece between two samples marks both.
@@ -744,7 +794,7 @@ def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 
     values = [lower, upper]
     centres, radii = circles
     if len(radii):
-        found = _circle_cuts(owner, t, z, np.abs(z[:, None] - centres[None, :]) - radii[None, :])
+        found = _circle_cuts(owner, t, z, centres, radii)
         rows.append(found[0])
         values.append(found[1])
     held = np.asarray(sorted(held), dtype=float)
@@ -853,44 +903,75 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
     return np.concatenate([first[k], second[k]]), np.concatenate([roots, roots])
 
 
-def _circle_cuts(owner, t, z, g):
-    """Where sampled curves (``owner``, ``t``, ``z``) cross circles; ``g`` = |z - c| - r, (S, G)."""
-    same = owner[:-1] == owner[1:]
+def _circle_cuts(owner, t, z, centres, radii):
+    """Where sampled curves (``owner``, ``t``, ``z``; ``owner`` sorted) cross circles (centres, radii).
+
+    With g = |z - c| - r along each curve: its sign changes, and both crossings of a parabola
+    through three samples where |g| has an interior minimum with no sign change.  Only the pairs
+    of a curve and a circle that come within twice the curve's longest chord of each other can
+    have either (a box around the curve's samples tells), and only those are evaluated.
+    """
+    fresh = np.r_[True, owner[1:] != owner[:-1]]
+    starts = np.flatnonzero(fresh)
+    counts = np.diff(np.r_[starts, len(owner)])
+    chord = np.abs(np.diff(z, append=z[-1:]))  # to the next sample (of the same curve where it counts)
+    chord[np.r_[starts[1:] - 1, len(owner) - 1]] = 0.0
+    margin = 2.0 * np.maximum.reduceat(chord, starts) + 4 * _ON_CIRCLE
+    low_x, high_x = np.minimum.reduceat(z.real, starts), np.maximum.reduceat(z.real, starts)
+    low_y, high_y = np.minimum.reduceat(z.imag, starts), np.maximum.reduceat(z.imag, starts)
+    cx, cy = centres.real[None, :], centres.imag[None, :]
+    near = np.hypot(
+        np.maximum(np.maximum(low_x[:, None] - cx, cx - high_x[:, None]), 0.0),
+        np.maximum(np.maximum(low_y[:, None] - cy, cy - high_y[:, None]), 0.0),
+    )
+    far = np.hypot(
+        np.maximum(np.abs(cx - low_x[:, None]), np.abs(cx - high_x[:, None])),
+        np.maximum(np.abs(cy - low_y[:, None]), np.abs(cy - high_y[:, None])),
+    )
+    curve, group = np.nonzero(
+        (near - margin[:, None] <= radii[None, :]) & (far + margin[:, None] >= radii[None, :])
+    )
+    # One run of entries per (curve, circle) pair: every sample of the curve, in order.
+    size = counts[curve]
+    pair = np.repeat(np.arange(len(curve)), size)
+    sample = starts[curve][pair] + (np.arange(pair.size) - (np.cumsum(size) - size)[pair])
+    circle = group[pair]
+    g = np.abs(z[sample] - centres[circle]) - radii[circle]
     # A curve that runs along a circle (|g| at rounding at every one of its samples) lies on it:
     # its sign changes there are rounding, not crossings (such corners become circle arcs).
-    along = np.zeros(g.shape, dtype=bool)
-    for curve in np.unique(owner):
-        rows = owner == curve
-        along[rows] = (np.abs(g[rows]) <= _ON_CIRCLE).all(axis=0)[None, :]
-    g = np.where(along, np.nan, g)
-    k, group = np.nonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same[:, None])
-    ga, gb = g[k, group], g[k + 1, group]
-    rows, values = [owner[k]], [t[k] + (t[k + 1] - t[k]) * ga / (ga - gb)]
+    if len(g):
+        along = np.logical_and.reduceat(np.abs(g) <= _ON_CIRCLE, np.cumsum(size) - size)
+        g = np.where(along[pair], np.nan, g)
+    same = pair[:-1] == pair[1:]
+    k = np.flatnonzero((np.sign(g[:-1]) * np.sign(g[1:]) < 0) & same)
+    ga, gb = g[k], g[k + 1]
+    at, after_t = t[sample[k]], t[sample[k] + 1]
+    rows, values = [owner[sample[k]]], [at + (after_t - at) * ga / (ga - gb)]
     # Two crossings between samples: |g| has an interior minimum with no sign change; the parabola
     # through the three samples gives both (or its vertex, where it only touches).
-    size = np.abs(g)
-    low = np.zeros(size.shape, dtype=bool)
-    inner = same[:-1] & same[1:]
-    chord = np.abs(np.diff(z))
+    magnitude = np.abs(g)
+    low = np.zeros(magnitude.shape, dtype=bool)
     low[1:-1] = (
-        (size[1:-1] < size[:-2])
-        & (size[1:-1] <= size[2:])
+        (magnitude[1:-1] < magnitude[:-2])
+        & (magnitude[1:-1] <= magnitude[2:])
         & (np.sign(g[:-2]) == np.sign(g[2:]))
-        & inner[:, None]
-        & (size[1:-1] <= 2 * chord[1:, None])
+        & same[:-1]
+        & same[1:]
+        & (magnitude[1:-1] <= 2 * chord[sample[1:-1]])
     )
-    k, group = np.nonzero(low)
+    k = np.flatnonzero(low)
     if len(k):
-        before, here, after = g[k - 1, group], g[k, group], g[k + 1, group]
-        h = t[k + 1] - t[k]
+        before, here, after = g[k - 1], g[k], g[k + 1]
+        at = t[sample[k]]
+        h = t[sample[k] + 1] - at
         # g ≈ here + b s + c s² in s = (θ - t_k) / h
         b, c = 0.5 * (after - before), 0.5 * (after + before) - here
         with np.errstate(divide="ignore", invalid="ignore"):
             vertex = np.where(c != 0, -b / (2 * c), 0.0)
             root = np.sqrt(np.maximum(b * b - 4 * c * here, 0.0)) / (2 * np.abs(c))
         for shift in (vertex, vertex - root, vertex + root):
-            rows.append(owner[k])
-            values.append(t[k] + np.clip(np.nan_to_num(shift), -1, 1) * h)
+            rows.append(owner[sample[k]])
+            values.append(at + np.clip(np.nan_to_num(shift), -1, 1) * h)
     return np.concatenate(rows), np.concatenate(values)
 
 
@@ -904,77 +985,97 @@ def _polyline_cuts(params, lines):
 def _all_polyline_crossings(polylines):
     """Every crossing of two of the polylines: arrays (m, n, s_m, s_n), m < n.
 
-    Only pairs whose bounding boxes meet are tested (one array test for all pairs: with the
-    hundreds of corner curves of a 4- or 5-joint arm most pairs are far apart).
+    Only segments whose boxes meet are tested, found at once for every pair of curves by hashing
+    the segments into square cells about as large as most segments (with the hundreds of corner
+    curves of a 4- or 5-joint arm, a loop over pairs of curves cost seconds).  Ordered by curve
+    pair, then by segment, as one pair of polylines at a time would give them.
     """
     empty = np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0)
     if len(polylines) < 2:
         return empty
-    low = np.array([p.box[0] for p in polylines])
-    high = np.array([p.box[1] for p in polylines])
-    meet = (
-        (low.real[:, None] <= high.real[None, :])
-        & (high.real[:, None] >= low.real[None, :])
-        & (low.imag[:, None] <= high.imag[None, :])
-        & (high.imag[:, None] >= low.imag[None, :])
-    )
-    out = [[], [], [], []]
-    for m, n in zip(*np.nonzero(np.triu(meet, 1)), strict=True):
-        s_m, s_n = _polyline_crossings(polylines[m], polylines[n])
-        if len(s_m):
-            out[0].append(np.full(len(s_m), m))
-            out[1].append(np.full(len(s_n), n))
-            out[2].append(s_m)
-            out[3].append(s_n)
-    if not out[0]:
+    counts = np.array([len(p.z) - 1 for p in polylines])
+    owner = np.repeat(np.arange(len(polylines)), counts)
+    local = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
+    t = np.concatenate([p.t for p in polylines])
+    z = np.concatenate([p.z for p in polylines])
+    begin = np.arange(owner.size) + owner  # index in z of each segment's start
+    low = np.concatenate([p.low for p in polylines])
+    high = np.concatenate([p.high for p in polylines])
+    a, b = _segment_pairs(low, high)
+    a, b = a[owner[a] != owner[b]], b[owner[a] != owner[b]]
+    swap = owner[a] > owner[b]
+    a, b = np.where(swap, b, a), np.where(swap, a, b)
+    pair = np.unique(a.astype(np.int64) * owner.size + b)
+    a, b = pair // owner.size, pair % owner.size
+    if not len(a):
         return empty
-    return tuple(np.concatenate(part) for part in out)
+    p, r = z[begin[a]], z[begin[a] + 1] - z[begin[a]]
+    q, d = z[begin[b]], z[begin[b] + 1] - z[begin[b]]
+    cross = (np.conj(r) * d).imag
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (np.conj(q - p) * d).imag / cross
+        v = (np.conj(q - p) * r).imag / cross
+    hit = (np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
+    a, b, u, v = a[hit], b[hit], u[hit], v[hit]
+    order = np.lexsort((local[b], local[a], owner[b], owner[a]))
+    a, b, u, v = a[order], b[order], u[order], v[order]
+    ta, tb = begin[a], begin[b]
+    return owner[a], owner[b], t[ta] + u * (t[ta + 1] - t[ta]), t[tb] + v * (t[tb + 1] - t[tb])
+
+
+def _segment_pairs(low, high, spread: int = 8):
+    """(a, b), a < b: every pair of segments whose boxes (``low``, ``high`` corners) meet, and some more.
+
+    Segments are put in every square cell their box touches; the cell is the 90th percentile of
+    the boxes' sizes, doubled while the cells taken exceed ``spread`` a segment.  Two boxes that
+    meet share a cell (the cell of a point of both), so no pair that meets is left out.
+    """
+    size = np.maximum(high.real - low.real, high.imag - low.imag)
+    cell = max(float(np.quantile(size, 0.9)), float(size.max()) * 1e-6, 1e-300)
+    origin = complex(low.real.min(), low.imag.min())
+    while True:
+        x0 = np.floor((low.real - origin.real) / cell).astype(np.int64)
+        x1 = np.floor((high.real - origin.real) / cell).astype(np.int64)
+        y0 = np.floor((low.imag - origin.imag) / cell).astype(np.int64)
+        y1 = np.floor((high.imag - origin.imag) / cell).astype(np.int64)
+        nx, ny = x1 - x0 + 1, y1 - y0 + 1
+        if (nx * ny).sum() <= spread * len(size):
+            break
+        cell *= 2.0
+    taken = nx * ny
+    segment = np.repeat(np.arange(len(size)), taken)
+    k = np.arange(segment.size) - (np.cumsum(taken) - taken)[segment]
+    key = (x0[segment] + k % nx[segment]) * (int(y1.max()) + 2) + (y0[segment] + k // nx[segment])
+    order = np.argsort(key, kind="stable")
+    key, segment = key[order], segment[order]
+    # Within each run of one cell, every entry with each one after it.
+    end = np.searchsorted(key, key, side="right")
+    after = end - np.arange(len(key)) - 1
+    first = np.repeat(np.arange(len(key)), after)
+    second = first + 1 + (np.arange(first.size) - (np.cumsum(after) - after)[first])
+    a, b = segment[first], segment[second]
+    meet = (
+        (low.real[a] <= high.real[b])
+        & (high.real[a] >= low.real[b])
+        & (low.imag[a] <= high.imag[b])
+        & (high.imag[a] >= low.imag[b])
+    )
+    a, b = a[meet], b[meet]
+    return np.minimum(a, b), np.maximum(a, b)
 
 
 @dataclasses.dataclass(frozen=True)
 class _Polyline:
-    """A sampled curve: parameters, points, and the boxes of its segments and of the whole."""
+    """A sampled curve: parameters, points, and the boxes of its segments."""
 
     t: np.ndarray
     z: np.ndarray
     low: np.ndarray  # (S - 1,) complex: each segment's lower-left corner
     high: np.ndarray
-    box: tuple  # (lower-left, upper-right) of the whole polyline, complex
 
     @classmethod
     def of(cls, t, z) -> _Polyline:
         start, end = z[:-1], z[1:]
         low = np.minimum(start.real, end.real) + 1j * np.minimum(start.imag, end.imag)
         high = np.maximum(start.real, end.real) + 1j * np.maximum(start.imag, end.imag)
-        box = (z.real.min() + 1j * z.imag.min(), z.real.max() + 1j * z.imag.max())
-        return cls(t, z, low, high, box)
-
-    def within(self, box) -> np.ndarray:
-        """Indices of the segments whose boxes meet ``box``."""
-        low, high = box
-        return np.flatnonzero(
-            (self.low.real <= high.real)
-            & (self.high.real >= low.real)
-            & (self.low.imag <= high.imag)
-            & (self.high.imag >= low.imag)
-        )
-
-
-def _polyline_crossings(first: _Polyline, second: _Polyline):
-    """Parameters (s1, s2) where two polylines cross, one pair per crossing.
-
-    Only the segments inside the other polyline's bounding box are tested against each other.
-    """
-    a, b = first.within(second.box), second.within(first.box)
-    if not len(a) or not len(b):
-        return np.zeros(0), np.zeros(0)
-    (t1, z1), (t2, z2) = (first.t, first.z), (second.t, second.z)
-    p, r = z1[a][:, None], (z1[a + 1] - z1[a])[:, None]
-    q, d = z2[b][None, :], (z2[b + 1] - z2[b])[None, :]
-    cross = (np.conj(r) * d).imag
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = (np.conj(q - p) * d).imag / cross
-        v = (np.conj(q - p) * r).imag / cross
-    i, j = np.nonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1))
-    sa, sb = a[i], b[j]
-    return t1[sa] + u[i, j] * (t1[sa + 1] - t1[sa]), t2[sb] + v[i, j] * (t2[sb + 1] - t2[sb])
+        return cls(t, z, low, high)

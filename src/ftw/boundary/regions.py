@@ -17,6 +17,7 @@ from ftw.boundary.candidates import (
 )
 from ftw.boundary.corners import (
     _active_corners,
+    _on_slice_boundary,
     chain_corner_candidates,
     chain_flip_candidates,
     chain_slices,
@@ -24,42 +25,114 @@ from ftw.boundary.corners import (
 )
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
-from ftw.membership import failure_set, in_w0, in_wi, limits_array
+from ftw.membership import failure_set, in_slice, in_w0, in_wi, limits_array
 from ftw.robot import Arm
 
 REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")  # of a 3R arm; W1 ... Wn for n joints
 
 
 def _boundary_from_candidates(
-    arm: Arm, region: str, candidates, member, corners=(), *, prune=True
+    arm: Arm, region: str, candidates, member, corners=(), *, prune=True, locked: int | None = None
 ) -> Boundary:
     """The region's boundary from its candidate arcs and corner curves, given its membership test.
 
     Corner curves are first cut down to where sampling says they may be boundary
     (:func:`~ftw.boundary.corners._active_corners`); if the loops then fail to close, every
-    corner curve is used whole.
+    corner curve is used whole.  ``locked``: the 0-based joint of a Wi, whose slices then decide
+    most pieces before the region's own test (:class:`_Slices`); if the loops still fail to
+    close, every piece is probed with the region's own test.
     """
     circles = _group(arm, candidates)
+    slices = None if locked is None else _Slices(locked, lambda p, theta: in_slice(arm, p, locked, theta))
     if corners and prune:
-        locked = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
-        held = {c.fixed[locked] for c in candidates if c.varying != locked and math.isfinite(c.fixed[locked])}
+        joint = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
+        held = {c.fixed[joint] for c in candidates if c.varying != joint and math.isfinite(c.fixed[joint])}
         try:
             # 21 samples a curve for n >= 4 (half the probes of 41, same areas on 48 random 4R
             # regions to 5e-15 m²: the pieces without a sample inside are probed anyway)
             samples = 41 if arm.n == 3 else 21
             active = _active_corners(
-                arm, list(corners), member, (circles.centre, circles.radius), held, samples=samples
+                arm,
+                list(corners),
+                member,
+                (circles.centre, circles.radius),
+                held,
+                samples=samples,
+                on_slice=None if slices is None else slices.member,
             )
-            return _boundary_from_candidates_once(arm, region, candidates, member, active, circles)
+            return _boundary_from_candidates_once(arm, region, candidates, member, active, circles, slices)
         except BoundaryError:
             pass
+    try:
+        return _boundary_from_candidates_once(arm, region, candidates, member, corners, circles, slices)
+    except BoundaryError:
+        if slices is None:
+            raise
+    # Whole corners and every piece probed with the region's own test: the last resort.
     return _boundary_from_candidates_once(arm, region, candidates, member, corners, circles)
 
 
-def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, corners, circles) -> Boundary:
+@dataclasses.dataclass(frozen=True)
+class _Slices:
+    """The slices S(θ) of a region of one locked joint (Wi is the intersection of its slices).
+
+    ``member(points, theta)`` tests S(θ), one θ per point (:func:`ftw.membership.in_slice`).
+    """
+
+    locked: int
+    member: object
+
+    def asks(self, pieces, circles, left, right, middles, traced=()) -> np.ndarray:
+        """(P,) bool: the pieces whose two sides the region's own test must decide.
+
+        A piece of a curve traced with the locked joint at θ (a corner curve at each of its
+        locks; a circle all of whose arcs hold the locked joint at a value) bounds the region
+        only where it bounds S(θ) for one of those θ (Wi ⊆ S(θ); a piece inside S(θ) that ran
+        along Wi's boundary would run along another candidate curve, which bounds Wi there).
+        A circle piece is not asked if each slice puts both its probes on one side; a corner
+        piece if its slice holds all four sectors at its middle or none
+        (:func:`~ftw.boundary.corners._on_slice_boundary`).  Circles with an arc on which the
+        locked joint turns, or one ``traced`` (a corner curve lying on a circle), are asked.
+        """
+        count = len(pieces)
+        ask = np.ones(count, dtype=bool)
+        values = [
+            None
+            if any(id(c) in traced for c, *_ in members)
+            else sorted({c.fixed[self.locked] for c, *_ in members})
+            for members in circles.members
+        ]
+        width = max([len(v) for v in values if v is not None and all(map(math.isfinite, v))], default=0)
+        table = np.full((len(values), max(width, 1)), np.nan)
+        for g, v in enumerate(values):
+            if v is not None and all(map(math.isfinite, v)):
+                table[g, : len(v)] = v
+        locks = np.full((count, table.shape[1]), np.nan)
+        rows = np.flatnonzero(pieces.circle)
+        locks[rows] = table[pieces.source[rows]]
+        ask[np.isfinite(locks[:, 0])] = False
+        k, j = np.nonzero(np.isfinite(locks))
+        if len(k):
+            points = np.concatenate([left[k], right[k]])
+            sides = self.member(np.stack([points.real, points.imag], axis=1), np.tile(locks[k, j], 2))
+            differ = sides[: len(k)] != sides[len(k) :]
+            ask[k[differ]] = True
+        # A corner piece: the four sectors at its middle, in the slice of its lock there.
+        rows, coefficients, _ = pieces.corner_table()
+        if len(rows):
+            theta = 0.5 * (pieces.start + pieces.end)[rows]
+            step = np.abs(left - right)[rows] / 2
+            ask[rows] = _on_slice_boundary(self.member, coefficients, theta, middles[rows], step)
+        return ask
+
+
+def _boundary_from_candidates_once(
+    arm: Arm, region: str, candidates, member, corners, circles, slices: _Slices | None = None
+) -> Boundary:
     """Group, split, probe, keep, chain: the pipeline of :mod:`ftw.boundary` once.
 
-    ``circles``: the candidates grouped by circle (:func:`~ftw.boundary.pieces._group`).
+    ``circles``: the candidates grouped by circle (:func:`~ftw.boundary.pieces._group`);
+    ``slices``: the region's slices, which decide most pieces of a Wi for less (:class:`_Slices`).
     """
     corners, circular = _distinct_corners(list(corners), circles)
     if circular:
@@ -68,10 +141,17 @@ def _boundary_from_candidates_once(arm: Arm, region: str, candidates, member, co
     if not pieces:
         return Boundary(region, [], 0.0)
     left, right, middles = _probes(arm, circles, pieces)
-    probes = np.concatenate([left, right])
-    inside = member(np.stack([probes.real, probes.imag], axis=1))
     n = len(pieces)
-    in_left, in_right = inside[:n], inside[n:]
+    ask = (
+        np.ones(n, dtype=bool)
+        if slices is None
+        else slices.asks(pieces, circles, left, right, middles, {id(c) for c in circular})
+    )
+    rows = np.flatnonzero(ask)
+    probes = np.concatenate([left[rows], right[rows]])
+    in_left, in_right = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    inside = member(np.stack([probes.real, probes.imag], axis=1))
+    in_left[rows], in_right[rows] = inside[: len(rows)], inside[len(rows) :]
     starts, ends = _piece_ends(circles, pieces)
     # A boundary piece shorter than the join tolerance is a crossing or touching point computed
     # twice; kept, it would close on itself as a loop of its own.
@@ -150,7 +230,8 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
             slices = chain_slices(arm, box, kinds, locked)
             corners = chain_corner_candidates(arm, box, kinds, locked, slices)
             candidates += chain_flip_candidates(arm, box, kinds, locked, slices)
-        return _boundary_from_candidates(arm, region, candidates, member, corners)
+        locked = None if region in ("W0", "W0max") else int(region[1:]) - 1
+        return _boundary_from_candidates(arm, region, candidates, member, corners, locked=locked)
     if region != "WF":
         box, kinds, member = _region_setup(arm, limits, region)
         candidates = box_candidates(arm, box, kinds)
@@ -160,7 +241,8 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         elif region in ("W2", "W3"):
             corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
             candidates += slice_flip_candidates(arm, box, kinds, int(region[1]) - 1)
-        return _boundary_from_candidates(arm, region, candidates, member, corners)
+        locked = None if region in ("W0", "W0max") else int(region[1:]) - 1
+        return _boundary_from_candidates(arm, region, candidates, member, corners, locked=locked)
     if arm.tolerate > 1:  # WF of K >= 2 locks needs the W_S of K joints, which are not computed
         raise BoundaryError(
             f"exact boundaries of WF for {arm.tolerate} joints locking together are not implemented; "
