@@ -994,3 +994,12 @@ def test_odd_output_names_of_figures_and_files(capsys, tmp_path):
         arm = ftw.preset("planar4r")
         ftw.in_ws(arm, [[0.5, 0.9]], ftw.symmetric_limits(arm, [20] * 4), [1, 1])
     assert info.value.argument == "joints"
+
+
+def test_a_robot_file_given_as_a_preset_name_points_to_robot_file(capsys, tmp_path):
+    # Found by hand: `ftw area --robot five.toml` named only the presets.
+    run = run_inprocess(capsys, "area", "--robot", str(tmp_path / "five.toml"))
+    assert_user_error(run, "--robot", "--robot-file")
+    assert "--robot-file" not in assert_user_error(
+        run_inprocess(capsys, "area", "--robot", "pa11"), "--robot"
+    )

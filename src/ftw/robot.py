@@ -414,6 +414,9 @@ def preset(name: str) -> Arm:
     """
     names = preset_names()
     if name not in names:
-        raise FtwInputError("robot", f"unknown preset {name!r}; choose one of {', '.join(names)}")
+        hint = ""
+        if str(name).endswith(".toml") or "/" in str(name) or "\\" in str(name):
+            hint = " (a robot file is read with --robot-file, or ftw.load_arm in Python)"
+        raise FtwInputError("robot", f"unknown preset {name!r}; choose one of {', '.join(names)}{hint}")
     text = (resources.files("ftw") / "presets" / f"{name}.toml").read_text(encoding="utf-8")
     return _arm_from_mapping(tomllib.loads(text), name)
