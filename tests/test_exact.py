@@ -1,3 +1,4 @@
+import itertools
 import json
 import pathlib
 
@@ -321,8 +322,8 @@ def _pruned_and_whole(design, monkeypatch):
     monkeypatch.setattr(
         regions,
         "_boundary_from_candidates",
-        lambda arm, region, candidates, member, corners=(), prune=True, locked=None: whole(
-            arm, region, candidates, member, corners, prune=False, locked=locked
+        lambda arm, region, candidates, member, corners=(), prune=True, **slices: whole(
+            arm, region, candidates, member, corners, prune=False, **slices
         ),
     )
     return pruned, region_boundary(arm, limits, design["region"]).area
@@ -383,3 +384,106 @@ def test_the_cli_prints_what_resolves_when_a0max_does_not(capsys, tmp_path):
     assert "A0max       unresolved" in run.out and "AF/A0         0.031068" in run.out
     assert run.err.count("\n") == 1 and "W0max: W0max" not in run.err
     assert run.err.startswith("ftw: error: exact areas unresolved for W0max: the boundary does not close")
+
+
+def _skipped_boundary_pieces(arm, limits, region):
+    """Pieces the slice filter leaves out that the region's own test calls boundary (count)."""
+    import ftw.boundary.regions as regions
+    from ftw.boundary.pieces import _distinct_corners, _group, _pieces, _probes
+
+    seen = []
+    once = regions._boundary_from_candidates_once
+
+    def spy(arm, region, candidates, member, corners, circles, slices=None):
+        if slices is not None:
+            kept, circular = _distinct_corners(list(corners), circles)
+            grouped = _group(arm, list(candidates) + circular) if circular else circles
+            pieces = _pieces(grouped, kept)
+            left, right, _ = _probes(arm, grouped, pieces)
+            ask = slices.asks(pieces, grouped, left, right, {id(c) for c in circular})
+            sides = member(np.stack([np.r_[left.real, right.real], np.r_[left.imag, right.imag]], axis=1))
+            seen.append(int((~ask & (sides[: len(pieces)] != sides[len(pieces) :])).sum()))
+        return once(arm, region, candidates, member, corners, circles, slices)
+
+    regions._boundary_from_candidates_once = spy
+    try:
+        area = region_boundary(arm, limits, region).area
+    finally:
+        regions._boundary_from_candidates_once = once
+    return area, seen
+
+
+_SLICE_CASES = [
+    # (links, lower, upper, nominal, artificial lower, artificial upper, region, area of c9a2959)
+    # A notch circle at a lock inside the range bounds W2 while inside every slice (review).
+    (
+        [0.5746784499716535] * 4,
+        [-86.32679214100058, -155.15640922736316, -139.39613651901402, -153.46081104264866],
+        [84.16136374821238, 76.1222084758071, 151.63501075652056, 62.42744684521038],
+        [0.0, 31.770404621277237, -50.0406804549714, -11.952023479538724],
+        [-29.326406169367264, 19.823913778320005, -62.69163916191886, -60.22293764866509],
+        [33.53073255712175, 46.32325299642689, -15.291289196379005, 9.843586986787823],
+        "W2",
+        None,
+    ),
+    # Resolved before the slices were used, not by their first version (review): joint 4 frozen.
+    (
+        [0.3601223857871553, 0.4330012886788428, 0.4416202683101139, 0.32283832792088374],
+        [-62.610805200293726, -128.117972382604, -98.81627253203311, -36.47181975820178],
+        [166.46858586049547, 101.42271536146376, 103.07738120110263, -36.47181975820178],
+        [0.0, 26.574981228033963, 29.65364424579046, -36.47181975820178],
+        [-27.1547680697743, 0.8042008059966079, 16.563749036279482, -36.47181975820178],
+        [16.733548988564, 63.493783095411096, 62.612920916434355, -36.47181975820178],
+        "W3",
+        2.374964580707774,
+    ),
+]
+
+
+@pytest.mark.parametrize("case", _SLICE_CASES, ids=["notch", "frozen-joint"])
+def test_the_slices_leave_out_no_boundary_piece(case):
+    # The slice filter (ftw.boundary.regions._Slices) must never leave out a piece that the
+    # region's own test calls boundary; with notch circles or corner pieces left to it, each of
+    # these lost one (the first then fell back to the slow path, the second did not close).
+    links, lower, upper, nominal, low, high, region, before = case
+    arm = Arm.from_degrees("r", links, lower, upper, nominal)
+    limits = ftw.Limits.from_degrees(arm, low, high)
+    area, seen = _skipped_boundary_pieces(arm, limits, region)
+    assert seen and all(count == 0 for count in seen)
+    if before is not None:
+        assert area == pytest.approx(before, rel=1e-12)
+
+
+def test_polylines_cross_where_every_pair_of_segments_does():
+    # The vectorised crossing search against every pair of segments, with a curve of one point
+    # and one with a NaN point (no box: no crossings, as the pair-by-pair search had it).
+    from ftw.boundary.corners import _all_polyline_crossings, _Polyline
+
+    rng = np.random.default_rng(4)
+    curves = []
+    for k in range(40):
+        s = np.linspace(0, 1, int(rng.integers(2, 60)))
+        z = complex(*rng.normal(size=2)) + rng.uniform(0.2, 1.5) * np.exp(1j * rng.uniform(-4, 4) * s)
+        if k % 9 == 0:
+            z[len(z) // 2] += 2.5  # a long spike
+        curves.append(_Polyline.of(s, z))
+    curves.append(_Polyline.of(np.zeros(1), np.zeros(1, complex)))
+    curves.append(_Polyline.of(np.linspace(0, 1, 5), np.array([0, 1, np.nan, 1j, 2], dtype=complex)))
+    m, n, s_m, s_n = _all_polyline_crossings(curves)
+    want = set()
+    for i, j in itertools.combinations(range(len(curves)), 2):
+        first, second = curves[i], curves[j]
+        if not (np.isfinite(first.z).all() and np.isfinite(second.z).all()):
+            continue
+        for a in range(len(first.z) - 1):
+            p, r = first.z[a], first.z[a + 1] - first.z[a]
+            q, d = second.z[:-1], np.diff(second.z)
+            cross = (np.conj(r) * d).imag
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = (np.conj(q - p) * d).imag / cross
+                v = (np.conj(q - p) * r).imag / cross
+            for b in np.flatnonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)):
+                want.add((i, j, first.t[a] + u[b] * (first.t[a + 1] - first.t[a])))
+    got = set(zip(m.tolist(), n.tolist(), s_m.tolist(), strict=True))
+    assert len(want) > 50 and got == want
+    assert len(s_n) == len(s_m) and (m < n).all()

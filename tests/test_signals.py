@@ -3,6 +3,7 @@
 import os
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
@@ -131,7 +132,13 @@ def test_killed_parent_takes_its_workers_along(tmp_path, start, signum):
     ("signum", "code", "word"), [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")]
 )
 def test_a_signal_while_ftw_is_still_importing_is_one_line(signum, code, word):
-    # the first tenths of a second go to importing numpy, matplotlib and ftw itself
+    # The first tenths of a second go to importing numpy, matplotlib and ftw itself.  Before
+    # that the interpreter imports its own site module, where a signal is Python's fatal error
+    # and no program can answer it (seen: 5 runs in 15 on a quiet machine with a fixed 0.05 s):
+    # the signal goes after the time a bare interpreter takes to start, measured here.
+    start = time.monotonic()
+    subprocess.run([sys.executable, "-c", "pass"], env=ftw_env(), check=True)
+    bare = time.monotonic() - start
     proc = subprocess.Popen(
         [*FTW, "area", "--dtheta", "24.4", "45.1", "40.9"],
         stdout=subprocess.PIPE,
@@ -141,7 +148,7 @@ def test_a_signal_while_ftw_is_still_importing_is_one_line(signum, code, word):
         preexec_fn=as_from_a_terminal,
     )
     try:
-        time.sleep(0.05)
+        time.sleep(max(0.05, 2 * bare))
         proc.send_signal(signum)
         out, err = proc.communicate(timeout=30)
     finally:

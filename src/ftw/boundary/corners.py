@@ -1001,7 +1001,11 @@ def _all_polyline_crossings(polylines):
     begin = np.arange(owner.size) + owner  # index in z of each segment's start
     low = np.concatenate([p.low for p in polylines])
     high = np.concatenate([p.high for p in polylines])
-    a, b = _segment_pairs(low, high)
+    # A curve with a point that is not finite has no box, and no crossings (as pair by pair).
+    usable = np.flatnonzero(np.repeat([np.isfinite(p.z).all() for p in polylines], counts))
+    if not len(usable):
+        return empty
+    a, b = (usable[k] for k in _segment_pairs(low[usable], high[usable]))
     a, b = a[owner[a] != owner[b]], b[owner[a] != owner[b]]
     swap = owner[a] > owner[b]
     a, b = np.where(swap, b, a), np.where(swap, a, b)

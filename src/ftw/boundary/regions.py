@@ -17,7 +17,6 @@ from ftw.boundary.candidates import (
 )
 from ftw.boundary.corners import (
     _active_corners,
-    _on_slice_boundary,
     chain_corner_candidates,
     chain_flip_candidates,
     chain_slices,
@@ -32,97 +31,103 @@ REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")  # of a 3R arm; W1 ... Wn for 
 
 
 def _boundary_from_candidates(
-    arm: Arm, region: str, candidates, member, corners=(), *, prune=True, locked: int | None = None
+    arm: Arm,
+    region: str,
+    candidates,
+    member,
+    corners=(),
+    *,
+    prune=True,
+    locked: int | None = None,
+    lock_range=None,
+    exempt=(),
 ) -> Boundary:
     """The region's boundary from its candidate arcs and corner curves, given its membership test.
 
     Corner curves are first cut down to where sampling says they may be boundary
     (:func:`~ftw.boundary.corners._active_corners`); if the loops then fail to close, every
-    corner curve is used whole.  ``locked``: the 0-based joint of a Wi, whose slices then decide
-    most pieces before the region's own test (:class:`_Slices`); if the loops still fail to
-    close, every piece is probed with the region's own test.
+    corner curve is used whole.  ``locked``: the 0-based joint of a Wi and ``lock_range`` its
+    artificial range: its slices then decide most pieces first (:class:`_Slices`; ``exempt``:
+    candidates always given the region's own test).  If that does not close, the region is done
+    again without them, exactly as before they were used.
     """
     circles = _group(arm, candidates)
-    slices = None if locked is None else _Slices(locked, lambda p, theta: in_slice(arm, p, locked, theta))
-    if corners and prune:
-        joint = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
-        held = {c.fixed[joint] for c in candidates if c.varying != joint and math.isfinite(c.fixed[joint])}
+    if locked is not None:
+        slices = _Slices(locked, tuple(lock_range), lambda p, theta: in_slice(arm, p, locked, theta), exempt)
         try:
-            # 21 samples a curve for n >= 4 (half the probes of 41, same areas on 48 random 4R
-            # regions to 5e-15 m²: the pieces without a sample inside are probed anyway)
-            samples = 41 if arm.n == 3 else 21
-            active = _active_corners(
-                arm,
-                list(corners),
-                member,
-                (circles.centre, circles.radius),
-                held,
-                samples=samples,
-                on_slice=None if slices is None else slices.member,
-            )
+            active = corners
+            if corners and prune:
+                active = _pruned(arm, candidates, member, corners, circles, slices.member)
             return _boundary_from_candidates_once(arm, region, candidates, member, active, circles, slices)
         except BoundaryError:
             pass
-    try:
-        return _boundary_from_candidates_once(arm, region, candidates, member, corners, circles, slices)
-    except BoundaryError:
-        if slices is None:
-            raise
-    # Whole corners and every piece probed with the region's own test: the last resort.
+    if corners and prune:
+        try:
+            active = _pruned(arm, candidates, member, corners, circles)
+            return _boundary_from_candidates_once(arm, region, candidates, member, active, circles)
+        except BoundaryError:
+            pass
     return _boundary_from_candidates_once(arm, region, candidates, member, corners, circles)
+
+
+def _pruned(arm: Arm, candidates, member, corners, circles, on_slice=None):
+    """The corner curves cut down to where they may be boundary (:func:`_active_corners`)."""
+    joint = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
+    held = {c.fixed[joint] for c in candidates if c.varying != joint and math.isfinite(c.fixed[joint])}
+    # 21 samples a curve for n >= 4 (half the probes of 41, same areas on 48 random 4R
+    # regions to 5e-15 m²: the pieces without a sample inside are probed anyway)
+    samples = 41 if arm.n == 3 else 21
+    centres = (circles.centre, circles.radius)
+    return _active_corners(arm, list(corners), member, centres, held, samples=samples, on_slice=on_slice)
 
 
 @dataclasses.dataclass(frozen=True)
 class _Slices:
     """The slices S(θ) of a region of one locked joint (Wi is the intersection of its slices).
 
-    ``member(points, theta)`` tests S(θ), one θ per point (:func:`ftw.membership.in_slice`).
+    ``member(points, theta)`` tests S(θ), one θ per point (:func:`ftw.membership.in_slice`);
+    ``lock_range`` is the locked joint's artificial range; ``exempt`` holds the candidates (by
+    ``id``) whose circles always get the region's own test.
     """
 
     locked: int
+    lock_range: tuple
     member: object
+    exempt: object = ()
 
-    def asks(self, pieces, circles, left, right, middles, traced=()) -> np.ndarray:
+    def asks(self, pieces, circles, left, right, traced=()) -> np.ndarray:
         """(P,) bool: the pieces whose two sides the region's own test must decide.
 
-        A piece of a curve traced with the locked joint at θ (a corner curve at each of its
-        locks; a circle all of whose arcs hold the locked joint at a value) bounds the region
-        only where it bounds S(θ) for one of those θ (Wi ⊆ S(θ); a piece inside S(θ) that ran
-        along Wi's boundary would run along another candidate curve, which bounds Wi there).
-        A circle piece is not asked if each slice puts both its probes on one side; a corner
-        piece if its slice holds all four sectors at its middle or none
-        (:func:`~ftw.boundary.corners._on_slice_boundary`).  Circles with an arc on which the
-        locked joint turns, or one ``traced`` (a corner curve lying on a circle), are asked.
+        A circle all of whose arcs hold the locked joint at an end of its range θ bounds Wi only
+        where it bounds S(θ) for one of those ends (Wi ⊆ S(θ); a piece inside S(θ) that ran
+        along Wi's boundary would run along another candidate curve, which bounds Wi there):
+        such a piece is not asked if each of those slices puts both its probes on one side.
+        Every other piece is asked: corner pieces, circles with an arc on which the locked joint
+        turns, notch circles at a lock inside the range (a gap in the feasible locks opens beside
+        them at locks near theirs, while they lie inside every slice: an independent review found
+        one on a 4R arm), and circles with an ``exempt`` or ``traced`` arc (a corner curve lying
+        on a circle).
         """
         count = len(pieces)
-        ask = np.ones(count, dtype=bool)
-        values = [
-            None
-            if any(id(c) in traced for c, *_ in members)
-            else sorted({c.fixed[self.locked] for c, *_ in members})
-            for members in circles.members
-        ]
-        width = max([len(v) for v in values if v is not None and all(map(math.isfinite, v))], default=0)
-        table = np.full((len(values), max(width, 1)), np.nan)
+        ends = set(self.lock_range)
+        values = []
+        for members in circles.members:
+            held = {c.fixed[self.locked] for c, *_ in members}
+            always = any(id(c) in traced or id(c) in self.exempt for c, *_ in members)
+            values.append(None if always or not held <= ends else sorted(held))
+        table = np.full((len(values), 2), np.nan)
         for g, v in enumerate(values):
-            if v is not None and all(map(math.isfinite, v)):
+            if v is not None:
                 table[g, : len(v)] = v
-        locks = np.full((count, table.shape[1]), np.nan)
+        locks = np.full((count, 2), np.nan)
         rows = np.flatnonzero(pieces.circle)
         locks[rows] = table[pieces.source[rows]]
-        ask[np.isfinite(locks[:, 0])] = False
+        ask = ~np.isfinite(locks[:, 0])
         k, j = np.nonzero(np.isfinite(locks))
         if len(k):
             points = np.concatenate([left[k], right[k]])
             sides = self.member(np.stack([points.real, points.imag], axis=1), np.tile(locks[k, j], 2))
-            differ = sides[: len(k)] != sides[len(k) :]
-            ask[k[differ]] = True
-        # A corner piece: the four sectors at its middle, in the slice of its lock there.
-        rows, coefficients, _ = pieces.corner_table()
-        if len(rows):
-            theta = 0.5 * (pieces.start + pieces.end)[rows]
-            step = np.abs(left - right)[rows] / 2
-            ask[rows] = _on_slice_boundary(self.member, coefficients, theta, middles[rows], step)
+            ask[k[sides[: len(k)] != sides[len(k) :]]] = True
         return ask
 
 
@@ -145,7 +150,7 @@ def _boundary_from_candidates_once(
     ask = (
         np.ones(n, dtype=bool)
         if slices is None
-        else slices.asks(pieces, circles, left, right, middles, {id(c) for c in circular})
+        else slices.asks(pieces, circles, left, right, {id(c) for c in circular})
     )
     rows = np.flatnonzero(ask)
     probes = np.concatenate([left[rows], right[rows]])
@@ -221,28 +226,37 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
                 "ftw area --method grid gives its area"
             )
         raise FtwInputError("region", f"{region!r} is not one of {', '.join(names)}")
-    if arm.n != 3 and region != "WF":
+    if region in ("W0", "W0max"):
         box, kinds, member = _region_setup(arm, limits, region)
-        candidates = chain_box_candidates(arm, box, kinds)
-        corners = []
-        if region not in ("W0", "W0max"):
-            locked = int(region[1:]) - 1
-            slices = chain_slices(arm, box, kinds, locked)
-            corners = chain_corner_candidates(arm, box, kinds, locked, slices)
-            candidates += chain_flip_candidates(arm, box, kinds, locked, slices)
-        locked = None if region in ("W0", "W0max") else int(region[1:]) - 1
-        return _boundary_from_candidates(arm, region, candidates, member, corners, locked=locked)
+        found = chain_box_candidates if arm.n != 3 else box_candidates
+        return _boundary_from_candidates(arm, region, found(arm, box, kinds), member)
     if region != "WF":
         box, kinds, member = _region_setup(arm, limits, region)
-        candidates = box_candidates(arm, box, kinds)
-        corners = []
-        if region == "W1":
-            candidates += slice_corner_candidates(arm, box, kinds)
-        elif region in ("W2", "W3"):
-            corners = corner_candidates(arm, box, kinds, int(region[1]) - 1)
-            candidates += slice_flip_candidates(arm, box, kinds, int(region[1]) - 1)
-        locked = None if region in ("W0", "W0max") else int(region[1:]) - 1
-        return _boundary_from_candidates(arm, region, candidates, member, corners, locked=locked)
+        locked = int(region[1:]) - 1
+        corners, extra = [], []  # extra: notch and slice-corner circles, always probed in full
+        if arm.n != 3:
+            candidates = chain_box_candidates(arm, box, kinds)
+            slices = chain_slices(arm, box, kinds, locked)
+            corners = chain_corner_candidates(arm, box, kinds, locked, slices)
+            extra = chain_flip_candidates(arm, box, kinds, locked, slices)
+        else:
+            candidates = box_candidates(arm, box, kinds)
+            if region == "W1":
+                extra = slice_corner_candidates(arm, box, kinds)
+            else:
+                corners = corner_candidates(arm, box, kinds, locked)
+                extra = slice_flip_candidates(arm, box, kinds, locked)
+        return _boundary_from_candidates(
+            arm,
+            region,
+            candidates + extra,
+            member,
+            corners,
+            # For 3R arms the closed-form Wi test is as cheap as a slice test: no slices.
+            locked=locked if arm.n > 3 else None,
+            lock_range=limits[locked],
+            exempt={id(c) for c in extra},
+        )
     if arm.tolerate > 1:  # WF of K >= 2 locks needs the W_S of K joints, which are not computed
         raise BoundaryError(
             f"exact boundaries of WF for {arm.tolerate} joints locking together are not implemented; "
