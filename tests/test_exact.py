@@ -454,6 +454,23 @@ def test_the_slices_leave_out_no_boundary_piece(case):
         assert area == pytest.approx(before, rel=1e-12)
 
 
+def test_the_range_end_rule_alone_keeps_the_notch_circle(monkeypatch):
+    # The notch case above is guarded twice (notch circles are exempt, and only circles held at
+    # an end of the lock range are decided by slices): the second rule alone must hold too.
+    import ftw.boundary.regions as regions
+
+    links, lower, upper, nominal, low, high, region, _ = _SLICE_CASES[0]
+    arm = Arm.from_degrees("r", links, lower, upper, nominal)
+    whole = regions._boundary_from_candidates
+
+    def without_exemptions(*args, **kwargs):
+        return whole(*args, **{**kwargs, "exempt": ()})
+
+    monkeypatch.setattr(regions, "_boundary_from_candidates", without_exemptions)
+    _, seen = _skipped_boundary_pieces(arm, ftw.Limits.from_degrees(arm, low, high), region)
+    assert seen and all(count == 0 for count in seen)
+
+
 def test_polylines_cross_where_every_pair_of_segments_does():
     # The vectorised crossing search against every pair of segments, with a curve of one point
     # and one with a NaN point (no box: no crossings, as the pair-by-pair search had it).
@@ -470,7 +487,7 @@ def test_polylines_cross_where_every_pair_of_segments_does():
     curves.append(_Polyline.of(np.zeros(1), np.zeros(1, complex)))
     curves.append(_Polyline.of(np.linspace(0, 1, 5), np.array([0, 1, np.nan, 1j, 2], dtype=complex)))
     m, n, s_m, s_n = _all_polyline_crossings(curves)
-    want = set()
+    want = []  # in the promised order: by pair of curves, then by segment of each
     for i, j in itertools.combinations(range(len(curves)), 2):
         first, second = curves[i], curves[j]
         if not (np.isfinite(first.z).all() and np.isfinite(second.z).all()):
@@ -483,7 +500,7 @@ def test_polylines_cross_where_every_pair_of_segments_does():
                 u = (np.conj(q - p) * d).imag / cross
                 v = (np.conj(q - p) * r).imag / cross
             for b in np.flatnonzero((np.abs(cross) > 1e-300) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)):
-                want.add((i, j, first.t[a] + u[b] * (first.t[a + 1] - first.t[a])))
-    got = set(zip(m.tolist(), n.tolist(), s_m.tolist(), strict=True))
+                at_first = first.t[a] + u[b] * (first.t[a + 1] - first.t[a])
+                want.append((i, j, at_first, second.t[b] + v[b] * (second.t[b + 1] - second.t[b])))
+    got = list(zip(m.tolist(), n.tolist(), s_m.tolist(), s_n.tolist(), strict=True))
     assert len(want) > 50 and got == want
-    assert len(s_n) == len(s_m) and (m < n).all()
