@@ -49,6 +49,7 @@ __all__ = [
     "feasible_intervals",
     "in_w0",
     "in_wi",
+    "in_slice",
     "in_ws",
     "ws_lattice_counts",
     "region_name",
