@@ -474,7 +474,9 @@ def test_the_range_end_rule_alone_keeps_the_notch_circle(monkeypatch):
 def test_polylines_cross_where_every_pair_of_segments_does():
     # The vectorised crossing search against every pair of segments, with a curve of one point
     # and one with a NaN point (no box: no crossings, as the pair-by-pair search had it).
-    from ftw.boundary.corners import _all_polyline_crossings, _Polyline
+    from types import SimpleNamespace as Curve
+
+    from ftw.boundary.corners import _all_polyline_crossings
 
     rng = np.random.default_rng(4)
     curves = []
@@ -483,10 +485,11 @@ def test_polylines_cross_where_every_pair_of_segments_does():
         z = complex(*rng.normal(size=2)) + rng.uniform(0.2, 1.5) * np.exp(1j * rng.uniform(-4, 4) * s)
         if k % 9 == 0:
             z[len(z) // 2] += 2.5  # a long spike
-        curves.append(_Polyline.of(s, z))
-    curves.append(_Polyline.of(np.zeros(1), np.zeros(1, complex)))
-    curves.append(_Polyline.of(np.linspace(0, 1, 5), np.array([0, 1, np.nan, 1j, 2], dtype=complex)))
-    m, n, s_m, s_n = _all_polyline_crossings(curves)
+        curves.append(Curve(t=s, z=z))
+    curves.append(Curve(t=np.zeros(1), z=np.zeros(1, complex)))
+    curves.append(Curve(t=np.linspace(0, 1, 5), z=np.array([0, 1, np.nan, 1j, 2], dtype=complex)))
+    joined = [np.concatenate([getattr(c, key) for c in curves]) for key in ("t", "z")]
+    m, n, s_m, s_n = _all_polyline_crossings(*joined, [len(c.z) for c in curves])
     want = []  # in the promised order: by pair of curves, then by segment of each
     for i, j in itertools.combinations(range(len(curves)), 2):
         first, second = curves[i], curves[j]

@@ -802,8 +802,7 @@ def _corner_cuts(coefficients, sign, lower, upper, circles, held, step: float = 
         k, v = np.nonzero((held[None, :] > lower[:, None]) & (held[None, :] < upper[:, None]))
         rows.append(k)
         values.append(held[v])
-    bounds = np.cumsum(counts)[:-1]
-    found = _polyline_cuts(np.split(t, bounds), np.split(z, bounds))
+    found = _polyline_cuts(t, z, counts)
     rows.append(found[0])
     values.append(found[1])
     if meet:
@@ -975,34 +974,35 @@ def _circle_cuts(owner, t, z, centres, radii):
     return np.concatenate(rows), np.concatenate(values)
 
 
-def _polyline_cuts(params, lines):
-    """Where polylines (one per curve: parameters and points) cross one another: (rows, parameters)."""
-    polylines = [_Polyline.of(t, z) for t, z in zip(params, lines, strict=True)]
-    m, n, s_m, s_n = _all_polyline_crossings(polylines)
+def _polyline_cuts(t, z, counts):
+    """Where sampled curves (as :func:`_all_polyline_crossings` takes them) cross: (rows, parameters)."""
+    m, n, s_m, s_n = _all_polyline_crossings(t, z, counts)
     return np.concatenate([m, n]), np.concatenate([s_m, s_n])
 
 
-def _all_polyline_crossings(polylines):
-    """Every crossing of two of the polylines: arrays (m, n, s_m, s_n), m < n.
+def _all_polyline_crossings(t, z, counts):
+    """Every crossing of two sampled curves as polylines: arrays (m, n, s_m, s_n), m < n.
 
-    Only segments whose boxes meet are tested, found at once for every pair of curves by hashing
-    the segments into square cells about as large as most segments (with the hundreds of corner
-    curves of a 4- or 5-joint arm, a loop over pairs of curves cost seconds).  Ordered by curve
-    pair, then by segment, as one pair of polylines at a time would give them.
+    ``t``, ``z``: the parameters and points of every curve one after the other, ``counts`` of
+    them a curve (as :func:`_sample_curves` gives them).  Only segments whose boxes meet are
+    tested, found at once for every pair of curves by hashing the segments into square cells
+    about as large as most segments (with the hundreds of corner curves of a 4- or 5-joint arm, a
+    loop over pairs of curves cost seconds).  Ordered by curve pair, then by segment.
     """
     empty = np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0)
-    if len(polylines) < 2:
+    counts = np.asarray(counts, dtype=int)
+    if len(counts) < 2:
         return empty
-    counts = np.array([len(p.z) - 1 for p in polylines])
-    owner = np.repeat(np.arange(len(polylines)), counts)
-    local = np.arange(owner.size) - (np.cumsum(counts) - counts)[owner]
-    t = np.concatenate([p.t for p in polylines])
-    z = np.concatenate([p.z for p in polylines])
-    begin = np.arange(owner.size) + owner  # index in z of each segment's start
-    low = np.concatenate([p.low for p in polylines])
-    high = np.concatenate([p.high for p in polylines])
+    segments = np.maximum(counts - 1, 0)
+    owner = np.repeat(np.arange(len(counts)), segments)
+    local = np.arange(owner.size) - (np.cumsum(segments) - segments)[owner]
+    begin = local + (np.cumsum(counts) - counts)[owner]  # index in z of each segment's start
+    start, end = z[begin], z[begin + 1]
+    low = np.minimum(start.real, end.real) + 1j * np.minimum(start.imag, end.imag)
+    high = np.maximum(start.real, end.real) + 1j * np.maximum(start.imag, end.imag)
     # A curve with a point that is not finite has no box, and no crossings (as pair by pair).
-    usable = np.flatnonzero(np.repeat([np.isfinite(p.z).all() for p in polylines], counts))
+    bad = np.bincount(np.repeat(np.arange(len(counts)), counts), ~np.isfinite(z), minlength=len(counts))
+    usable = np.flatnonzero(np.repeat(bad == 0, segments))
     if not len(usable):
         return empty
     a, b = (usable[k] for k in _segment_pairs(low[usable], high[usable]))
@@ -1066,20 +1066,3 @@ def _segment_pairs(low, high, spread: int = 8):
     )
     a, b = a[meet], b[meet]
     return np.minimum(a, b), np.maximum(a, b)
-
-
-@dataclasses.dataclass(frozen=True)
-class _Polyline:
-    """A sampled curve: parameters, points, and the boxes of its segments."""
-
-    t: np.ndarray
-    z: np.ndarray
-    low: np.ndarray  # (S - 1,) complex: each segment's lower-left corner
-    high: np.ndarray
-
-    @classmethod
-    def of(cls, t, z) -> _Polyline:
-        start, end = z[:-1], z[1:]
-        low = np.minimum(start.real, end.real) + 1j * np.minimum(start.imag, end.imag)
-        high = np.maximum(start.real, end.real) + 1j * np.maximum(start.imag, end.imag)
-        return cls(t, z, low, high)

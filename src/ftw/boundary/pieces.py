@@ -21,7 +21,6 @@ from ftw.boundary.corners import (
     _corner_velocity,
     _meeting_cuts,
     _newton_roots,
-    _Polyline,
     _roots,
     _sample_curves,
 )
@@ -175,9 +174,7 @@ def _corner_crossings(corners, circles: _Circles, circle_cuts):
             roots = _newton_roots(_gap_to_circles(coefficients, sign, rows, group, circles), t[k], t[k + 1])
             add(rows, roots, _corner_geometry(coefficients[rows], sign[rows], roots)[0], group)
         add(*_touching(coefficients, sign, owner, t, g, circles))
-    bounds = np.cumsum(counts)[:-1]
-    polylines = [_Polyline.of(*p) for p in zip(np.split(t, bounds), np.split(z, bounds), strict=True)]
-    for m, n, s_m, s_n in zip(*_all_polyline_crossings(polylines), strict=True):
+    for m, n, s_m, s_n in zip(*_all_polyline_crossings(t, z, counts), strict=True):
         s_m, s_n = _refine_crossing(corners[m], corners[n], float(s_m), float(s_n))
         cuts[m].append(s_m)
         cuts[n].append(s_n)
