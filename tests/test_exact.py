@@ -507,3 +507,43 @@ def test_polylines_cross_where_every_pair_of_segments_does():
                 want.append((i, j, at_first, second.t[b] + v[b] * (second.t[b + 1] - second.t[b])))
     got = list(zip(m.tolist(), n.tolist(), s_m.tolist(), s_n.tolist(), strict=True))
     assert len(want) > 50 and got == want
+
+
+# The notch arm with joint 2's range starting where the corner curve's two circles touch
+# (θ0, the corner curve's end): the curve's points move like √(a̲2 - θ0) there.
+_TOUCH = 28.7540215635272
+
+
+def _notch_w2(offset):
+    links, lower, upper, nominal, low, high, region, _ = _SLICE_CASES[0]
+    arm = Arm.from_degrees("r", links, lower, upper, nominal)
+    low = list(low)
+    low[1] = _TOUCH + offset
+    return region_boundary(arm, ftw.Limits.from_degrees(arm, low, high), region)
+
+
+def test_a_range_end_just_past_a_tangency_moves_the_area_smoothly():
+    # W2 can only grow as its lock range shrinks, and near θ0 the area is smooth in a̲2 (the
+    # √ terms cancel in the area).  A corner piece starting 1e-6° past the tangency had its
+    # quadrature nodes straddle the √ behaviour: the area fell by 2.8e-6 m² instead of rising.
+    offsets = [0.0, 1e-9, 1e-6, 1e-4, 1e-3]
+    area = np.array([_notch_w2(offset).area for offset in offsets])
+    assert np.all(np.diff(area) >= -1e-12), area
+    slope = (area[-1] - area[-2]) / (offsets[-1] - offsets[-2])  # m² per degree, ~0.025
+    for offset, value in zip(offsets[1:-1], area[1:-1], strict=True):
+        assert value - area[0] == pytest.approx(slope * offset, rel=0.05, abs=1e-10)
+
+
+def test_a_corner_term_near_a_tangency_matches_its_polygon():
+    # One corner curve, from just past the tangency to its far end, against the Green's term of
+    # a polygon through 400,000 of its points, graded towards both ends.
+    from ftw.boundary.corners import _corner_points
+
+    for offset in (1e-9, 1e-6, 1e-4):
+        corner = next(arc for arc in _notch_w2(offset).arcs if arc.kind == "corner")
+        v = np.linspace(0.0, 1.0, 400_001)
+        w = 3 * v**2 - 2 * v**3
+        w = w * w * (3 - 2 * w)
+        z = _corner_points(corner.source, corner.start + (corner.end - corner.start) * w)
+        polygon = 0.5 * np.sum(z[:-1].real * z[1:].imag - z[1:].real * z[:-1].imag)
+        assert corner.area == pytest.approx(polygon, abs=1e-11)

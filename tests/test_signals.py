@@ -155,3 +155,26 @@ def test_a_signal_while_ftw_is_still_importing_is_one_line(signum, code, word):
         kill_group(proc.pid)
     assert proc.returncode == code, err
     assert err.decode().strip() == f"ftw: {word}" and b"Traceback" not in err
+
+
+def _sleep(seconds):
+    time.sleep(seconds)
+    return seconds
+
+
+def test_a_terminated_pool_leaves_no_pipe_for_the_exit_hook():
+    # Python 3.11's exit hook writes to each pool's wake-up pipe without the pool's lock; if the
+    # pool's manager thread is still closing that pipe, the user sees "OSError: Bad file
+    # descriptor" and a traceback after "ftw: interrupted" (seen once in CI).  terminate() must
+    # leave the thread finished and its pipe closed, so that the hook writes nothing.
+    from ftw._pool import terminate, worker_pool
+
+    with pytest.raises(KeyboardInterrupt), worker_pool(2) as pool:
+        futures = [pool.submit(_sleep, 5) for _ in range(4)]
+        time.sleep(0.3)
+        manager, wakeup = pool._executor_manager_thread, pool._executor_manager_thread_wakeup
+        raise KeyboardInterrupt
+    assert not manager.is_alive()
+    assert wakeup._closed
+    assert all(f.done() for f in futures)
+    terminate(pool)  # a second call is harmless

@@ -69,6 +69,7 @@ def worker_pool(workers: int):
 def terminate(pool) -> None:
     """Cancel queued work and kill the workers now (they hold no state worth keeping)."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets it
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         with contextlib.suppress(Exception):
@@ -76,3 +77,10 @@ def terminate(pool) -> None:
     for process in processes:
         with contextlib.suppress(Exception):
             process.join(timeout=1)
+    # The pool's manager thread now sees its workers gone and closes its wake-up pipe.  Wait
+    # for it: Python 3.11's exit hook writes to that pipe without the pool's lock, and if the
+    # thread closes it meanwhile the user gets "OSError: Bad file descriptor" and a traceback
+    # after the one-line message (fixed in CPython by gh-125451, not in 3.11).
+    if manager is not None:
+        with contextlib.suppress(Exception):
+            manager.join(timeout=2)

@@ -128,13 +128,8 @@ def _corner_geometry(coefficients, sign, theta):
     return point, h2
 
 
-def _corner_velocity(coefficients, sign, theta):
-    """Points of corner curves and their derivatives dx/dθ, in closed form (arguments as above).
-
-    Differentiating :func:`_corner_geometry` term by term (dw/dθ = i w) keeps the quadrature
-    of :func:`_corner_area_terms` at rounding error; a finite difference of step 1e-6 would
-    leave 1e-10 of noise in the derivative.
-    """
+def _crossing(coefficients, theta):
+    """The crossing's parts at locked angles ``theta`` and their θ-derivatives (see below)."""
     w = np.exp(1j * np.asarray(theta, dtype=float))
     dw = 1j * w
     a1, b1, c1, d1, e1, a2, b2, c2, d2, e2 = _columns(coefficients)
@@ -149,12 +144,25 @@ def _corner_velocity(coefficients, sign, theta):
     with np.errstate(divide="ignore", invalid="ignore"):
         along = (ra2 - rb2 + dd) / (2 * dd)
         dalong = (dra2 - drb2 + ddd) / (2 * dd) - along * ddd / dd
-        gamma = np.maximum(ra2 / dd - along * along, 0.0)
+        gamma = ra2 / dd - along * along
         dgamma = dra2 / dd - ra2 * ddd / dd**2 - 2 * along * dalong
-        beta = np.sqrt(gamma)
+    return b1 * dw, centre_a, delta, ddelta, along, dalong, gamma, dgamma
+
+
+def _corner_velocity(coefficients, sign, theta):
+    """Points of corner curves and their derivatives dx/dθ, in closed form (arguments as above).
+
+    Differentiating :func:`_corner_geometry` term by term (dw/dθ = i w) keeps the quadrature
+    of :func:`_corner_area_terms` at rounding error; a finite difference of step 1e-6 would
+    leave 1e-10 of noise in the derivative.  γ = h²/|Δ|² is the squared half-chord over the
+    squared distance of the centres; the curve ends where it reaches 0 (the circles touch).
+    """
+    dcentre, centre_a, delta, ddelta, along, dalong, gamma, dgamma = _crossing(coefficients, theta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        beta = np.sqrt(np.maximum(gamma, 0.0))
         dbeta = np.where(beta > 0, dgamma / (2 * beta), 0.0)
         point = centre_a + delta * (along + 1j * sign * beta)
-        velocity = b1 * dw + ddelta * (along + 1j * sign * beta) + delta * (dalong + 1j * sign * dbeta)
+        velocity = dcentre + ddelta * (along + 1j * sign * beta) + delta * (dalong + 1j * sign * dbeta)
     return point, velocity
 
 
@@ -607,24 +615,91 @@ def _roots(function, a, b, *, iterations: int = 60):
 
 
 _GAUSS = np.polynomial.legendre.leggauss(48)
+_TOUCH_ITERATIONS = 8
+
+
+def _touching(coefficients, end, toward):
+    """The angles beyond ``end`` (on the side away from ``toward``) where the two circles touch.
+
+    Newton's method on γ(θ) from ``end``, for the rows whose first step lands within the span
+    |toward - end| beyond it (a root farther away, or missed where γ bends, leaves the cosine
+    rule accurate); NaN where it finds no simple root within one span.
+    """
+    *_, gamma, dgamma = _crossing(coefficients, end)
+    span = np.abs(toward - end)
+    outward = np.sign(end - toward)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        first = -(gamma / dgamma) * outward  # the first step, measured away from the curve
+    rows = np.nonzero((first >= -1e-12 * np.maximum(span, 1.0)) & (first <= span))[0]
+    out = np.full(np.shape(end), np.nan)
+    if not len(rows):
+        return out
+    coefficients = np.broadcast_to(coefficients, (*np.shape(end), np.shape(coefficients)[-1]))[rows]
+    end, span, outward = end[rows], span[rows], outward[rows]
+    root = end + first[rows] * outward
+    for _ in range(_TOUCH_ITERATIONS):
+        *_, gamma, dgamma = _crossing(coefficients, root)
+        with np.errstate(invalid="ignore"):
+            # A simple root: γ at rounding within a Newton step (γ is a difference of O(1) terms).
+            simple = np.abs(gamma) <= np.abs(dgamma) * (1e-12 * span + 1e-15)
+        if np.all(simple | ~np.isfinite(root)):
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):
+            root = root - np.where(simple, 0.0, np.where(dgamma != 0, gamma / dgamma, np.nan))
+    beyond = (root - end) * outward
+    with np.errstate(invalid="ignore"):
+        ok = simple & (beyond >= -1e-12 * np.maximum(span, 1.0)) & (beyond <= span)
+    out[rows] = np.where(ok, root, np.nan)
+    return out
+
+
+def _corner_rule(coefficients, start, end):
+    """Quadrature nodes θ (R, 96) and weights (dθ included) for corner curves from ``start`` to ``end``.
+
+    Where the two crossing circles touch at an end of the curve, x grows like the square root of
+    the distance to that angle, and so does it within a few nodes' width beyond the end: a
+    corner piece that starts at a crossing or a range end just past a tangency.  Each half of
+    the interval is therefore integrated in s with θ = r ∓ s², r the angle where the circles
+    touch beyond its end (:func:`_touching`), which makes the integrand smooth; a half with no
+    such angle within half a span gets the cosine rule θ - end ∝ 1 - cos u, as a curve ending
+    exactly at a tangency needs.  96 nodes in all.
+    """
+    nodes, weights = _GAUSS
+    start, end = np.asarray(start, dtype=float)[:, None], np.asarray(end, dtype=float)[:, None]
+    coefficients = np.asarray(coefficients)[:, None, :]
+    middle = 0.5 * (start + end)
+    near, far = np.concatenate([start, end]), np.concatenate([middle, middle])  # the two halves
+    root = _touching(np.concatenate([coefficients, coefficients]), near, far)
+    found = np.isfinite(root)
+    side = np.sign(near - far)  # θ = r - side·s², s from √distance (at near) to √(distance + L/2)
+    distance = np.where(found, np.maximum((root - near) * side, 0.0), 0.0)
+    s0, s1 = np.sqrt(distance), np.sqrt(distance + np.abs(near - far))
+    s = 0.5 * (s0 + s1) + 0.5 * (s1 - s0) * nodes
+    substituted = near + side * (distance - s * s)
+    # No such angle: the old rule's half, θ - near growing like the square of the node.
+    u = 0.25 * np.pi * (nodes + 1)
+    clustered = near + (far - near) * (1 - np.cos(u))
+    theta = np.where(found, substituted, clustered)
+    weight = np.where(found, (s1 - s0) * s, 0.25 * np.pi * np.abs(far - near) * np.sin(u))
+    weight = np.concatenate([np.sign(end - start)] * 2) * weight * weights
+    count = len(start)
+    return np.concatenate([theta[:count], theta[count:]], axis=1), np.concatenate(
+        [weight[:count], weight[count:]], axis=1
+    )
 
 
 def _corner_area_terms(coefficients, sign, start, end) -> np.ndarray:
     """½∫(x dy - y dx) along corner curves (rows of ``coefficients``) from ``start`` to ``end``.
 
-    Not circles, so no closed form: Gauss-Legendre quadrature (48 nodes) in u with
-    θ = start + (end - start)(1 - cos u)/2, which removes the square-root behaviour at the
-    ends where the two crossing arcs become tangent.  Converges to rounding error.
+    Not circles, so no closed form: quadrature (:func:`_corner_rule`) that follows the
+    square-root behaviour where the two crossing arcs touch at or just beyond an end.
+    Converges to rounding error.
     """
-    nodes, weights = _GAUSS
-    u = 0.5 * np.pi * (nodes + 1)
-    start, end = np.asarray(start, dtype=float)[:, None], np.asarray(end, dtype=float)[:, None]
+    theta, weight = _corner_rule(coefficients, start, end)
     coefficients, sign = np.asarray(coefficients)[:, None, :], np.asarray(sign, dtype=float)[:, None]
-    theta = start + (end - start) * 0.5 * (1 - np.cos(u))
     x, velocity = _corner_velocity(coefficients, sign, theta)
-    derivative = velocity * (end - start) * 0.5 * np.sin(u)  # dx/du
-    integrand = 0.5 * (np.conj(x) * derivative).imag
-    return 0.5 * np.pi * integrand @ weights
+    integrand = 0.5 * (np.conj(x) * velocity).imag
+    return (integrand * weight).sum(axis=1)
 
 
 def _sector_probes(coefficients, theta, points, step):

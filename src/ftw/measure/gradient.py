@@ -35,7 +35,13 @@ import numpy as np
 from ftw._validation import check_arm
 from ftw.boundary import Boundary
 from ftw.boundary._shared import _limit_name
-from ftw.boundary.corners import _columns, _corner_geometry, _corner_velocity, _slice_coefficients
+from ftw.boundary.corners import (
+    _columns,
+    _corner_geometry,
+    _corner_rule,
+    _corner_velocity,
+    _slice_coefficients,
+)
 from ftw.kinematics import chain_columns
 from ftw.membership import failure_set, limits_array
 from ftw.robot import Arm, Limits
@@ -151,17 +157,15 @@ def _meeting_branches_link_flux(arc, locked: int) -> np.ndarray:
 def _corner_link_flux(arc, n: int) -> np.ndarray:
     """∫ ∂x/∂l_k · n ds along a corner curve (crossing of two circles that move with the links).
 
-    Where the two circles become tangent at an end of the curve, x' and dx/dθ grow like
-    (θ_end - θ)^(-1/2); as for the area (:func:`ftw.boundary.corners._corner_area_terms`) the
-    quadrature runs in u with θ = start + (end - start)(1 - cos u)/2, which removes it.
+    Where the two circles become tangent at or just beyond an end of the curve, x' and dx/dθ
+    grow like (θ_end - θ)^(-1/2); the quadrature is the area's
+    (:func:`ftw.boundary.corners._corner_rule`), which follows that behaviour.
     """
     corner = arc.source
-    u = 0.5 * np.pi * (_NODES + 1.0)
-    theta = arc.start + (arc.end - arc.start) * 0.5 * (1.0 - np.cos(u))
-    # ∫ f dθ = ∫ f (dθ/du) du; du over [0, π] is (π/2) × the nodes' interval [-1, 1]
-    half = 0.5 * np.pi * (arc.end - arc.start) * 0.5 * np.sin(u)
     coefficients = np.asarray(corner.coefficients, dtype=complex)[None, :]
     sign = np.array([corner.sign])
+    nodes, weights = _corner_rule(coefficients, [arc.start], [arc.end])
+    theta, weights = nodes.reshape(-1), weights.reshape(-1)
     x = _corner_geometry(coefficients, sign, theta[None, :])[0].reshape(-1)
     tangent = _corner_velocity(coefficients, sign, theta[None, :])[1].reshape(-1)
     normal = -1j * tangent
@@ -192,7 +196,7 @@ def _corner_link_flux(arc, n: int) -> np.ndarray:
         vx = (rhs[0] * m22 - m12 * rhs[1]) / det
         vy = (m11 * rhs[1] - m21 * rhs[0]) / det
         velocity = vx + 1j * vy
-        out[k] = float(_WEIGHTS @ (half * (np.conj(velocity) * normal).real.ravel()))
+        out[k] = float(weights @ (np.conj(velocity) * normal).real.ravel())
     return out
 
 
