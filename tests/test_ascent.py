@@ -73,13 +73,6 @@ def test_bad_gradient_invocations(capsys):
         "--links",
         "3-joint",
     )
-    assert_user_error(
-        run_inprocess(
-            capsys, "optimize", "--algorithm", "gradient", "--robot", "planar4r", "--objective", "front"
-        ),
-        "--robot",
-        "3-joint",
-    )
 
 
 def test_a_budget_of_exact_evaluations_stops_the_solve_at_its_best_design(capsys):
@@ -94,8 +87,6 @@ def test_a_budget_of_exact_evaluations_stops_the_solve_at_its_best_design(capsys
     assert full.stopped is None and full.value >= short.value - 1e-12
     exact = ftw.exact_areas(arm, short.limits)
     assert short.value == exact.AF
-    front = ("optimize", "--algorithm", "gradient", "--objective", "front", "--evaluations", "3")
-    assert_user_error(run_inprocess(capsys, *front), "--evaluations")
     assert_user_error(run_inprocess(capsys, "optimize", "--evaluations", "3"), "--evaluations")
 
 
@@ -124,6 +115,42 @@ def test_a_4r_arm_is_seeded_by_the_best_designs_of_a_grid_sweep(monkeypatch):
     inside = ascent._off_lattice(problem, asymmetric[0])
     assert np.allclose(inside[4:] - inside[:4], (asymmetric[0][4:] - asymmetric[0][:4]) * shrink)
     assert np.allclose(inside[4:] + inside[:4], 2 * arm.nominal)
+
+
+def test_the_exact_front_of_a_4r_arm_starts_from_a_grid_sweeps_front(monkeypatch, tmp_path, capsys):
+    # n > 3: no exact 5° lattice; the seeds are designs spread along a grid sweep's front, each
+    # evaluated exactly, and every solve has a budget.  Every point printed is exact (checked
+    # against exact_areas), the front is undominated, and no seed dominates any of its points.
+    from ftw import ascent
+    from ftw.pareto import pareto_mask
+
+    monkeypatch.setattr(ascent, "GRID_SEED_DESIGNS", 81)
+    monkeypatch.setattr(ascent, "GRID_SEED_RESOLUTION", 40)
+    arm = ftw.Arm.from_degrees(
+        "small4", [0.4, 0.35, 0.3, 0.2], [-150, -120, -130, -110], [150, 120, 130, 110], [0, 20, -20, 10]
+    )
+    front = exact_front(arm, points=3, evaluations=2, workers=1)
+    assert front.lattice is not None and len(front.lattice.designs) == 81
+    problem = ascent._Problem(arm, True, arm.failures)
+    seeds, seed_ratios, _ = ascent._grid_front(problem, 3, lattice=front.lattice)
+    assert 1 <= len(seeds) <= 3 and front.evaluations <= len(seeds) + 3 * 2 + 3
+    points = front.objectives
+    assert pareto_mask(points).all()
+    for seed in seed_ratios:
+        assert not np.any((seed >= points - 1e-9).all(axis=1) & (seed > points + 1e-9).any(axis=1))
+    for lower, upper, a0, af in zip(front.lower, front.upper, front.A0, front.AF, strict=True):
+        exact = ftw.exact_areas(arm, ftw.Limits.from_degrees(arm, lower, upper))
+        assert (a0, af) == pytest.approx((exact.A0, exact.AF), abs=1e-9)
+    # The CLI, with its budget in the file's key.
+    path = tmp_path / "arm.toml"
+    path.write_text(
+        'name = "small4"\nlinks = [0.4, 0.35, 0.3, 0.2]\nlower = [-150, -120, -130, -110]\n'
+        "upper = [150, 120, 130, 110]\nnominal = [0, 20, -20, 10]\n"
+    )
+    argv = ["optimize", "--algorithm", "gradient", "--objective", "front", "--robot-file", str(path)]
+    run = run_inprocess(capsys, *argv, "--points", "3", "--evaluations", "2", "--workers", "1")
+    assert run.code == 0, run.err
+    assert run.out.startswith("exact front, symmetric limits, F = {1, 2, 3, 4}: ")
 
 
 @pytest.mark.slow

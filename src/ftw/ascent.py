@@ -63,6 +63,7 @@ GRID_SEED_RESOLUTION = 100
 GRID_SEEDS_EXACT = 4  # evaluated exactly at a time, down the ranking until one resolves
 GRID_SEEDS_RANKED = 32
 NR_EVALUATIONS = 30  # default budget of exact evaluations of the local solve for n > 3 joints
+NR_FRONT_EVALUATIONS = 8  # default budget of each front point's solve for n > 3 joints
 GRID_SEED_JITTER = 0.005  # the solve starts with each Δθj shrunk by this times j / n (_off_lattice)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
@@ -98,6 +99,7 @@ class _Problem:
             self.bounds = self.bounds + [tuple(map(float, b)) for b in link_bounds]
         self.n = n
         self.evaluations = 0
+        self.budget = None  # exact evaluations allowed to each front point's solve (None: no limit)
         self._cache: dict = {}
 
     def limits(self, x) -> np.ndarray:
@@ -226,13 +228,21 @@ class _Spent(Exception):
 
 
 def _solve(
-    problem: _Problem, start, objective, constraints=(), iterations: int = 80, *, budget=None, progress=None
+    problem: _Problem,
+    start,
+    objective,
+    constraints=(),
+    iterations: int = 80,
+    *,
+    budget=None,
+    progress=None,
+    meets=None,
 ):
     """(x, whether the budget ran out): SLSQP from ``start``.
 
     With ``budget``, stopped after that many exact evaluations at the best feasible design it
-    evaluated (for problems without constraints beyond their own).  ``progress`` (a callable
-    taking a line of text) hears of every evaluation.
+    evaluated (``meets(x)``, if given, must hold too: the extra ``constraints``).  ``progress``
+    (a callable taking a line of text) hears of every evaluation.
     """
     from scipy.optimize import minimize
 
@@ -247,7 +257,7 @@ def _solve(
             return 0.0, np.zeros(len(x))
         values, grads = found
         value = objective(values)
-        if problem.feasible(x) and value > best[0]:
+        if problem.feasible(x) and value > best[0] and (meets is None or meets(x)):
             best[:] = [value, np.array(x, dtype=float)]
         if progress is not None:
             progress(f"exact evaluation {spent[0]}: {value:.6f} (best {best[0]:.6f})")
@@ -487,7 +497,8 @@ def _evaluate_many(problem: _Problem, designs, workers=None) -> list:
     from ftw._pool import worker_pool
 
     designs = [np.asarray(x, dtype=float) for x in designs]
-    workers = check_workers(workers, work=max(1, len(designs) // 8))  # at least 8 designs a process
+    # At least 8 designs a process (one for arms of more joints, whose designs cost seconds).
+    workers = check_workers(workers, work=max(1, len(designs) // (8 if problem.n == 3 else 1)))
     if workers == 1:
         return [problem.evaluate(x) for x in designs]
     with worker_pool(workers) as pool:
@@ -691,6 +702,45 @@ def lattice_front(arm: Arm, failures=None, workers=None, *, lattice=None):
     return np.radians(result.designs[keep]), objectives[keep], result
 
 
+def _grid_front(problem: _Problem, points: int, workers=None, *, lattice=None):
+    """Seeds of the exact front of an arm of n > 3 joints, from a grid sweep's front.
+
+    The symmetric lattice of :func:`_grid_seeds` (about ``GRID_SEED_DESIGNS`` designs at
+    ``GRID_SEED_RESOLUTION``) is swept once; of its Pareto designs (by grid areas), ``points``
+    spread evenly along the front's length are evaluated exactly (``workers`` processes), and
+    those that resolve and are not dominated (by exact areas) are the seeds.  Returns
+    (half-widths (k, n) in radians, their exact (k, 2) ratios, the grid SweepResult): the grid
+    only chooses where the solves start.
+    """
+    from ftw.sweep import Lattice, sweep
+
+    arm, n = problem.arm, problem.n
+    if lattice is None:
+        per_joint = max(2, int(round(GRID_SEED_DESIGNS ** (1.0 / n))))
+        nominal = np.asarray(arm.nominal, dtype=float)
+        room = np.minimum(np.minimum(nominal - arm.lower, arm.upper - nominal), math.pi)
+        axes = [np.round(np.degrees(np.linspace(0.0, r, per_joint + 1)[1:]), 9) for r in room]
+        lattice = sweep(
+            arm, Lattice(*axes), resolution=GRID_SEED_RESOLUTION, failures=problem.failures, workers=workers
+        )
+    objectives = lattice.objectives
+    on_front = np.flatnonzero(lattice.pareto & np.isfinite(objectives).all(axis=1))
+    on_front = on_front[np.argsort(objectives[on_front, 0], kind="stable")]
+    x, y = objectives[on_front, 0], objectives[on_front, 1]
+    length = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    picks = np.unique([int(np.argmin(np.abs(length - u))) for u in np.linspace(0.0, length[-1], points)])
+    half = np.radians(lattice.designs[on_front[picks]])
+    nominal = np.asarray(arm.nominal, dtype=float)
+    designs = half if problem.symmetric else np.concatenate([nominal - half, nominal + half], axis=1)
+    found = _evaluate_many(problem, designs, workers)  # with gradients: each solve starts from one
+    resolved = np.array([f is not None for f in found])
+    if not resolved.any():
+        raise BoundaryError("no design of the grid sweep's front resolves exactly")
+    half, ratios = half[resolved], _ratio_points([f for f in found if f is not None])
+    keep = pareto_mask(ratios)
+    return half[keep], ratios[keep], lattice
+
+
 def exact_front(
     arm: Arm,
     *,
@@ -703,6 +753,7 @@ def exact_front(
     link_bounds=None,
     lattice=None,
     refine: int = 0,
+    evaluations: int | None = None,
 ) -> ExactFront:
     """The exact Pareto front by the ε-constraint method on exact areas and gradients.
 
@@ -714,10 +765,15 @@ def exact_front(
     solutions: the front is the non-dominated set of both, so it holds lattice designs too where no
     solve beat them, and no lattice design dominates any of its points.
 
+    An arm of more than 3 joints has no exact 5° lattice to seed from (an exact 4R design costs
+    0.2-20 s): :func:`_grid_front` seeds it from a grid sweep's front, and each solve has a budget
+    of exact evaluations.
+
     Parameters
     ----------
     arm : Arm
-        A 3-joint arm.
+        Any number of joints, one locking at a time (with ``links``: 3 joints, whose link
+        derivatives are derived).
     points : int
         Targets along the front (solves; the front also keeps the lattice's undominated designs).
     symmetric : bool
@@ -736,13 +792,19 @@ def exact_front(
         its own A0max; the seeds are the lattice designs on the arm's own links.
     link_bounds : (n, 2) array or a (min, max) pair, metres, optional
     lattice : SweepResult, optional
-        The exact 5° lattice of :func:`lattice_front`, if already computed.
+        The exact 5° lattice of :func:`lattice_front` (for more than 3 joints, the grid sweep of
+        :func:`_grid_front`), if already computed.
     refine : int
         Solves added where the front found so far leaves most area undominated: in rounds, the
         largest gaps between neighbouring points of its staircase ((x2 - x1)(y1 - y2)) each get a
         target halfway, started from the neighbour that meets its bound; then ``FILL`` (3) designs
         evenly between each two neighbours are evaluated and compete too (most of a refined front's
         points are these; :func:`_refine_front`).
+
+    evaluations : int, optional
+        At most this many exact evaluations in each point's solve, which then keeps the best
+        design meeting its bound (never worse than its start).  Default: no limit for 3 joints,
+        ``NR_FRONT_EVALUATIONS`` for more.
 
     Returns
     -------
@@ -751,17 +813,23 @@ def exact_front(
     check_arm(arm)
     points = check_integer(points, "points", minimum=2, maximum=2000)
     refine = check_integer(refine, "refine", minimum=0, maximum=20000)
-    if arm.n != 3:
-        raise FtwInputError(
-            "robot",
-            f"the exact front needs exact area gradients, which exist for 3-joint arms; this arm has {arm.n}",
-        )
+    from ftw.measure.gradient import check_gradient_arm
+
+    check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
     if link_bounds is not None and not links:
         raise FtwInputError("link_bounds", "applies with links=True (--links free)")
+    if evaluations is None:
+        evaluations = None if arm.n == 3 else NR_FRONT_EVALUATIONS
+    else:
+        evaluations = check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
     bounds = check_link_bounds(arm, link_bounds) if links else None
     problem = _Problem(arm, symmetric, failures, bounds, normalise=True)
-    seeds, seed_objectives, lattice = lattice_front(arm, failures, workers, lattice=lattice)
+    problem.budget = evaluations
+    if arm.n == 3:
+        seeds, seed_objectives, lattice = lattice_front(arm, failures, workers, lattice=lattice)
+    else:
+        seeds, seed_objectives, lattice = _grid_front(problem, points, workers, lattice=lattice)
     if not symmetric:
         nominal = np.asarray(arm.nominal, dtype=float)
         seeds = np.concatenate([nominal - seeds, nominal + seeds], axis=1)
@@ -1024,7 +1092,15 @@ def _front_point(problem, kind: str, t: float, start, ratio, share):
         "fun": lambda x: _bound_value(problem, x, bound) - t,
         "jac": lambda x: _objective_gradient(problem, x, bound),
     }
-    x, _ = _solve(problem, start, objective, [constraint], iterations=SOLVE_ITERATIONS)
+    x, _ = _solve(
+        problem,
+        start,
+        objective,
+        [constraint],
+        iterations=SOLVE_ITERATIONS,
+        budget=problem.budget,
+        meets=lambda x: _value(problem, x, bound) >= t - BOUND_SLACK,
+    )
     if (
         problem.evaluate(x) is None
         or not problem.feasible(x)

@@ -1428,8 +1428,9 @@ def reproduce(out, resolution, front_points, force):
     "--evaluations",
     type=click.IntRange(1, 100_000),
     default=None,
-    help="With --algorithm gradient --objective AF or A0: at most this many exact evaluations in the "
-    "local solve (default: no limit for 3 joints, 30 for more, where one takes 10-60 s).",
+    help="With --algorithm gradient: at most this many exact evaluations in the local solve (--objective "
+    "AF or A0; default: no limit for 3 joints, 30 for more, where one takes 10-60 s) or in each front "
+    "point's solve (--objective front; default: no limit for 3 joints, 8 for more).",
 )
 @_force_option
 @click.option("--asymmetric", is_flag=True, help="Optimise [a_i, ā_i] (2n variables) instead of Δθ (n).")
@@ -1515,8 +1516,6 @@ def optimize(
             for name in ("points", "refine"):
                 if given(name):
                     raise FtwInputError(name, "applies to --objective front")
-        elif evaluations is not None:
-            raise FtwInputError("evaluations", "applies to --objective AF or A0")
         codesign = {"links": links == "free", "link_bounds": link_bounds, "refine": refine}
         codesign["evaluations"] = evaluations
         _gradient_optimum(arm, objective, points, (out, plot), force, asymmetric, workers, as_json, codesign)
@@ -1633,7 +1632,10 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     from ftw.ascent import FRONT_ALGORITHM
 
     settings = ["front", arm.to_dict(), points, asymmetric, codesign["links"], bounds, FRONT_ALGORITHM]
-    key = config_key(settings + ([refine] if refine else []))  # files of unrefined fronts keep their key
+    # Files of unrefined fronts without a budget keep their key.
+    key = config_key(
+        settings + ([refine] if refine else []) + ([["evaluations", evaluations]] if evaluations else [])
+    )
     guard = plot_guard = None
     if out is not None:
         check_output_path(out, "out")
@@ -1645,7 +1647,14 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
         plot_guard.check(plot)
     bar = _progress_bar("front")
     front = exact_front(
-        arm, points=points, symmetric=not asymmetric, workers=workers, progress=bar, refine=refine, **codesign
+        arm,
+        points=points,
+        symmetric=not asymmetric,
+        workers=workers,
+        progress=bar,
+        refine=refine,
+        evaluations=evaluations,
+        **codesign,
     )
     if guard is not None:
         with guard.write(out) as file:
