@@ -63,16 +63,18 @@ def test_cli_gradient_optimum_json(capsys):
     assert out["dtheta"][1] == pytest.approx(53.0, abs=1e-6)
 
 
-def test_bad_gradient_invocations(capsys):
+def test_bad_gradient_invocations(capsys, tmp_path):
     assert_user_error(run_inprocess(capsys, "optimize", "--algorithm", "gradient", "--out", "x.csv"), "--out")
     assert_user_error(run_inprocess(capsys, "optimize", "--out", "x.csv"), "--out")
-    assert_user_error(
-        run_inprocess(
-            capsys, "optimize", "--algorithm", "gradient", "--robot", "planar4r", "--links", "free"
-        ),
-        "--links",
-        "3-joint",
+    two = tmp_path / "two.toml"
+    two.write_text(
+        'name = "two"\nlinks = [0.4, 0.35, 0.3, 0.2]\nlower = [-150, -150, -150, -150]\n'
+        "upper = [150, 150, 150, 150]\nnominal = [0, 30, 30, 30]\ntolerate = 2\n"
     )
+    run = run_inprocess(
+        capsys, "optimize", "--algorithm", "gradient", "--robot-file", str(two), "--links", "free"
+    )
+    assert_user_error(run, "tolerates 2 joints")
 
 
 def test_a_budget_of_exact_evaluations_stops_the_solve_at_its_best_design(capsys):

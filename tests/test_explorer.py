@@ -143,6 +143,9 @@ def test_the_page_redraws_when_a_slider_moves():
     assert math.isnan(numbers.data["value"][1])
 
 
+_NO_4R_FRONT = "off (more than 3 joints: --front FILE of ftw optimize --objective front)"
+
+
 def test_a_4r_arm_gets_its_exact_lattice_and_no_front(monkeypatch):
     # 4R: an exact lattice of 10° steps (here 40°: 16 designs, to stay quick) in the background,
     # its points the exact areas of their designs; the exact front is 3R-only and says so.  Five
@@ -167,11 +170,11 @@ def test_a_4r_arm_gets_its_exact_lattice_and_no_front(monkeypatch):
     with concurrent.futures.ThreadPoolExecutor(1) as pool:  # leaving it waits for the job
         explorer.app(arm, pool=pool)(doc)
         status = doc.get_model_by_name("status")
-        assert status.text == "40° exact lattice: computing; exact front: off (3-joint arms only)"
+        assert status.text == "40° exact lattice: computing; exact front: " + _NO_4R_FRONT
     for callback in list(doc.session_callbacks):  # what the job told the page
         doc.remove_next_tick_callback(callback)
         callback.callback()
-    assert status.text == "40° exact lattice: done; exact front: off (3-joint arms only)"
+    assert status.text == "40° exact lattice: done; exact front: " + _NO_4R_FRONT
     lattice = doc.get_model_by_name("lattice").data
     assert len(lattice["x"]) == 16
     exact = ftw.exact_areas(arm, ftw.symmetric_limits(arm, [45, 5, 45, 5]))
@@ -198,11 +201,16 @@ def test_a_4r_arm_gets_its_exact_lattice_and_no_front(monkeypatch):
         (["--dtheta", "10", "10"], ["--dtheta"]),
         (["--dtheta", "10", "10", "100"], ["--dtheta"]),
         (["--front", "missing.csv"], ["--front"]),
-        (["--robot", "planar4r", "--dtheta", "10", "10", "10", "10", "--front", "f.csv"], ["--front"]),
+        (
+            ["--robot", "planar4r", "--dtheta", "10", "10", "10", "10", "--front", "f3.csv"],
+            ["--front", "3-joint"],
+        ),  # noqa: E501
     ],
 )
 def test_bad_invocations(tmp_path, argv, names):
     (tmp_path / "f.csv").write_text("A0_over_A0max,AF_over_A0\n0.2,0.5\n", encoding="utf-8")
+    three = "lower1,lower2,lower3,upper1,upper2,upper3,A0_over_A0max,AF_over_A0\n-9,-9,-9,9,9,9,0.2,0.5\n"
+    (tmp_path / "f3.csv").write_text(three, encoding="utf-8")  # a front of another arm
     assert_user_error(run_ftw("explore", "--no-browser", *argv, timeout=60, cwd=tmp_path), *names)
 
 

@@ -176,11 +176,63 @@ def test_limit_gradients_of_4r_arms(make, dtheta):
     assert_matches(g, arm, limits, keys)
 
 
-def test_4r_link_gradients_and_two_locks_are_refused():
+@pytest.mark.parametrize(
+    "links, lower, upper, nominal, dtheta",
+    [
+        (
+            [0.522, 0.5232, 0.4061, 0.3143],
+            [-93.88, -104.52, -113.72, -89.38],
+            [83.55, 123.99, 124.72, 90.96],
+            [-9.7, 3.26, 19.05, -31.37],
+            [30.0, 17.22, 44.58, 7.89],
+        ),
+        (
+            [0.2058, 0.5733, 0.2343, 0.538],
+            [-111.99, -170.79, -111.12, -160.79],
+            [116.79, 164.87, 110.39, 167.1],
+            [-34.99, 24.62, 11.85, -14.93],
+            [40.93, 13.73, 22.57, 40.91],
+        ),
+    ],
+)
+def test_4r_link_gradients_with_corner_curves_and_notch_circles(links, lower, upper, nominal, dtheta):
+    # Link derivatives of n-joint arms: the corner curves move with their two strata's circles
+    # (the offset E of a folded stratum too), a notch circle also with its lock θ0.  Against
+    # central differences of exact areas at two steps (the better of the two: at 1e-5 m the
+    # areas' 1e-9 m² rounding shows, at 1e-4 m a structure change can fall inside the step).
+    # Leaving out either term costs 1.7e-3 to 3e-2 relative on these designs.
+    arm = ftw.Arm.from_degrees("4r", links, lower, upper, nominal)
+    limits = ftw.symmetric_limits(arm, dtheta)
+    parts = ftw.exact_boundaries(arm, limits)
+    arcs = [arc for boundary in parts.values() for arc in boundary.arcs]
+    assert any(arc.kind == "corner" for arc in arcs)
+    assert any(getattr(arc.source, "notch", None) is not None for arc in arcs if arc.kind == "arc")
+    gradient = area_gradients(arm, limits, links=True, check_structure=False).values
+    keys = ["A0", "AF", "A1", "A2", "A3", "A4"]
+
+    def areas(lengths):
+        moved = ftw.Arm.from_degrees("4r", list(lengths), lower, upper, nominal)
+        found = exact_areas(
+            moved, ftw.Limits(moved, limits.lower, limits.upper), boundaries=False, partial=True
+        )
+        return np.array([found.A0, found.AF, *found.Ai])  # NaN where a moved design does not resolve
+
+    for k in range(4):
+        exact = np.array([gradient[key][f"link{k + 1}"] for key in keys])
+        errors = []
+        for step in (1e-4, 1e-5):
+            plus, minus = np.array(links, dtype=float), np.array(links, dtype=float)
+            plus[k] += step
+            minus[k] -= step
+            central_difference = (areas(plus) - areas(minus)) / (2 * step)
+            errors.append(np.abs(central_difference - exact) / np.maximum(1.0, np.abs(central_difference)))
+        best = np.fmin(*errors)
+        assert np.isfinite(best).sum() >= 5, (k, errors)
+        assert np.nanmax(best) < 2e-5, (k, errors)
+
+
+def test_two_locks_are_refused():
     arm = ftw.preset("planar4r")
-    limits = ftw.symmetric_limits(arm, [20] * 4)
-    with pytest.raises(ftw.FtwInputError, match="^links: exact derivatives by link length are derived for 3"):
-        area_gradients(arm, limits, links=True)
     two = ftw.Arm.from_degrees("two", arm.links, [-150] * 4, [150] * 4, [0, 30, 30, 30], tolerate=2)
     with pytest.raises(ftw.FtwInputError, match="^robot: tolerates 2 joints locking at once"):
         area_gradients(two, ftw.symmetric_limits(two, [20] * 4))

@@ -352,8 +352,7 @@ def maximise_area(
     Parameters
     ----------
     arm : Arm
-        Any number of joints, one locking at a time (with ``links``: 3 joints, whose link
-        derivatives are derived).
+        Any number of joints, one locking at a time.
     objective : {"AF", "A0"}
     symmetric : bool
         θ* ± Δθ (n variables) or asymmetric [a̲_i, ā_i] (2n variables).
@@ -395,7 +394,7 @@ def maximise_area(
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
-    grid_seeded = arm.n > 3  # (links free need 3 joints: check_gradient_arm)
+    grid_seeded = arm.n > 3
     if grid_seeded:
         say(f"ranking about {GRID_SEED_DESIGNS:,} symmetric designs by grid areas ({GRID_SEED_RESOLUTION}²)")
         ranked = _grid_seeds(problem, objective, workers)
@@ -443,8 +442,8 @@ def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
 
     About ``GRID_SEED_DESIGNS`` designs (Δθ from the largest the physical limits allow down, evenly,
     on every joint) in one grid sweep at ``GRID_SEED_RESOLUTION``; the ``GRID_SEEDS_RANKED`` with
-    the largest grid ``objective`` are returned, best first (as symmetric half-widths, or θ* ∓
-    them), to be evaluated exactly a few at a time until one resolves.  The grid only chooses
+    the largest grid ``objective`` are returned, best first (as the problem's variables:
+    :func:`_with_links`), to be evaluated exactly a few at a time until one resolves.  The grid only chooses
     where the exact solve starts.
     """
     from ftw.sweep import Lattice, sweep
@@ -463,7 +462,22 @@ def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
     )
     score = result.areas[:, 1 if objective == "AF" else 0]
     half = np.radians(result.designs[np.argsort(-score, kind="stable")[:GRID_SEEDS_RANKED]])
-    return half if problem.symmetric else np.concatenate([nominal - half, nominal + half], axis=1)
+    return _with_links(problem, half)
+
+
+def _with_links(problem: _Problem, half) -> np.ndarray:
+    """Designs x of symmetric half-widths (k, n), as the problem's variables.
+
+    θ* ∓ them where asymmetric; the arm's links (within their bounds) appended where they are
+    variables too.
+    """
+    arm = problem.arm
+    nominal = np.asarray(arm.nominal, dtype=float)
+    x = half if problem.symmetric else np.concatenate([nominal - half, nominal + half], axis=1)
+    if problem.link_bounds is not None:
+        start = _links_within(arm.links, np.array(problem.link_bounds), float(np.sum(arm.links)))
+        x = np.concatenate([x, np.tile(start, (len(x), 1))], axis=1)
+    return x
 
 
 def _off_lattice(problem: _Problem, x) -> np.ndarray:
@@ -645,6 +659,16 @@ def read_front(path, arm: Arm, *, argument: str = "front") -> ExactFront:
         ) from None
     if not len(ratios):
         raise FtwInputError(argument, f"{path} has no designs")
+    import re
+
+    design_column = re.compile(r"(lower|upper|d)(\d+)$")
+    joints = {int(m.group(2)) for m in map(design_column.match, reader.fieldnames) if m}
+    if joints and joints != set(range(1, arm.n + 1)):
+        raise FtwInputError(
+            argument,
+            f"{path} is a front of a {max(joints)}-joint arm (columns lower1..., upper1...); "
+            f"this arm has {arm.n} joints",
+        )
     bad = np.flatnonzero(
         ~(np.isfinite(ratios).all(axis=1) & (ratios >= 0).all(axis=1) & (ratios <= 1).all(axis=1))
     )
@@ -730,9 +754,7 @@ def _grid_front(problem: _Problem, points: int, workers=None, *, lattice=None):
     length = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
     picks = np.unique([int(np.argmin(np.abs(length - u))) for u in np.linspace(0.0, length[-1], points)])
     half = np.radians(lattice.designs[on_front[picks]])
-    nominal = np.asarray(arm.nominal, dtype=float)
-    designs = half if problem.symmetric else np.concatenate([nominal - half, nominal + half], axis=1)
-    found = _evaluate_many(problem, designs, workers)  # with gradients: each solve starts from one
+    found = _evaluate_many(problem, _with_links(problem, half), workers)  # with gradients, for the solves
     resolved = np.array([f is not None for f in found])
     if not resolved.any():
         raise BoundaryError("no design of the grid sweep's front resolves exactly")
@@ -772,8 +794,7 @@ def exact_front(
     Parameters
     ----------
     arm : Arm
-        Any number of joints, one locking at a time (with ``links``: 3 joints, whose link
-        derivatives are derived).
+        Any number of joints, one locking at a time.
     points : int
         Targets along the front (solves; the front also keeps the lattice's undominated designs).
     symmetric : bool

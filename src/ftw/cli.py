@@ -1301,8 +1301,6 @@ def explore(robot, dtheta, lower, upper, fail, tolerate, port, host, no_browser,
     if front is not None:
         from ftw.ascent import read_front
 
-        if arm.n != 3:
-            raise FtwInputError("front", "an exact front exists for 3-joint arms only")
         front_values = read_front(front, arm).objectives
 
     def started(url):
@@ -1406,7 +1404,8 @@ def reproduce(out, resolution, front_points, force):
     type=click.Path(dir_okay=False),
     callback=_nonempty,
     default=None,
-    help="With --objective front: draw the front over Fig. 3 (the exact 5-degree lattice) to this image.",
+    help="With --objective front: draw the front over Fig. 3 (the exact 5-degree lattice; for more than 3 "
+    "joints the grid sweep it was seeded from) to this image.",
 )
 @click.option(
     "--links",

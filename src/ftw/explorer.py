@@ -272,8 +272,8 @@ class _Background:
             return
         if front is not None:
             self.status["front"] = "read from file"
-        elif arm.n != 3:
-            self.status["front"] = "off (3-joint arms only)"
+        elif arm.n != 3:  # minutes of exact 4R evaluations: computed by ftw optimize, read with --front
+            self.status["front"] = "off (more than 3 joints: --front FILE of ftw optimize --objective front)"
         if pool is None:
             self.status["lattice"] = "off"
             if front is None and arm.n == 3:

@@ -104,7 +104,8 @@ def plot_exact_front(front, lattice=None, *, ax=None) -> dict:
     ----------
     front : ExactFront
     lattice : SweepResult, optional
-        Default: the exact 5° lattice the front was seeded from.
+        Default: the lattice the front was seeded from (the exact 5° lattice of a 3-joint arm, a
+        grid sweep for more joints: the title says which).
     ax : matplotlib Axes, optional
 
     Returns
@@ -127,9 +128,11 @@ def plot_exact_front(front, lattice=None, *, ax=None) -> dict:
     )
     artists["front"] = line
     kind = "symmetric" if front.symmetric else "asymmetric"
-    ax.set_title(
-        f"Exact Pareto front ({kind} limits) over Fig. 3\n({front.arm.name}, exact areas)", fontsize=10
-    )
+    under = "exact areas"
+    if lattice is not None and lattice.meta.get("method", "grid") == "grid":
+        detail = f" at {lattice.meta['resolution']}²" if "resolution" in lattice.meta else ""
+        under = f"front exact; the designs' dots from grid areas{detail}"
+    ax.set_title(f"Exact Pareto front ({kind} limits) over Fig. 3\n({front.arm.name}, {under})", fontsize=10)
     ax.legend(loc="best", fontsize=8)
     return artists
 

@@ -70,6 +70,9 @@ class _Candidate:
     conditions: tuple[str, str]
     lower: float
     upper: float
+    # A notch circle of an n-joint arm (chain_flip_candidates): (locked joint, the stratum whose
+    # circle it is, the stratum of equal radius at the lock), for the lock's link derivative.
+    notch: tuple | None = dataclasses.field(default=None, compare=False, repr=False)
 
 
 def box_candidates(arm: Arm, box, kinds) -> list[_Candidate]:
@@ -303,7 +306,7 @@ def strata(box, kinds, joints):
                     yield free, held, list(names), flips
 
 
-def _candidate_at(arm: Arm, box, stratum, locked: int, theta: float, text: str):
+def _candidate_at(arm: Arm, box, stratum, locked: int, theta: float, text: str, notch=None):
     """The circle of a slice stratum (:class:`ftw.boundary.corners._ChainSlice`) at the lock θ.
 
     The collinear joints take their angles on the turning joint's line at θ; None where one of
@@ -326,7 +329,7 @@ def _candidate_at(arm: Arm, box, stratum, locked: int, theta: float, text: str):
         return None
     angles[locked] = inside
     named = tuple(names[k] for k in range(arm.n) if k != stratum.joint)
-    return _Candidate(stratum.joint, tuple(angles), named, *box[stratum.joint])
+    return _Candidate(stratum.joint, tuple(angles), named, *box[stratum.joint], notch=notch)
 
 
 def _collinear_angle(links, held, previous: int, joint: int) -> float:

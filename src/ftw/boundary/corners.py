@@ -369,6 +369,42 @@ def _chain_slice_coefficients(links, locked: int, joint: int, held, collinear):
     return (a, b, c, d, s * total)
 
 
+def chain_slice_link_derivatives(links, locked: int, stratum: _ChainSlice) -> np.ndarray:
+    """(n, 5) d(A, B, C, D, E)/dl_k of a slice circle (:func:`_chain_slice_coefficients`), k = 1..n.
+
+    A, B, C, D are sums of l_t e^{i·(held angles)}, linear in the links; E and a radius C with
+    no moving segment are sums of ±|segment|, whose derivative is Re(conj(c) dc)/|c|.  The
+    held angles do not move with the links (they are limits); the collinear joints' do, but
+    only along the circle (their Jacobian columns are tangent to it at a singular stratum).
+    """
+    n = len(links)
+    held = [0.0 if math.isnan(v) else v for v in stratum.held]
+    free = [stratum.joint, *[j for j, _ in stratum.collinear]]
+    flips = [0, *[f for _, f in stratum.collinear]]
+    out = np.zeros((n, 5), dtype=complex)
+    for k in range(n):
+        unit = [0.0] * n
+        unit[k] = 1.0
+        da, db = _base_segment(unit, held, stratum.joint, locked)
+        sign, total, dtotal, moving = 1.0, 0.0, 0.0, None
+        for m, start in enumerate(free):
+            stop = free[m + 1] if m + 1 < len(free) else n
+            sign = -sign if flips[m] else sign
+            c, d, _ = _segment(links, held, start, stop, locked)
+            dc, dd, _ = _segment(unit, held, start, stop, locked)
+            if d != 0:
+                moving = (dc, dd, sign)
+            else:
+                total += sign * abs(c)
+                dtotal += sign * ((np.conj(c) * dc).real / abs(c) if abs(c) > 0 else 0.0)
+        if moving is None:
+            out[k] = (da, db, math.copysign(1.0, total) * dtotal, 0.0, 0.0)
+        else:
+            dc, dd, s_ = moving
+            out[k] = (da, db, dc, dd, s_ * dtotal)
+    return out
+
+
 def _base_segment(links, held, joint: int, locked: int):
     """Position of ``joint`` as A + B w: links 0..joint-1 with their joints held (θ at ``locked``)."""
     a, b, turn = 0j, 0j, 0.0
@@ -447,7 +483,7 @@ def chain_flip_candidates(arm: Arm, box, kinds, locked: int, slices=None) -> lis
     for row, theta0 in roots:
         one, other = slices[first[row]], slices[second[row]]
         text = f"other stratum at {other.condition} (joint {locked + 1} locked)"
-        candidate = _candidate_at(arm, box, one, locked, float(theta0), text)
+        candidate = _candidate_at(arm, box, one, locked, float(theta0), text, notch=(locked, one, other))
         if candidate is not None:
             out.append(candidate)
     return out

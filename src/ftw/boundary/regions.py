@@ -276,7 +276,8 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
                 corners.append(dataclasses.replace(arc.source, lower=low, upper=high))
             else:
                 fixed = [arc.fixed.get(j, math.nan) for j in range(1, arm.n + 1)]
-                candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high))
+                notch = getattr(arc.source, "notch", None)  # a notch circle's lock moves with the links
+                candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high, notch))
 
     def member(points):
         # Each test only where the previous ones passed: WF = W0 ∩ (∩ Wi).

@@ -36,11 +36,13 @@ from ftw._validation import check_arm
 from ftw.boundary import Boundary
 from ftw.boundary._shared import _limit_name
 from ftw.boundary.corners import (
+    _ChainSlice,
     _columns,
     _corner_geometry,
     _corner_rule,
     _corner_velocity,
     _slice_coefficients,
+    chain_slice_link_derivatives,
 )
 from ftw.kinematics import chain_columns
 from ftw.membership import failure_set, limits_array
@@ -170,26 +172,45 @@ def _corner_link_flux(arc, n: int) -> np.ndarray:
     tangent = _corner_velocity(coefficients, sign, theta[None, :])[1].reshape(-1)
     normal = -1j * tangent
     w = np.exp(1j * theta)
-    a1, b1, c1, d1, _, a2, b2, c2, d2, _ = (v.reshape(-1)[0] for v in _columns(coefficients))
+    a1, b1, c1, d1, e1, a2, b2, c2, d2, e2 = (v.reshape(-1)[0] for v in _columns(coefficients))
+    if isinstance(corner.first, _ChainSlice):  # n joints: the strata's circles
+        links = np.asarray(arc.links, dtype=float)
+        table = np.concatenate(
+            [
+                chain_slice_link_derivatives(links, corner.locked, side)
+                for side in (corner.first, corner.second)
+            ],
+            axis=1,
+        )
+    else:
+        table = np.array(
+            [
+                _slice_coefficients(unit, corner.locked, corner.first)
+                + _slice_coefficients(unit, corner.locked, corner.second)
+                for unit in np.eye(n)
+            ],
+            dtype=complex,
+        )
     out = np.zeros(n)
     for k in range(n):
-        unit = np.zeros(n)
-        unit[k] = 1.0
-        derivative = _slice_coefficients(unit, corner.locked, corner.first) + _slice_coefficients(
-            unit, corner.locked, corner.second
-        )
-        da1, db1, dc1, dd1, _, da2, db2, dc2, dd2, _ = (complex(v) for v in derivative)
+        da1, db1, dc1, dd1, de1, da2, db2, dc2, dd2, de2 = (complex(v) for v in table[k])
         rows, rhs = [], []
-        for a, b, c, d, da, db, dc, dd in (
-            (a1, b1, c1, d1, da1, db1, dc1, dd1),
-            (a2, b2, c2, d2, da2, db2, dc2, dd2),
+        for a, b, c, d, e, da, db, dc, dd, de in (
+            (a1, b1, c1, d1, e1, da1, db1, dc1, dd1, de1),
+            (a2, b2, c2, d2, e2, da2, db2, dc2, dd2, de2),
         ):
             centre, centre_dot = a + b * w, da + db * w
             radius_vector, radius_dot = c + d * w, dc + dd * w
             offset = x - centre
             rows.append(offset)
-            # (x - c)·x' = (x - c)·c' + r r',  with r r' = Re(conj(C + D w)(C' + D' w))
-            rhs.append((np.conj(offset) * centre_dot).real + (np.conj(radius_vector) * radius_dot).real)
+            # (x - c)·x' = (x - c)·c' + r r', r = |C + D w| + E (E = 0 for 3R):
+            # r r' = (|u| + E)(Re(conj(u) u')/|u| + E'), u = C + D w
+            size = np.abs(radius_vector)
+            along = (np.conj(radius_vector) * radius_dot).real
+            with np.errstate(divide="ignore", invalid="ignore"):
+                slope = np.where(size > 0, along / np.where(size > 0, size, 1.0), 0.0)
+            rr = (size + e.real) * (slope + de.real) if (e != 0 or de != 0) else along
+            rhs.append((np.conj(offset) * centre_dot).real + rr)
         # Solve [Re o1, Im o1; Re o2, Im o2] x' = rhs for each node.
         m11, m12, m21, m22 = rows[0].real, rows[0].imag, rows[1].real, rows[1].imag
         det = m11 * m22 - m12 * m21
@@ -198,6 +219,34 @@ def _corner_link_flux(arc, n: int) -> np.ndarray:
         velocity = vx + 1j * vy
         out[k] = float(weights @ (np.conj(velocity) * normal).real.ravel())
     return out
+
+
+def _notch_lock_derivative(arc, notch) -> np.ndarray:
+    """dθ0/dl_k of a notch circle's lock θ0, where its stratum's radius equals another's (n joints).
+
+    g(θ, l) = R1² - R2² = 0 at θ0 with R = |C + D w| + E (:func:`ftw.boundary.corners.chain_flip_candidates`),
+    so dθ0/dl_k = -(∂g/∂l_k)/(∂g/∂θ), each term in closed form from the strata's coefficients.
+    """
+    locked, one, other = notch
+    theta = arc.fixed[locked + 1]
+    w = np.exp(1j * theta)
+    links = np.asarray(arc.links, dtype=float)
+    d_theta, d_links = 0.0, np.zeros(len(links))
+    for stratum, sign in ((one, 1.0), (other, -1.0)):
+        _, _, c, d, e = (complex(v) for v in stratum.coefficients)
+        u = c + d * w
+        size = abs(u)
+        radius = size + e.real
+        derivatives = chain_slice_link_derivatives(links, locked, stratum)
+        du = derivatives[:, 2] + derivatives[:, 3] * w
+        if size > 0:
+            d_theta += sign * 2 * radius * (np.conj(u) * 1j * d * w).real / size
+            d_links += sign * 2 * radius * ((np.conj(u) * du).real / size + derivatives[:, 4].real)
+        else:
+            d_links += sign * 2 * radius * derivatives[:, 4].real
+    if d_theta == 0:
+        return np.zeros(len(links))
+    return -d_links / d_theta
 
 
 def boundary_gradient(boundary: Boundary, n: int, *, links: bool = False) -> dict[str, float]:
@@ -225,6 +274,9 @@ def boundary_gradient(boundary: Boundary, n: int, *, links: bool = False) -> dic
                 link_flux = _meeting_branches_link_flux(arc, int(meeting[0].split("(joint ")[1][0]))
             elif meeting:
                 link_flux = _flipped_elbow_link_flux(arc, n)
+            notch = getattr(arc.source, "notch", None)
+            if notch is not None:  # n joints: the lock θ0 of a notch circle moves with the links
+                link_flux = link_flux + joints[notch[0]] * _notch_lock_derivative(arc, notch)
             for k in range(n):
                 grad[f"link{k + 1}"] += float(link_flux[k])
     return grad
@@ -300,21 +352,16 @@ def _moved(arm, limits, key, step):
 
 
 def check_gradient_arm(arm: Arm, links: bool) -> None:
-    """Refuse what the boundary-velocity terms do not cover: link derivatives beyond 3R, and K >= 2.
+    """Refuse what the boundary-velocity terms do not cover: K >= 2 locks at once.
 
     For limits every term is an arc's ∫ ∂x/∂q_j · n ds (a collinear joint adds nothing: its column
     is parallel to the turning joint's), for any n; corner curves and the notch circles do not
-    move with the artificial limits.  With links they do, and their terms are derived for 3R.
+    move with the artificial limits.  With links they do: the corner curves by the motion of
+    their two circles, a notch circle also by that of its lock θ0 (:func:`_notch_lock_derivative`).
     """
     from ftw._validation import FtwInputError
 
     arm.check_tolerate()
-    if links and arm.n != 3:
-        raise FtwInputError(
-            "links",
-            f"exact derivatives by link length are derived for 3-joint arms; this arm has {arm.n} joints "
-            "(its derivatives by the limits are exact)",
-        )
     if arm.tolerate > 1:  # the arm's own tolerance (a robot file's tolerate key): name the robot
         raise FtwInputError(
             "robot",
