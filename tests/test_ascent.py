@@ -155,6 +155,29 @@ def test_the_exact_front_of_a_4r_arm_starts_from_a_grid_sweeps_front(monkeypatch
     assert run.out.startswith("exact front, symmetric limits, F = {1, 2, 3, 4}: ")
 
 
+def test_every_solve_of_an_n_joint_front_has_the_budget(monkeypatch):
+    # With --links free, a point whose free-links solve finds nothing better is solved again with
+    # the seed's links held (a second problem): that solve has the budget too (review: it had none,
+    # 25 exact 4R evaluations where 2 were asked for).
+    from ftw import ascent
+
+    monkeypatch.setattr(ascent, "GRID_SEED_DESIGNS", 81)
+    monkeypatch.setattr(ascent, "GRID_SEED_RESOLUTION", 40)
+    budgets = []
+
+    def nothing_better(problem, start, objective, constraints=(), iterations=80, *, budget=None, **_):
+        budgets.append((problem.link_bounds is not None, budget))
+        return np.asarray(start, dtype=float), False
+
+    monkeypatch.setattr(ascent, "_solve", nothing_better)
+    arm = ftw.Arm.from_degrees(
+        "small4", [0.4, 0.35, 0.3, 0.2], [-150, -120, -130, -110], [150, 120, 130, 110], [0, 20, -20, 10]
+    )
+    exact_front(arm, points=2, evaluations=2, workers=1, links=True)
+    assert {free for free, _ in budgets} == {True, False}  # both problems were solved
+    assert {budget for _, budget in budgets} == {2}
+
+
 @pytest.mark.slow
 def test_exact_front_is_never_dominated_by_the_lattice(tmp_path):
     from ftw.sweep import Lattice, sweep

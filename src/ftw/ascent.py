@@ -859,6 +859,7 @@ def exact_front(
         start_links = _links_within(arm.links, bounds, float(np.sum(arm.links)))
         seeds = np.concatenate([seeds, np.tile(start_links, (len(seeds), 1))], axis=1)
         fixed = _Problem(problem.arm_at(seeds[0]), symmetric, failures)  # the seeds' links, held
+        fixed.budget = evaluations
     targets = _front_targets(seed_objectives, points)
     # Each chain runs with its bound loosening, so that the previous solution always meets the next
     # bound and starts it: steep targets from the knee down (AF/A0 falling), flat ones from the far

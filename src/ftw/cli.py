@@ -1631,10 +1631,12 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     from ftw.ascent import FRONT_ALGORITHM
 
     settings = ["front", arm.to_dict(), points, asymmetric, codesign["links"], bounds, FRONT_ALGORITHM]
-    # Files of unrefined fronts without a budget keep their key.
-    key = config_key(
-        settings + ([refine] if refine else []) + ([["evaluations", evaluations]] if evaluations else [])
-    )
+    from ftw.ascent import NR_FRONT_EVALUATIONS
+
+    # The budget each point's solve had (3 joints: none by default); files of unrefined fronts
+    # without one keep their key.
+    budget = evaluations if evaluations is not None else (None if arm.n == 3 else NR_FRONT_EVALUATIONS)
+    key = config_key(settings + ([refine] if refine else []) + ([["evaluations", budget]] if budget else []))
     guard = plot_guard = None
     if out is not None:
         check_output_path(out, "out")

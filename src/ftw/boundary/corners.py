@@ -728,8 +728,10 @@ def _corner_area_terms(coefficients, sign, start, end) -> np.ndarray:
     """½∫(x dy - y dx) along corner curves (rows of ``coefficients``) from ``start`` to ``end``.
 
     Not circles, so no closed form: quadrature (:func:`_corner_rule`) that follows the
-    square-root behaviour where the two crossing arcs touch at or just beyond an end.
-    Converges to rounding error.
+    square-root behaviour where the two crossing arcs touch at or just beyond an end.  Converges
+    to rounding error, except at an end on a tangency: there γ is a difference of O(1) terms, so
+    the touching angle is known to ~1e-15 rad, and the √ turns that into ~1e-9 m² (either way:
+    the cosine rule about the end itself is off by as much where the root lies just beyond it).
     """
     theta, weight = _corner_rule(coefficients, start, end)
     coefficients, sign = np.asarray(coefficients)[:, None, :], np.asarray(sign, dtype=float)[:, None]
