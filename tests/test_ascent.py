@@ -288,16 +288,14 @@ def test_read_front_reads_what_to_csv_wrote(tmp_path):
 
     arm = ftw.preset("pa10")
     a0max = ftw.measure.exact.exact_a0max(arm)
-    front = ExactFront(
-        arm,
-        np.array([[-20.0, 50.0, 60.0], [-10.0, 70.0, 70.0]]),
-        np.array([[20.0, 130.0, 120.0], [10.0, 110.0, 110.0]]),
-        True,
-        np.array([0.9, 0.4]),
-        np.array([0.25, 0.3]),
-        a0max,
-        7,
-    )
+    lower = np.array([[-20.0, 50.0, 60.0], [-10.0, 70.0, 70.0]])
+    upper = np.array([[20.0, 130.0, 120.0], [10.0, 110.0, 110.0]])
+    found = [
+        ftw.exact_areas(arm, ftw.Limits.from_degrees(arm, lo, hi))
+        for lo, hi in zip(lower, upper, strict=True)
+    ]
+    a0, af = np.array([f.A0 for f in found]), np.array([f.AF for f in found])
+    front = ExactFront(arm, lower, upper, True, a0, af, a0max, 7)
     path = tmp_path / "front.csv"
     path.write_text(front.to_csv(), encoding="utf-8")
     again = read_front(path, arm)
@@ -317,6 +315,18 @@ def test_read_front_reads_what_to_csv_wrote(tmp_path):
             read_front(bad, arm)
     with pytest.raises(ftw.FtwInputError, match="front: cannot read"):
         read_front(tmp_path / "missing.csv", arm)
+    # A front of the same number of joints but another failure set, links or physical range is
+    # refused by its designs (hostile review: such a file was drawn as this arm's front).
+    another = "was written for another arm or failure set"
+    with pytest.raises(ftw.FtwInputError, match=f"front: .*{another}: design 2 has A0 .* F = {{1, 2}}"):
+        read_front(path, arm, failures=[1, 2])
+    longer = ftw.Arm.from_degrees("l", [0.45, 0.48, 0.5], [-94, -143, -150], [94, 143, 150], [0, 90, 90])
+    with pytest.raises(ftw.FtwInputError, match="front: .*was written for another arm"):
+        read_front(path, longer)  # (its A0max tells, before any design is evaluated)
+    # joint 1 turned, the same A0max
+    turned = ftw.Arm.from_degrees("t", arm.links, [-10, -143, -150], [178, 143, 150], [0, 90, 90])
+    with pytest.raises(ftw.FtwInputError, match=f"front: .*{another}: design 1's limits lie outside"):
+        read_front(path, turned)
 
 
 @pytest.mark.slow  # ~60 s (the exact 5° lattice, then six co-design solves): keeps the default run < 10 min
@@ -400,3 +410,19 @@ def test_a_refined_front_from_a_small_lattice():
     k = new[len(new) // 2]
     areas = ftw.exact_areas(arm, ftw.Limits(arm, np.radians(refined.lower[k]), np.radians(refined.upper[k])))
     assert (areas.A0, areas.AF) == pytest.approx((refined.A0[k], refined.AF[k]), abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"progress": 5}, "^progress: expected a function of \\(done, total\\), got int"),
+        ({"lattice": "x"}, "^lattice: expected the SweepResult of ftw.sweep, got str"),
+        ({"links": True, "link_bounds": [[0.1, 0.5]] * 3}, "^link_bounds: give MIN MAX .* or 4 pairs; got 6"),
+        ({"links": True, "link_bounds": [0.3, 0.1]}, "^link_bounds: link 1: MIN 0.3 m exceeds MAX 0.1 m"),
+    ],
+)
+def test_bad_front_arguments_are_named_before_any_work(kwargs, words):
+    # Hostile review: a bad progress or lattice failed after 12 s with a bare TypeError or
+    # AttributeError; link bounds had other words than the CLI's.
+    with pytest.raises(ftw.FtwInputError, match=words):
+        exact_front(ftw.preset("planar4r"), points=2, evaluations=1, workers=1, **kwargs)

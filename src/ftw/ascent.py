@@ -316,7 +316,7 @@ def check_link_bounds(arm: Arm, link_bounds, argument: str = "link_bounds") -> n
     if link_bounds is None:
         return np.tile([0.05 * reach, 0.9 * reach], (arm.n, 1))
     array = np.asarray(link_bounds, dtype=object)
-    if array.ndim == 2 and array.shape == (arm.n, 2):  # one (min, max) row per link
+    if array.ndim == 2 and array.shape[1] == 2:  # (min, max) rows: counted as the CLI's numbers
         link_bounds = array.ravel().tolist()
     bounds = np.asarray(check_finite_array(link_bounds, argument, shape=(-1,), positive=True), dtype=float)
     if bounds.shape == (2,):
@@ -327,7 +327,13 @@ def check_link_bounds(arm: Arm, link_bounds, argument: str = "link_bounds") -> n
         raise FtwInputError(
             argument, f"give MIN MAX (m) for every link, or {arm.n} pairs; got {bounds.size} numbers"
         )
-    if (bounds[:, 0] > bounds[:, 1]).any() or bounds[:, 0].sum() > reach or bounds[:, 1].sum() < reach:
+    wrong = np.flatnonzero(bounds[:, 0] > bounds[:, 1])
+    if len(wrong):
+        k = wrong[0]
+        raise FtwInputError(
+            argument, f"link {k + 1}: MIN {bounds[k, 0]:g} m exceeds MAX {bounds[k, 1]:g} m (give MIN MAX)"
+        )
+    if bounds[:, 0].sum() > reach or bounds[:, 1].sum() < reach:
         raise FtwInputError(
             argument,
             f"the links' bounds {bounds.tolist()} m must allow lengths summing to the reach {reach:g} m",
@@ -425,7 +431,8 @@ def maximise_area(
             best_value, best_x = goal(found[0]), x
         if ran_out:
             stopped = (
-                f"the local solve stopped after {evaluations} exact evaluations ({budget_text}); "
+                f"the local solve stopped after {evaluations} exact evaluation"
+                f"{'' if evaluations == 1 else 's'} ({budget_text}); "
                 "this is the best design evaluated"
             )
     best_arm = problem.arm_at(best_x)
@@ -617,12 +624,14 @@ class ExactFront:
         return "\n".join(lines) + "\n"
 
 
-def read_front(path, arm: Arm, *, argument: str = "front") -> ExactFront:
+def read_front(path, arm: Arm, *, failures=None, argument: str = "front") -> ExactFront:
     """An exact front from the CSV that :meth:`ExactFront.to_csv` wrote (``ftw optimize ... --out``).
 
     The designs' limits (degrees) and areas are read back as written; A0max is the arm's.  Only
     the ratio columns are needed (``A0_over_A0max``, ``AF_over_A0``); a front without design or
     area columns (written by another tool) gets them from the ratios where it can, NaN otherwise.
+    A front with them is checked against ``arm`` and ``failures`` (default the arm's): one of its
+    designs is evaluated exactly (:func:`_check_front_arm`).
 
     Raises
     ------
@@ -706,7 +715,53 @@ def read_front(path, arm: Arm, *, argument: str = "front") -> ExactFront:
             f"with this arm's A0max {exact_a0max(arm):.6f} m²",
         )
     symmetric = bool(rows and "d1" in rows[0])
+    _check_front_arm(path, arm, failure_set(arm, failures), lower, upper, links, a0, af, written, argument)
     return ExactFront(arm, lower, upper, symmetric, a0, af, a0max, 0, links=links)
+
+
+def _check_front_arm(path, arm: Arm, failures, lower, upper, links, a0, af, written, argument) -> None:
+    """Refuse a front written for another arm or failure set, by its designs.
+
+    Each design's limits must lie within this arm's physical limits (and, with link columns, its
+    links must sum to this arm's reach); then the design with the narrowest ranges is evaluated
+    exactly (milliseconds for 3R, about a second for 4R) and its A0 and AF must be the file's.
+    Designs without limit or area columns (a front from another tool) are not checked.
+    """
+    from ftw.measure.exact import exact_areas
+
+    rows = np.flatnonzero(written & np.isfinite(lower).all(axis=1) & np.isfinite(upper).all(axis=1))
+    if not len(rows):
+        return
+    another = f"{path} was written for another arm or failure set"
+    low, high = np.degrees(arm.lower), np.degrees(arm.upper)
+    outside = rows[((lower[rows] < low - 1e-6) | (upper[rows] > high + 1e-6)).any(axis=1)]
+    if len(outside):
+        raise FtwInputError(argument, f"{another}: design {outside[0] + 1}'s limits lie outside this arm's")
+    if links is not None:
+        reach = float(np.sum(arm.links))
+        off = rows[np.abs(np.sum(links[rows], axis=1) - reach) > 1e-6 * reach]
+        if len(off):
+            raise FtwInputError(
+                argument, f"{another}: design {off[0] + 1}'s links do not sum to this arm's reach {reach:g} m"
+            )
+    k = rows[np.argmin(np.sum(upper[rows] - lower[rows], axis=1))]
+    checked = (
+        arm
+        if links is None
+        else Arm(arm.name, links[k], arm.lower, arm.upper, arm.nominal, arm.failures, arm.tolerate)
+    )
+    try:
+        found = exact_areas(
+            checked, Limits.from_degrees(checked, lower[k], upper[k]), failures=failures, boundaries=False
+        )
+    except (BoundaryError, FtwInputError):
+        return  # not resolved exactly here: nothing to compare
+    if not np.allclose([found.A0, found.AF], [a0[k], af[k]], rtol=1e-6, atol=1e-9):
+        raise FtwInputError(
+            argument,
+            f"{another}: design {k + 1} has A0 {a0[k]:.6f}, AF {af[k]:.6f} m² in the file but "
+            f"{found.A0:.6f}, {found.AF:.6f} m² on this arm with F = {{{', '.join(map(str, failures))}}}",
+        )
 
 
 def lattice_front(arm: Arm, failures=None, workers=None, *, lattice=None):
@@ -840,6 +895,13 @@ def exact_front(
     failures = failure_set(arm, failures)
     if link_bounds is not None and not links:
         raise FtwInputError("link_bounds", "applies with links=True (--links free)")
+    if progress is not None and not callable(progress):
+        kind = type(progress).__name__
+        raise FtwInputError("progress", f"expected a function of (done, total), got {kind}")
+    from ftw.sweep import SweepResult
+
+    if lattice is not None and not isinstance(lattice, SweepResult):
+        raise FtwInputError("lattice", f"expected the SweepResult of ftw.sweep, got {type(lattice).__name__}")
     if evaluations is None:
         evaluations = None if arm.n == 3 else NR_FRONT_EVALUATIONS
     else:

@@ -1301,7 +1301,7 @@ def explore(robot, dtheta, lower, upper, fail, tolerate, port, host, no_browser,
     if front is not None:
         from ftw.ascent import read_front
 
-        front_values = read_front(front, arm).objectives
+        front_values = read_front(front, arm, failures=failures).objectives
 
     def started(url):
         where = (
