@@ -236,3 +236,10 @@ def test_two_locks_are_refused():
     two = ftw.Arm.from_degrees("two", arm.links, [-150] * 4, [150] * 4, [0, 30, 30, 30], tolerate=2)
     with pytest.raises(ftw.FtwInputError, match="^robot: tolerates 2 joints locking at once"):
         area_gradients(two, ftw.symmetric_limits(two, [20] * 4))
+
+
+def test_a_bare_limits_array_in_degrees_is_named_limits():
+    # Hostile review: the message named "lower", an argument the caller never gave.
+    arm = ftw.preset("planar4r")
+    with pytest.raises(ftw.FtwInputError, match=r"^limits: joint 1: .*\(a bare limits array is in radians\)"):
+        area_gradients(arm, np.array([[-20.0, 20.0]] * 4))

@@ -85,7 +85,10 @@ def limits_array(limits, arm=None) -> np.ndarray:
         return limits.array
     array = check_finite_array(limits, "limits", shape=(-1 if arm is None else arm.n, 2))
     if arm is not None and not _within(arm, array):
-        Limits(arm, array[:, 0], array[:, 1])  # raises, naming what is wrong
+        try:
+            Limits(arm, array[:, 0], array[:, 1])  # raises, naming what is wrong
+        except FtwInputError as error:  # named as the argument given: a bare array, in radians
+            raise FtwInputError("limits", f"{error.message} (a bare limits array is in radians)") from None
     if (np.abs(array) > 2 * TWO_PI).any():
         from ftw._validation import warn
 
