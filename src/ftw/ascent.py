@@ -25,6 +25,7 @@ import concurrent.futures
 import contextlib
 import dataclasses
 import math
+import re
 
 import numpy as np
 
@@ -453,23 +454,27 @@ def _grid_seeds(problem: _Problem, objective: str, workers=None) -> np.ndarray:
     :func:`_with_links`), to be evaluated exactly a few at a time until one resolves.  The grid only chooses
     where the exact solve starts.
     """
-    from ftw.sweep import Lattice, sweep
-
-    n = problem.n
-    per_joint = max(2, int(round(GRID_SEED_DESIGNS ** (1.0 / n))))
-    nominal = np.asarray(problem.arm.nominal, dtype=float)
-    room = np.minimum(np.minimum(nominal - problem.arm.lower, problem.arm.upper - nominal), math.pi)
-    axes = [np.round(np.degrees(np.linspace(0.0, r, per_joint + 1)[1:]), 9) for r in room]
-    result = sweep(
-        problem.arm,
-        Lattice(*axes),
-        resolution=GRID_SEED_RESOLUTION,
-        failures=problem.failures,
-        workers=workers,
-    )
+    result = _grid_seed_sweep(problem, workers)
     score = result.areas[:, 1 if objective == "AF" else 0]
     half = np.radians(result.designs[np.argsort(-score, kind="stable")[:GRID_SEEDS_RANKED]])
     return _with_links(problem, half)
+
+
+def _grid_seed_sweep(problem: _Problem, workers=None):
+    """The grid sweep that seeds an arm of n > 3 joints (:func:`_grid_seeds`, :func:`_grid_front`).
+
+    About ``GRID_SEED_DESIGNS`` symmetric designs, Δθ from the largest the physical limits allow
+    down, evenly, on every joint, at ``GRID_SEED_RESOLUTION``.
+    """
+    from ftw.sweep import Lattice, sweep
+
+    arm = problem.arm
+    per_joint = max(2, int(round(GRID_SEED_DESIGNS ** (1.0 / problem.n))))
+    nominal = np.asarray(arm.nominal, dtype=float)
+    room = np.minimum(np.minimum(nominal - arm.lower, arm.upper - nominal), math.pi)
+    axes = [np.round(np.degrees(np.linspace(0.0, r, per_joint + 1)[1:]), 9) for r in room]
+    lattice = Lattice(*axes)
+    return sweep(arm, lattice, resolution=GRID_SEED_RESOLUTION, failures=problem.failures, workers=workers)
 
 
 def _with_links(problem: _Problem, half) -> np.ndarray:
@@ -624,6 +629,9 @@ class ExactFront:
         return "\n".join(lines) + "\n"
 
 
+_DESIGN_COLUMN = re.compile(r"(lower|upper|d)(\d+)$")  # a front CSV's design columns: lower1, d2, ...
+
+
 def read_front(path, arm: Arm, *, failures=None, argument: str = "front") -> ExactFront:
     """An exact front from the CSV that :meth:`ExactFront.to_csv` wrote (``ftw optimize ... --out``).
 
@@ -668,10 +676,7 @@ def read_front(path, arm: Arm, *, failures=None, argument: str = "front") -> Exa
         ) from None
     if not len(ratios):
         raise FtwInputError(argument, f"{path} has no designs")
-    import re
-
-    design_column = re.compile(r"(lower|upper|d)(\d+)$")
-    joints = {int(m.group(2)) for m in map(design_column.match, reader.fieldnames) if m}
+    joints = {int(m.group(2)) for m in map(_DESIGN_COLUMN.match, reader.fieldnames) if m}
     if joints and joints != set(range(1, arm.n + 1)):
         raise FtwInputError(
             argument,
@@ -784,24 +789,14 @@ def lattice_front(arm: Arm, failures=None, workers=None, *, lattice=None):
 def _grid_front(problem: _Problem, points: int, workers=None, *, lattice=None):
     """Seeds of the exact front of an arm of n > 3 joints, from a grid sweep's front.
 
-    The symmetric lattice of :func:`_grid_seeds` (about ``GRID_SEED_DESIGNS`` designs at
-    ``GRID_SEED_RESOLUTION``) is swept once; of its Pareto designs (by grid areas), ``points``
+    The lattice of :func:`_grid_seed_sweep` is swept once; of its Pareto designs (by grid areas), ``points``
     spread evenly along the front's length are evaluated exactly (``workers`` processes), and
     those that resolve and are not dominated (by exact areas) are the seeds.  Returns
     (half-widths (k, n) in radians, their exact (k, 2) ratios, the grid SweepResult): the grid
     only chooses where the solves start.
     """
-    from ftw.sweep import Lattice, sweep
-
-    arm, n = problem.arm, problem.n
     if lattice is None:
-        per_joint = max(2, int(round(GRID_SEED_DESIGNS ** (1.0 / n))))
-        nominal = np.asarray(arm.nominal, dtype=float)
-        room = np.minimum(np.minimum(nominal - arm.lower, arm.upper - nominal), math.pi)
-        axes = [np.round(np.degrees(np.linspace(0.0, r, per_joint + 1)[1:]), 9) for r in room]
-        lattice = sweep(
-            arm, Lattice(*axes), resolution=GRID_SEED_RESOLUTION, failures=problem.failures, workers=workers
-        )
+        lattice = _grid_seed_sweep(problem, workers)
     objectives = lattice.objectives
     on_front = np.flatnonzero(lattice.pareto & np.isfinite(objectives).all(axis=1))
     on_front = on_front[np.argsort(objectives[on_front, 0], kind="stable")]
@@ -816,6 +811,16 @@ def _grid_front(problem: _Problem, points: int, workers=None, *, lattice=None):
     half, ratios = half[resolved], _ratio_points([f for f in found if f is not None])
     keep = pareto_mask(ratios)
     return half[keep], ratios[keep], lattice
+
+
+def front_budget(arm: Arm, evaluations=None) -> int | None:
+    """Exact evaluations allowed to each front point's solve: ``evaluations``, or the default.
+
+    No limit for 3 joints, ``NR_FRONT_EVALUATIONS`` for more (also what keys a front's file).
+    """
+    if evaluations is None:
+        return None if arm.n == 3 else NR_FRONT_EVALUATIONS
+    return check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
 
 
 def exact_front(
@@ -902,10 +907,7 @@ def exact_front(
 
     if lattice is not None and not isinstance(lattice, SweepResult):
         raise FtwInputError("lattice", f"expected the SweepResult of ftw.sweep, got {type(lattice).__name__}")
-    if evaluations is None:
-        evaluations = None if arm.n == 3 else NR_FRONT_EVALUATIONS
-    else:
-        evaluations = check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
+    evaluations = front_budget(arm, evaluations)
     bounds = check_link_bounds(arm, link_bounds) if links else None
     problem = _Problem(arm, symmetric, failures, bounds, normalise=True)
     problem.budget = evaluations
@@ -913,13 +915,10 @@ def exact_front(
         seeds, seed_objectives, lattice = lattice_front(arm, failures, workers, lattice=lattice)
     else:
         seeds, seed_objectives, lattice = _grid_front(problem, points, workers, lattice=lattice)
-    if not symmetric:
-        nominal = np.asarray(arm.nominal, dtype=float)
-        seeds = np.concatenate([nominal - seeds, nominal + seeds], axis=1)
+    seeds = _with_links(problem, seeds)
     fixed = start_links = None
     if bounds is not None:
-        start_links = _links_within(arm.links, bounds, float(np.sum(arm.links)))
-        seeds = np.concatenate([seeds, np.tile(start_links, (len(seeds), 1))], axis=1)
+        start_links = seeds[0, problem.size :]
         fixed = _Problem(problem.arm_at(seeds[0]), symmetric, failures)  # the seeds' links, held
         fixed.budget = evaluations
     targets = _front_targets(seed_objectives, points)

@@ -1628,14 +1628,12 @@ def _gradient_optimum(arm, objective, points, files, force, asymmetric, workers,
     from ftw._io import OutputGuard, check_output_path, config_key
 
     bounds = codesign["link_bounds"]
-    from ftw.ascent import FRONT_ALGORITHM
+    from ftw.ascent import FRONT_ALGORITHM, front_budget
 
     settings = ["front", arm.to_dict(), points, asymmetric, codesign["links"], bounds, FRONT_ALGORITHM]
-    from ftw.ascent import NR_FRONT_EVALUATIONS
-
     # The budget each point's solve had (3 joints: none by default); files of unrefined fronts
     # without one keep their key.
-    budget = evaluations if evaluations is not None else (None if arm.n == 3 else NR_FRONT_EVALUATIONS)
+    budget = front_budget(arm, evaluations)
     key = config_key(settings + ([refine] if refine else []) + ([["evaluations", budget]] if budget else []))
     guard = plot_guard = None
     if out is not None:

@@ -350,14 +350,9 @@ def _chain_slice_coefficients(links, locked: int, joint: int, held, collinear):
     (s_m = ±1 as they fold), one of which may hold the locked joint (|C + D w|, the others sum
     to ±E).
     """
-    n = len(links)
     a, b = _base_segment(links, held, joint, locked)
-    free = [joint, *[j for j, _ in collinear]]
-    flips = [0, *[f for _, f in collinear]]
-    sign, total, moving = 1.0, 0.0, None
-    for m, start in enumerate(free):
-        stop = free[m + 1] if m + 1 < len(free) else n
-        sign = -sign if flips[m] else sign
+    total, moving = 0.0, None
+    for start, stop, sign in _free_segments(len(links), joint, collinear):
         c, d, _ = _segment(links, held, start, stop, locked)
         if d != 0:
             moving = (c, d, sign)
@@ -367,6 +362,20 @@ def _chain_slice_coefficients(links, locked: int, joint: int, held, collinear):
         return (a, b, complex(abs(total)), 0j, 0.0)
     c, d, s = moving
     return (a, b, c, d, s * total)
+
+
+def _free_segments(n: int, joint: int, collinear):
+    """(start, stop, sign) of each segment between free joints: ``joint``, then the collinear ones.
+
+    ``sign`` is ±1 as the segments fold (a flip of 1 turns the segment back), as the radius
+    Σ s_m |segment m| of :func:`_chain_slice_coefficients` takes them.
+    """
+    free = [joint, *[j for j, _ in collinear]]
+    flips = [0, *[f for _, f in collinear]]
+    sign = 1.0
+    for m, start in enumerate(free):
+        sign = -sign if flips[m] else sign
+        yield start, free[m + 1] if m + 1 < len(free) else n, sign
 
 
 def chain_slice_link_derivatives(links, locked: int, stratum: _ChainSlice) -> np.ndarray:
@@ -379,17 +388,13 @@ def chain_slice_link_derivatives(links, locked: int, stratum: _ChainSlice) -> np
     """
     n = len(links)
     held = [0.0 if math.isnan(v) else v for v in stratum.held]
-    free = [stratum.joint, *[j for j, _ in stratum.collinear]]
-    flips = [0, *[f for _, f in stratum.collinear]]
     out = np.zeros((n, 5), dtype=complex)
     for k in range(n):
         unit = [0.0] * n
         unit[k] = 1.0
         da, db = _base_segment(unit, held, stratum.joint, locked)
-        sign, total, dtotal, moving = 1.0, 0.0, 0.0, None
-        for m, start in enumerate(free):
-            stop = free[m + 1] if m + 1 < len(free) else n
-            sign = -sign if flips[m] else sign
+        total, dtotal, moving = 0.0, 0.0, None
+        for start, stop, sign in _free_segments(n, stratum.joint, stratum.collinear):
             c, d, _ = _segment(links, held, start, stop, locked)
             dc, dd, _ = _segment(unit, held, start, stop, locked)
             if d != 0:
