@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import os
 
 import numpy as np
 
@@ -455,17 +456,67 @@ def _projection(arm: Arm, points, joint, limits, window):
     return links, z, limits, joint, np.asarray(window, dtype=float), three, chunk
 
 
+_KERNEL_MODES = ("auto", "numpy", "numba")
+# "auto": the compiled kernel once a process has tested this many 3R points in numpy (~0.4 s of
+# work), so that a command evaluating one design does not pay numba's import (~0.3 s).
+_COMPILE_AFTER = 200_000
+_kernel_state = {"module": None, "points": 0}
+
+
+def _compiled_kernel(count: int):
+    """:mod:`ftw._compiled` if the 3R test of ``count`` more points should use it, else None.
+
+    ``FTW_KERNEL`` chooses: ``auto`` (default; numba if installed, once it pays), ``numpy`` (the
+    reference kernel only) or ``numba`` (always; an error if numba is not installed).
+    """
+    mode = os.environ.get("FTW_KERNEL", "auto").strip().lower() or "auto"
+    if mode not in _KERNEL_MODES:
+        raise FtwInputError("FTW_KERNEL", f"{mode!r} is not one of {', '.join(_KERNEL_MODES)}")
+    if mode == "numpy":
+        return None
+    module = _kernel_state["module"]
+    if module is None:
+        _kernel_state["points"] += count
+        if mode == "auto" and _kernel_state["points"] < _COMPILE_AFTER:
+            return None
+        from ftw._compat import import_uninterrupted
+
+        try:
+            module = import_uninterrupted("ftw._compiled")
+        except ImportError:
+            module = False
+        _kernel_state["module"] = module
+    if module is False and mode == "numba":
+        raise FtwInputError("FTW_KERNEL", 'numba is not installed (pip install ".[fast]"); use auto or numpy')
+    return module or None
+
+
+def load_kernel() -> bool:
+    """Load the compiled 3R kernel now, if numba is installed and ``FTW_KERNEL`` allows; whether it is.
+
+    A long job (a pooled sweep or optimisation, the explorer) calls this before its worker
+    processes fork, so that each inherits the loaded kernel instead of loading it again.
+    """
+    return _compiled_kernel(_COMPILE_AFTER) is not None
+
+
 def _settled(arm: Arm, points, joint: int, limits, *, any_piece: bool):
     """``feasible_intervals(...).meets`` (``any_piece``) or ``.covers`` over the whole window.
 
     The same answer, from the same pieces and tests, but each row stops once settled (a W0 point
-    once one piece reaches, a Wi point once one fails).  None for the 3R kernels, which decide
-    every piece at once faster than they could skip any.
+    once one piece reaches, a Wi point once one fails).  For a 3R arm: the compiled kernel's
+    answer (:mod:`ftw._compiled`, the same arithmetic point by point) where it is in use, else
+    None, for the numpy kernel, which decides every piece at once faster than it could skip any.
     """
     links, z, box, joint, window, three, chunk = _projection(arm, points, joint, limits, limits[joint])
-    if three:
-        return None
     lo, hi = box[joint]
+    if three:
+        kernel = _compiled_kernel(len(z))
+        if kernel is None:
+            return None
+        x, y = np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
+        limits = np.ascontiguousarray(box, dtype=float)
+        return kernel.decide(np.asarray(links, float), x, y, joint, limits, window, lo, hi, not any_piece)
     out = np.zeros(len(z), dtype=bool)
     for s in range(0, len(z), chunk):
         target = z[s : s + chunk]
