@@ -1003,3 +1003,10 @@ def test_a_robot_file_given_as_a_preset_name_points_to_robot_file(capsys, tmp_pa
     assert "--robot-file" not in assert_user_error(
         run_inprocess(capsys, "area", "--robot", "pa11"), "--robot"
     )
+
+
+def test_an_unknown_kernel_in_the_environment_is_named(capsys, workdir, monkeypatch):
+    monkeypatch.setenv("FTW_KERNEL", "fortran")
+    run = cli(capsys, "area", *P2, "--method", "exact")
+    assert_user_error(run, "FTW_KERNEL")
+    assert "auto, numpy, numba" in run.err

@@ -485,9 +485,12 @@ def _compiled_kernel(count: int):
             module = import_uninterrupted("ftw._compiled")
         except ImportError:
             module = False
+        except Exception as error:  # numba there but unusable (no cache directory it may write)
+            module, _kernel_state["why"] = False, f"numba cannot compile here ({error})"
         _kernel_state["module"] = module
     if module is False and mode == "numba":
-        raise FtwInputError("FTW_KERNEL", 'numba is not installed (pip install ".[fast]"); use auto or numpy')
+        why = _kernel_state.get("why", 'numba is not installed (pip install ".[fast]")')
+        raise FtwInputError("FTW_KERNEL", f"{why}; use auto or numpy")
     return module or None
 
 
