@@ -1,12 +1,13 @@
 """Speed of ftw's main jobs, printed as seconds and as ratios to baselines run in the same process.
 
 Run:  python benchmarks/bench.py            (all)
-      python benchmarks/bench.py grid       (only the grid figures; also: exact, nr, nr-large, tolerate,
-                                             gradient, explore, cluster)
+      python benchmarks/bench.py grid       (only the grid figures; also: exact, kernel, nr, nr-large,
+                                             tolerate, gradient, explore, cluster)
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -73,6 +74,56 @@ def exact_benchmarks(one_400=None):
         f"exact: default sweep, {len(result.designs)} designs ({unresolved} unresolved)   {sweep_time:8.2f} s"
         f"  (target < 120 s)"
     )
+
+
+def kernel_benchmarks():
+    """The 3R membership test in numpy (the baseline) and compiled (numba), in the same process."""
+    from ftw.measure import exact as exact_module
+    from ftw.measure.exact import exact_a0max, exact_areas
+    from ftw.membership import in_w0, in_wi
+
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        print('kernel: numba not installed (pip install ".[fast]")')
+        return
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
+    points = np.random.default_rng(0).uniform(-1.4, 1.4, (10_000, 2))
+    exact_a0max(arm)
+
+    def cold():
+        exact_module._WI_CACHE.clear()
+        return exact_areas(arm, limits, boundaries=False)
+
+    jobs = {
+        "in_w0, 10^4 points": (lambda: in_w0(arm, points, limits), 3, "ms"),
+        "in_wi (joint 2), 10^4 points": (lambda: in_wi(arm, points, limits, 2), 3, "ms"),
+        "one exact design (A0, A1-A3, AF)": (cold, 5, "ms"),
+        "one exact design in a sweep": (lambda: exact_areas(arm, limits, boundaries=False), 5, "ms"),
+        "grid: one design, resolution 400": (lambda: ftw.grid_areas(arm, limits, resolution=400), 1, "s"),
+        "exact: default sweep, 2160 designs": (lambda: ftw.sweep(arm, method="exact"), 1, "s"),
+    }
+    times = {}
+    before = os.environ.get("FTW_KERNEL")
+    try:
+        for kernel in ("numpy", "numba"):
+            os.environ["FTW_KERNEL"] = kernel
+            for name, (job, repeat, _) in jobs.items():
+                job()  # the compiled kernel loaded (and the Wi cache warm) before timing
+                times[kernel, name] = timed(job, repeat)[0]
+    finally:
+        if before is None:
+            os.environ.pop("FTW_KERNEL", None)
+        else:
+            os.environ["FTW_KERNEL"] = before
+    for name, (_, _, unit) in jobs.items():
+        scale = 1000 if unit == "ms" else 1
+        base, fast = times["numpy", name] * scale, times["numba", name] * scale
+        print(
+            f"kernel: {name:36s} numpy {base:8.2f} {unit:2s} numba {fast:8.2f} {unit:2s}"
+            f"  = 1/{base / fast:4.1f}"
+        )
 
 
 def nr_benchmarks(large=False):
@@ -225,7 +276,7 @@ def explore_benchmarks():
 
 
 def main(argv):
-    which = set(argv) or {"grid", "exact", "nr", "tolerate", "gradient", "explore"}
+    which = set(argv) or {"grid", "exact", "kernel", "nr", "tolerate", "gradient", "explore"}
     if "explore" in which:
         explore_benchmarks()
     if "gradient" in which:
@@ -233,6 +284,8 @@ def main(argv):
     one_400 = grid_benchmarks() if "grid" in which else None
     if "exact" in which:
         exact_benchmarks(one_400)
+    if "kernel" in which:
+        kernel_benchmarks()
     if "nr" in which or "nr-large" in which:
         nr_benchmarks(large="nr-large" in which)
     if "tolerate" in which:

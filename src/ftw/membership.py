@@ -517,9 +517,11 @@ def _settled(arm: Arm, points, joint: int, limits, *, any_piece: bool):
         kernel = _compiled_kernel(len(z))
         if kernel is None:
             return None
-        x, y = np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
-        limits = np.ascontiguousarray(box, dtype=float)
-        return kernel.decide(np.asarray(links, float), x, y, joint, limits, window, lo, hi, not any_piece)
+        # Fresh, writable, contiguous float arrays: one compiled signature (a read-only array
+        # would be another, compiled again).
+        x, y, box = np.array(z.real, dtype=float), np.array(z.imag, dtype=float), np.array(box, dtype=float)
+        links, window = np.array(links, dtype=float), np.array(window, dtype=float)
+        return kernel.decide(links, x, y, int(joint), box, window, float(lo), float(hi), not any_piece)
     out = np.zeros(len(z), dtype=bool)
     for s in range(0, len(z), chunk):
         target = z[s : s + chunk]
