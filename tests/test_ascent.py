@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import ftw
+from ftw import ascent
 from ftw.ascent import exact_front, maximise_area
 from hostile_helpers import assert_user_error, run_inprocess
 
@@ -43,10 +44,13 @@ def test_asymmetric_optimum_is_at_least_the_symmetric_and_nsga2s(symmetric_optim
     # NSGA-II on exact areas, asymmetric, 5,000 evaluations (ftw optimize --asymmetric
     # --population 100 --generations 50, seed 0): its best AF is 0.457146 m², at limits centred
     # near 0° on joints 2 and 3.  Seeded only around θ* = (0, 90, 90)°, the gradient solve
-    # stopped at 0.328689; the scattered seeds (_Problem.scattered) find 0.460777.
+    # stopped at 0.328689; the scattered seeds (_Problem.scattered) find 0.461301.
     arm = ftw.preset("pa10")
     best = maximise_area(arm, symmetric=False)
     assert best.value >= symmetric_optimum.value and best.value > 0.457146
+    # Searched over the whole physical range: q3 below θ*3 - 180° = -90° (earlier versions capped
+    # every joint at θ* ± 180°, which held q3 at -90° and AF at 0.460777).
+    assert best.limits.lower[2] < np.radians(-90.5)
     assert ftw.exact_areas(arm, best.limits, boundaries=False).AF == pytest.approx(best.value, abs=1e-12)
     grid = ftw.grid_areas(arm, best.limits, resolution=200)
     assert abs(grid.AF - best.value) <= grid.errors["AF"]
@@ -444,3 +448,53 @@ def test_bad_front_arguments_are_named_before_any_work(kwargs, words):
     # AttributeError; link bounds had other words than the CLI's.
     with pytest.raises(ftw.FtwInputError, match=words):
         exact_front(ftw.preset("planar4r"), points=2, evaluations=1, workers=1, **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"symmetric": "no"}, "^symmetric: expected True or False, got 'no'"),
+        ({"symmetric": None}, "^symmetric: expected True or False, got None"),
+        ({"links": "fixed"}, "^links: expected True or False, got 'fixed'"),
+        ({"link_bounds": [[0.1, 0.2]] * 3}, "^link_bounds: applies with links=True"),
+    ],
+)
+@pytest.mark.parametrize("function", ["maximise_area", "exact_front"])
+def test_the_optimisers_check_their_options_as_the_cli_does(function, kwargs, words):
+    # Hostile review: links="fixed" co-designed the links, symmetric="no" ran symmetric and None
+    # asymmetric, and maximise_area ignored link bounds given without links.
+    call = maximise_area if function == "maximise_area" else exact_front
+    with pytest.raises(ftw.FtwInputError, match=words):
+        call(ftw.preset("pa10"), workers=1, **kwargs)
+
+
+def test_maximise_area_names_a_progress_that_is_not_a_function():
+    with pytest.raises(ftw.FtwInputError, match="^progress: expected a function of a line of text, got int"):
+        maximise_area(ftw.preset("pa10"), progress=3)
+
+
+def test_asymmetric_limits_are_searched_over_the_whole_physical_range():
+    # Hostile review: every joint was held within θ* ± 180°, so pa10's q2, q3 (θ* = 90°) could not
+    # go below -90° (physical -143°, -150°): the asymmetric A0 optimum stopped at 5.323951 m²,
+    # below the physical range's own 5.404341.  A joint without limits keeps one turn about θ*.
+    arm = ftw.preset("pa10")
+    box = np.array(ascent._Problem(arm, False, arm.failures).bounds)
+    assert np.allclose(box, np.concatenate([arm.physical.array] * 2))
+    lower, upper = [-np.inf, -120, -150], [np.inf, 120, 150]
+    free = ftw.Arm.from_degrees("free", [0.4, 0.4, 0.3], lower, upper, [30, 0, 0])
+    box = np.array(ascent._Problem(free, False, free.failures).bounds)
+    assert np.allclose(np.degrees(box[0]), [-150, 210])
+
+
+def test_the_front_of_an_arm_with_three_moving_joints_starts_from_its_exact_lattice(monkeypatch):
+    # Hostile review: a 4R arm with a frozen joint took the grid-seeded path of arms of more moving
+    # joints (3 designs, hypervolume 0.020268 against 0.048398 from its exact lattice).
+    def refuse(*args, **kwargs):
+        raise AssertionError("the grid-seeded path of arms of more than 3 moving joints")
+
+    monkeypatch.setattr(ascent, "_grid_front", refuse)
+    arm = ftw.Arm.from_degrees(
+        "frozen4", [0.4, 0.3, 0.3, 0.4], [-150, 20, -150, -150], [150, 20, 150, 150], [0, 20, 30, 30]
+    )
+    front = exact_front(arm, points=2, evaluations=2, workers=1)
+    assert len(front.A0) >= 2 and (front.lower[:, 1] == 20).all()

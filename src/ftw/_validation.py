@@ -200,6 +200,13 @@ def check_arm(arm, argument: str = "arm"):
     return arm
 
 
+def check_flag(value, argument: str) -> bool:
+    """``value`` if it is True or False (numpy's too); otherwise raise (a string "no" is true)."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise FtwInputError(argument, f"expected True or False, got {value!r}")
+
+
 def check_choice(value, choices: type[enum.Enum] | Iterable[str], argument: str):
     """Return ``value`` if it is one of ``choices``; otherwise raise listing them."""
     names = [c.value for c in choices] if isinstance(choices, type) else list(choices)

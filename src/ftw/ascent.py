@@ -34,6 +34,7 @@ from ftw._validation import (
     check_arm,
     check_choice,
     check_finite_array,
+    check_flag,
     check_integer,
     check_workers,
 )
@@ -69,13 +70,15 @@ GRID_SEED_JITTER = 0.005  # the solve starts with each Δθj shrunk by this time
 SCATTERED_SEEDS = (
     512  # asymmetric seeds spread over the physical box, beside the θ*-centred lattice (3 joints)
 )
-ASYMMETRIC_SOLVES = 3  # asymmetric local solves, from the best seeds (3 joints)
+ASYMMETRIC_SOLVES = 6  # asymmetric local solves, from the best seeds (3 joints; 3 left an arm at 0.325)
 SYMMETRIC_START_EVALUATIONS = 60  # of the asymmetric solve from the symmetric optimum (3 joints)
 SOLVE_ITERATIONS = 15  # SLSQP iterations per point of the front (each starts near its optimum)
 BOUND_SLACK = 1e-6  # a front point's bound (A0/A0max or AF/A0 >= t) holds to SLSQP's tolerance
 # Bump on any change to how the front is traced (targets, slack, iterations, seeds): caches of a
 # front (ftw reproduce's exact_front.csv, ftw optimize --out) are keyed by it.
-FRONT_ALGORITHM = 3  # 3: asymmetric fronts of 3 moving joints are also seeded by scattered designs
+# 3: asymmetric fronts of 3 moving joints are also seeded by scattered designs; 4: and by the
+# symmetric front, over the whole physical range (not θ* ± 180°), frozen joints folded
+FRONT_ALGORITHM = 4
 
 
 class _Problem:
@@ -92,13 +95,13 @@ class _Problem:
         self.a0max = exact_a0max(arm)
         n = arm.n
         nominal = np.asarray(arm.nominal, dtype=float)
-        below = np.minimum(nominal - arm.lower, math.pi)
-        above = np.minimum(arm.upper - nominal, math.pi)
         if symmetric:
+            below = np.minimum(nominal - arm.lower, math.pi)
+            above = np.minimum(arm.upper - nominal, math.pi)
             self.bounds = [(0.0, float(min(b, a))) for b, a in zip(below, above, strict=True)]
-        else:
-            lows, highs = nominal - below, nominal + above
-            self.bounds = [(float(lo), float(hi)) for lo, hi in zip(lows, highs, strict=True)] * 2
+        else:  # the physical range (one turn about θ* for a joint without limits), θ* inside or not
+            box = arm.physical.array
+            self.bounds = [(float(lo), float(hi)) for lo, hi in box] * 2
         self.size = len(self.bounds)
         self.link_bounds = link_bounds
         if link_bounds is not None:
@@ -365,6 +368,16 @@ def check_link_bounds(arm: Arm, link_bounds, argument: str = "link_bounds") -> n
     return bounds
 
 
+def _check_options(symmetric, links, link_bounds, progress, called: str) -> tuple[bool, bool]:
+    """The options :func:`maximise_area` and :func:`exact_front` share, checked as the CLI checks them."""
+    symmetric, links = check_flag(symmetric, "symmetric"), check_flag(links, "links")
+    if link_bounds is not None and not links:
+        raise FtwInputError("link_bounds", "applies with links=True (--links free)")
+    if progress is not None and not callable(progress):
+        raise FtwInputError("progress", f"expected {called}, got {type(progress).__name__}")
+    return symmetric, links
+
+
 def maximise_area(
     arm: Arm,
     *,
@@ -412,6 +425,7 @@ def maximise_area(
 
     check_arm(arm)
     objective = check_choice(objective, OBJECTIVES, "objective")
+    symmetric, links = _check_options(symmetric, links, link_bounds, progress, "a function of a line of text")
     check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
     bounds = check_link_bounds(arm, link_bounds) if links else None
@@ -876,6 +890,17 @@ def _with_scattered(problem: _Problem, seeds, objectives, workers=None):
     return designs[keep], ratios[keep]
 
 
+def _with_front(problem: _Problem, front: ExactFront, seeds, objectives):
+    """The seeds and their ratios with the designs of another front (symmetric, say) added."""
+    variables = [np.radians(front.lower), np.radians(front.upper)]
+    if front.links is not None:
+        variables.append(front.links)
+    designs = np.concatenate([seeds, np.concatenate(variables, axis=1)])
+    ratios = np.concatenate([np.asarray(objectives, dtype=float).reshape(-1, 2), front.objectives])
+    keep = pareto_mask(ratios)
+    return designs[keep], ratios[keep]
+
+
 def _grid_front(problem: _Problem, points: int, workers=None, *, lattice=None):
     """Seeds of the exact front of an arm of n > 3 joints, from a grid sweep's front.
 
@@ -986,13 +1011,9 @@ def exact_front(
     refine = check_integer(refine, "refine", minimum=0, maximum=20000)
     from ftw.measure.gradient import check_gradient_arm
 
+    symmetric, links = _check_options(symmetric, links, link_bounds, progress, "a function of (done, total)")
     check_gradient_arm(arm, links)
     failures = failure_set(arm, failures)
-    if link_bounds is not None and not links:
-        raise FtwInputError("link_bounds", "applies with links=True (--links free)")
-    if progress is not None and not callable(progress):
-        kind = type(progress).__name__
-        raise FtwInputError("progress", f"expected a function of (done, total), got {kind}")
     from ftw.sweep import SweepResult
 
     if lattice is not None and not isinstance(lattice, SweepResult):
@@ -1001,13 +1022,27 @@ def exact_front(
     bounds = check_link_bounds(arm, link_bounds) if links else None
     problem = _Problem(arm, symmetric, failures, bounds, normalise=True)
     problem.budget = evaluations
-    if arm.n == 3:
+    if arm.moving == 3:  # frozen joints fold into links: 3 moving joints are a 3R arm
         seeds, seed_objectives, lattice = lattice_front(arm, failures, workers, lattice=lattice)
     else:
         seeds, seed_objectives, lattice = _grid_front(problem, points, workers, lattice=lattice)
     seeds = _with_links(problem, seeds)
+    before = 0  # evaluations of the symmetric front an asymmetric one starts from
     if not symmetric and arm.moving == 3:
         seeds, seed_objectives = _with_scattered(problem, seeds, seed_objectives, workers)
+        # Symmetric limits are asymmetric ones: the symmetric front's designs seed and compete,
+        # so that no point of it dominates a point of this front (hostile review: with 5 points,
+        # two symmetric points were dominated by none of the asymmetric front's).
+        first = None if progress is None else (lambda done, total: progress(done, 2 * total))
+        inner = exact_front(
+            arm, points=points, failures=failures, links=links, link_bounds=link_bounds,
+            workers=workers, progress=first, lattice=lattice, evaluations=evaluations,
+        )  # fmt: skip
+        seeds, seed_objectives = _with_front(problem, inner, seeds, seed_objectives)
+        before = inner.evaluations
+        if progress is not None:
+            outer = progress
+            progress = lambda done, total: outer(total + done, 2 * total)  # noqa: E731
     fixed = start_links = None
     if bounds is not None:
         start_links = seeds[0, problem.size :]
@@ -1057,7 +1092,7 @@ def exact_front(
         a0[chosen],
         af[chosen],
         a0max[chosen] if bounds is not None else problem.a0max,
-        problem.evaluations + (fixed.evaluations if fixed is not None else 0),
+        before + problem.evaluations + (fixed.evaluations if fixed is not None else 0),
         lattice,
         links=None if bounds is None else variables[chosen][:, problem.size :],
     )

@@ -158,10 +158,8 @@ def optimise_limits(
         resolution = check_grid_resolution(resolution)  # here, not in a worker
     n = arm.n
     nominal = arm.nominal
-    # a joint without limits is searched over one turn about θ*
-    physical = np.stack(
-        [np.maximum(arm.lower, nominal - np.pi), np.minimum(arm.upper, nominal + np.pi)], axis=1
-    )
+    # the physical range; a joint without limits is searched over one turn about θ*
+    physical = arm.physical.array
     if symmetric:
         most = np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal)
         lower_bound, upper_bound = np.minimum(np.full(n, np.radians(0.5)), most), most
