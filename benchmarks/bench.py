@@ -7,6 +7,7 @@ Run:  python benchmarks/bench.py            (all)
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -26,7 +27,27 @@ def timed(function, repeat=1):
     return best, value
 
 
+@contextlib.contextmanager
+def kernel(mode):
+    """FTW_KERNEL set to ``mode`` inside (ftw.membership reads it at every 3R test)."""
+    before = os.environ.get("FTW_KERNEL")
+    os.environ["FTW_KERNEL"] = mode
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop("FTW_KERNEL", None)
+        else:
+            os.environ["FTW_KERNEL"] = before
+
+
 def grid_benchmarks():
+    """The grid figures and their baselines, all with the numpy kernel (as the targets were set)."""
+    with kernel("numpy"):
+        return _grid_benchmarks()
+
+
+def _grid_benchmarks():
     arm = ftw.preset("pa10")
     limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
     lattice = Lattice.from_range()
@@ -47,7 +68,23 @@ def grid_benchmarks():
     return one_400
 
 
+def _fastest_kernel() -> str:
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return "numpy"
+    return "numba"
+
+
 def exact_benchmarks(one_400=None):
+    """The exact engine with the fastest kernel installed (numba with ``.[fast]``)."""
+    mode = _fastest_kernel()
+    print(f"exact: with the {mode} kernel")
+    with kernel(mode):
+        _exact_benchmarks(one_400)
+
+
+def _exact_benchmarks(one_400=None):
     from ftw.measure import exact as exact_module
     from ftw.measure.exact import exact_a0max, exact_areas
 
@@ -59,20 +96,23 @@ def exact_benchmarks(one_400=None):
         exact_module._WI_CACHE.clear()  # a design on its own: W1-W3 computed too
         return exact_areas(arm, limits, boundaries=False)
 
+    cold()  # the compiled kernel loaded before timing
     one, _ = timed(cold, repeat=5)
     warm, _ = timed(lambda: exact_areas(arm, limits, boundaries=False), repeat=5)
+    a0, _ = timed(lambda: ftw.region_boundary(arm, limits, "W0").area, repeat=20)
     if one_400 is None:
         one_400, _ = timed(lambda: ftw.grid_areas(arm, limits, resolution=400))
     sweep_time, result = timed(lambda: ftw.sweep(arm, method="exact"))
     print(
         f"exact: one design (A0, A1-A3, AF)                         {one * 1000:8.1f} ms"
-        f"  = 1/{one_400 / one:5.0f} of the grid at resolution 400"
+        f"  = 1/{one_400 / one:5.0f} of the grid at resolution 400 (target <= 5 ms)"
     )
     print(f"exact: one design in a sweep (W1-W3 of its ranges cached) {warm * 1000:8.1f} ms")
+    print(f"exact: A0 alone (W0's boundary)                           {a0 * 1000:8.2f} ms  (target <= 0.5)")
     unresolved = len(result.meta["unresolved"])
     print(
         f"exact: default sweep, {len(result.designs)} designs ({unresolved} unresolved)   {sweep_time:8.2f} s"
-        f"  (target < 120 s)"
+        f"  (target < 120 s; issue target <= 3 s)"
     )
 
 
@@ -105,18 +145,11 @@ def kernel_benchmarks():
         "exact: default sweep, 2160 designs": (lambda: ftw.sweep(arm, method="exact"), 1, "s"),
     }
     times = {}
-    before = os.environ.get("FTW_KERNEL")
-    try:
-        for kernel in ("numpy", "numba"):
-            os.environ["FTW_KERNEL"] = kernel
+    for mode in ("numpy", "numba"):
+        with kernel(mode):
             for name, (job, repeat, _) in jobs.items():
                 job()  # the compiled kernel loaded (and the Wi cache warm) before timing
-                times[kernel, name] = timed(job, repeat)[0]
-    finally:
-        if before is None:
-            os.environ.pop("FTW_KERNEL", None)
-        else:
-            os.environ["FTW_KERNEL"] = before
+                times[mode, name] = timed(job, repeat)[0]
     for name, (_, _, unit) in jobs.items():
         scale = 1000 if unit == "ms" else 1
         base, fast = times["numpy", name] * scale, times["numba", name] * scale

@@ -11,7 +11,8 @@ settled (W0: the first reachable piece in the range; Wi: the first unreachable o
 path stays the reference: ``tests/test_compiled.py`` checks that both give the same answer.
 
 Imported only when numba is installed and a process has enough points to test for it to pay
-(see ``membership._compiled``); compiled once per installation (``cache=True``).
+(``membership._compiled_kernel``, ``membership.load_kernel``); compiled once per installation
+(``cache=True``).
 """
 
 from __future__ import annotations

@@ -53,14 +53,7 @@ def _context():
 
 @contextlib.contextmanager
 def worker_pool(workers: int):
-    """A ``ProcessPoolExecutor`` of ``workers`` processes, terminated at once on any exception.
-
-    Pooled work is long: the compiled membership kernel is loaded first, so that the forked
-    workers share it (:func:`ftw.membership.load_kernel`).
-    """
-    from ftw.membership import load_kernel
-
-    load_kernel()
+    """A ``ProcessPoolExecutor`` of ``workers`` processes, terminated at once on any exception."""
     pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=workers, mp_context=_context(), initializer=_initialise, initargs=(os.getpid(),)
     )

@@ -41,7 +41,7 @@ from ftw._validation import (
 from ftw.boundary import BoundaryError
 from ftw.measure.exact import exact_a0max
 from ftw.measure.gradient import _all_gradients
-from ftw.membership import failure_set, limits_array
+from ftw.membership import failure_set, limits_array, load_kernel
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm, Limits
 
@@ -436,6 +436,7 @@ def maximise_area(
     else:
         evaluations = check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
     say = progress if progress is not None else (lambda line: None)
+    load_kernel()  # hundreds of exact designs: loaded once, before any worker forks
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
@@ -1020,6 +1021,7 @@ def exact_front(
         raise FtwInputError("lattice", f"expected the SweepResult of ftw.sweep, got {type(lattice).__name__}")
     evaluations = front_budget(arm, evaluations)
     bounds = check_link_bounds(arm, link_bounds) if links else None
+    load_kernel()  # thousands of exact designs: loaded once, before any worker forks
     problem = _Problem(arm, symmetric, failures, bounds, normalise=True)
     problem.budget = evaluations
     if arm.moving == 3:  # frozen joints fold into links: 3 moving joints are a 3R arm

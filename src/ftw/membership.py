@@ -497,8 +497,9 @@ def _compiled_kernel(count: int):
 def load_kernel() -> bool:
     """Load the compiled 3R kernel now, if numba is installed and ``FTW_KERNEL`` allows; whether it is.
 
-    A long job (a pooled sweep or optimisation, the explorer) calls this before its worker
-    processes fork, so that each inherits the loaded kernel instead of loading it again.
+    A long job (an exact sweep of many designs, an optimisation, the explorer) calls this first,
+    before any worker process forks, so that each inherits the loaded kernel instead of loading
+    its own; short jobs leave it to the first 200,000 points.
     """
     return _compiled_kernel(_COMPILE_AFTER) is not None
 

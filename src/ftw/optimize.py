@@ -16,7 +16,7 @@ import numpy as np
 from ftw._pool import worker_pool
 from ftw._validation import FtwInputError, check_arm, check_choice, check_integer, check_workers
 from ftw.measure import Method
-from ftw.membership import failure_set
+from ftw.membership import failure_set, load_kernel
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm
 
@@ -173,6 +173,7 @@ def optimise_limits(
         a, b = x[:n], x[n:]
         return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
 
+    load_kernel()  # population x generations designs: loaded once, before the workers fork
     stack = contextlib.ExitStack()
     pool = stack.enter_context(worker_pool(workers)) if workers > 1 else None
     count = {"n": 0}

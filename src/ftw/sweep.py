@@ -42,6 +42,7 @@ from ftw.measure.grid import make_grid
 from ftw.membership import (
     failure_set,
     in_w0,
+    load_kernel,
     membership,
     nearest_feasible,
     w0_distance_table,
@@ -65,6 +66,7 @@ __all__ = [
 LIMIT_COLUMNS = ["lower1", "lower2", "lower3", "upper1", "upper2", "upper3"]  # of a 3-joint arm
 COLUMNS = ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3", "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
 _TOL = 1e-9
+_KERNEL_DESIGNS = 64  # an exact sweep of this many designs loads the compiled kernel first
 MAX_DESIGNS = 5_000_000  # a sweep keeps a row of areas per design: beyond this, memory runs out
 
 
@@ -896,6 +898,8 @@ def sweep(
 
             chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
             tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
+            if len(designs) >= _KERNEL_DESIGNS:
+                load_kernel()  # before the workers fork: each shares it instead of loading its own
             results = _run(tasks, workers, book, progress, scheduler)
             areas = np.concatenate([r[0] for r in results])
             unresolved = np.flatnonzero(np.isnan(areas).any(axis=1))
