@@ -313,11 +313,17 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
     """
     p_begin = np.where(forward, starts, ends)
     p_end = np.where(forward, ends, starts)
-    # Green's terms of the corner pieces in their own direction, integrated all at once.
+    # Green's terms of every piece in its own direction, all at once: corner pieces integrated,
+    # circle pieces in closed form.
     terms = np.full(len(pieces), np.nan)
     rows, coefficients, sign = pieces.corner_table()
     if len(rows):
         terms[rows] = _corner_area_terms(coefficients, sign, pieces.start[rows], pieces.end[rows])
+    rows = np.flatnonzero(pieces.circle)
+    if len(rows):
+        source = pieces.source[rows]
+        centre, radius = circles.centre[source], circles.radius[source]
+        terms[rows] = arc_area_term(centre, radius, pieces.start[rows], pieces.end[rows])
     chains = _chains(region, p_begin, p_end, short)
     loops = [_merge(arm, chain, pieces, circles, forward, terms) for chain in chains]
     return loops, _chord_terms(chains, p_begin, p_end)
@@ -366,11 +372,6 @@ def _chord_terms(chains, p_begin, p_end) -> float:
     return float((0.5 * (np.conj(p_end[order]) * p_begin[following]).imag).sum())
 
 
-def _directed(pieces, k, forward):
-    """Piece k's (start, end) parameters in the loop's direction."""
-    return (pieces.start[k], pieces.end[k]) if forward[k] else (pieces.end[k], pieces.start[k])
-
-
 def _merge(arm, chain, pieces, circles, forward, terms):
     """Consecutive pieces of one curve with one condition become one arc."""
     runs = []
@@ -413,9 +414,7 @@ def _merge(arm, chain, pieces, circles, forward, terms):
                     float(radius),
                     # the pieces' own terms: a speck dropped inside the run leaves a gap that
                     # a0 .. a0 + total would shift the arc across (1e-9 m² seen)
-                    float(
-                        sum(arc_area_term(centre, radius, *_directed(pieces, k, forward)) for k in indices)
-                    ),
+                    float(sum(terms[k] if forward[k] else -terms[k] for k in indices)),
                     candidate,
                     links,
                 )
