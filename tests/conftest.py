@@ -1,6 +1,8 @@
+import importlib
 import os
 
 import matplotlib
+import pytest
 from hypothesis import settings
 
 matplotlib.use("Agg")
@@ -12,3 +14,14 @@ settings.register_profile(
     derandomize=os.environ.get("FTW_RANDOM") != "1",
 )
 settings.load_profile("ftw")
+
+
+@pytest.fixture(autouse=True)
+def _fresh_kernel_choice(monkeypatch):
+    """Each test starts as a new process would: the numpy kernel until the compiled one pays.
+
+    (ftw.membership keeps the choice per process; without this, which kernel a test ran would
+    depend on the tests before it.)
+    """
+    membership = importlib.import_module("ftw.membership")
+    monkeypatch.setattr(membership, "_kernel_state", {"module": None, "points": 0})

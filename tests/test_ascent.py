@@ -486,6 +486,23 @@ def test_asymmetric_limits_are_searched_over_the_whole_physical_range():
     assert np.allclose(np.degrees(box[0]), [-150, 210])
 
 
+def test_a_joint_of_a_full_turn_is_searched_within_its_own_range():
+    # Review: a ±180° joint with θ* = 90° was searched over θ* ± 180° = [-90°, 270°]; NSGA-II then
+    # proposed limits beyond 180° and failed ("leaves the physical range [-180, 180]").
+    pytest.importorskip("pymoo")
+    from ftw.optimize import optimise_limits
+
+    arm = ftw.Arm.from_degrees("turn", [0.4, 0.3, 0.3], [-180, -150, -150], [180, 150, 150], [90, 0, 0])
+    assert np.allclose(np.degrees(arm.search_box), [[-180, 180], [-150, 150], [-150, 150]])
+    for symmetric in (True, False):
+        found = optimise_limits(
+            arm, symmetric=symmetric, population=8, generations=2, method="grid", resolution=30, workers=1
+        )
+        assert (np.asarray(found.lower) >= -180 - 1e-9).all() and (
+            np.asarray(found.upper) <= 180 + 1e-9
+        ).all()
+
+
 def test_the_front_of_an_arm_with_three_moving_joints_starts_from_its_exact_lattice(monkeypatch):
     # Hostile review: a 4R arm with a frozen joint took the grid-seeded path of arms of more moving
     # joints (3 designs, hypervolume 0.020268 against 0.048398 from its exact lattice).
@@ -498,3 +515,18 @@ def test_the_front_of_an_arm_with_three_moving_joints_starts_from_its_exact_latt
     )
     front = exact_front(arm, points=2, evaluations=2, workers=1)
     assert len(front.A0) >= 2 and (front.lower[:, 1] == 20).all()
+
+
+def test_two_fronts_report_their_progress_as_one_bar():
+    # Review: the asymmetric front (the symmetric front first, then its own) reported (1, 4),
+    # (2, 4), (5, 8), ...: the total changed and the CLI's bar, sized by the first call, overran.
+    calls = []
+    first, second = ascent._shared_progress(lambda done, total: calls.append((done, total)), 5, 8)
+    for done in range(0, 8):
+        first(done, 7)
+    for done in range(0, 12):
+        second(done, 11)
+    assert {total for _, total in calls} == {13}
+    assert [done for done, _ in calls] == sorted(done for done, _ in calls)
+    assert calls[-1] == (13, 13) and calls[7] == (5, 13)
+    assert ascent._shared_progress(None, 5, 8) == (None, None)

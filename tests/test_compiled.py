@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,37 @@ def test_the_kernel_is_chosen_by_name(monkeypatch):
     for mode in ("auto", "NumPy", "numba", ""):
         monkeypatch.setenv("FTW_KERNEL", mode)
         assert in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], limits).tolist() == [True, False]
+
+
+def test_the_kernel_falls_back_to_numpy_and_says_why(monkeypatch):
+    membership = importlib.import_module("ftw.membership")
+    arm = ftw.preset("pa10")
+    limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
+    expected = [True, False]
+
+    def unusable(name):
+        raise RuntimeError("cannot cache function 'decide': no locator available")
+
+    monkeypatch.setattr(importlib.import_module("ftw._compat"), "import_uninterrupted", unusable)
+    monkeypatch.setenv("FTW_KERNEL", "auto")
+    assert not membership.load_kernel(arm)  # auto: numpy, the same answers
+    assert in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], limits).tolist() == expected
+    monkeypatch.setenv("FTW_KERNEL", "numba")
+    with pytest.raises(FtwInputError, match="FTW_KERNEL: numba cannot compile here .*no locator available"):
+        in_w0(arm, [[0.0, 0.5]], limits)
+
+
+def test_the_kernel_is_loaded_up_front_only_for_3r_arms(monkeypatch):
+    membership = importlib.import_module("ftw.membership")
+    monkeypatch.setenv("FTW_KERNEL", "auto")
+    assert not membership.load_kernel(ftw.preset("planar4r"))
+    assert membership._kernel_state["module"] is None  # nothing imported for a 4R arm
+    assert membership.load_kernel(ftw.preset("pa10"))
+    assert membership._compiled_kernel(1) is not None
+
+
+def test_the_compiled_constants_are_the_numpy_kernels():
+    # Written as literals in ftw._compiled (numba's cache checks that file's own source only).
+    compiled = importlib.import_module("ftw._compiled")
+    assert compiled._TOL == importlib.import_module("ftw.membership")._TOL
+    assert compiled._REACH == importlib.import_module("ftw.kinematics")._REACH

@@ -109,13 +109,12 @@ def _singular(l1, l2, l3, x, y, joint, out):
 
 
 @numba.njit(cache=True)
-def _decide(l1, l2, l3, x, y, joint, limits, lo, hi, lower, upper, covers, breaks, angles):
+def _decide(l1, l2, l3, x, y, joint, limits, lo, hi, lower, upper, covers, breaks, angles, cand):
     """One point: ``covers`` (Wi) or ``meets`` (W0) of [lower, upper] by joint's feasible pieces."""
     base = math.atan2(y, x)
     count = 2
     breaks[0], breaks[1] = lo, hi
     if hi - lo > 0:
-        cand = np.empty(4)
         got = _singular(l1, l2, l3, x, y, joint, cand)
         for k in range(got):
             c = lo + _turns(cand[k] - lo)
@@ -187,12 +186,11 @@ def decide(links, x, y, joint, limits, window, lower, upper, covers):
     ``links``: the 3 link lengths; ``x, y``: the points; ``joint``: 0-based projected joint;
     ``limits``: (3, 2) box (radians) for the other joints; ``window``: joint's angles considered.
     """
-    l1, l2, l3 = links[0], links[1], links[2]
+    l1, l2, l3, lo, hi = links[0], links[1], links[2], window[0], window[1]
     out = np.empty(x.shape[0], dtype=np.bool_)
-    breaks = np.empty(16)
-    angles = np.empty(4)
+    breaks, angles, cand = np.empty(16), np.empty(4), np.empty(4)
     for p in range(x.shape[0]):
         out[p] = _decide(
-            l1, l2, l3, x[p], y[p], joint, limits, window[0], window[1], lower, upper, covers, breaks, angles
+            l1, l2, l3, x[p], y[p], joint, limits, lo, hi, lower, upper, covers, breaks, angles, cand
         )
     return out

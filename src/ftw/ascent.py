@@ -99,9 +99,8 @@ class _Problem:
             below = np.minimum(nominal - arm.lower, math.pi)
             above = np.minimum(arm.upper - nominal, math.pi)
             self.bounds = [(0.0, float(min(b, a))) for b, a in zip(below, above, strict=True)]
-        else:  # the physical range (one turn about θ* for a joint without limits), θ* inside or not
-            box = arm.physical.array
-            self.bounds = [(float(lo), float(hi)) for lo, hi in box] * 2
+        else:  # the physical range (one turn of a joint that turns further), θ* inside or not
+            self.bounds = [(float(lo), float(hi)) for lo, hi in arm.search_box] * 2
         self.size = len(self.bounds)
         self.link_bounds = link_bounds
         if link_bounds is not None:
@@ -436,7 +435,7 @@ def maximise_area(
     else:
         evaluations = check_integer(evaluations, "evaluations", minimum=1, maximum=100_000)
     say = progress if progress is not None else (lambda line: None)
-    load_kernel()  # hundreds of exact designs: loaded once, before any worker forks
+    load_kernel(arm)  # hundreds of exact designs: loaded once, before any worker forks
     problem = _Problem(arm, symmetric, failures, bounds)
     goal = _Area(objective)
     scored = []
@@ -891,6 +890,25 @@ def _with_scattered(problem: _Problem, seeds, objectives, workers=None):
     return designs[keep], ratios[keep]
 
 
+def _shared_progress(progress, first_share: int, second_share: int):
+    """Two ``progress(done, total)`` callbacks that report two jobs as one (None, None if none).
+
+    The total is fixed (the shares' sum) and each job's (done, total) is scaled into its share,
+    so that a bar sized by the first call runs once from 0 to the end.
+    """
+    if progress is None:
+        return None, None
+    whole = first_share + second_share
+
+    def first(done, total):
+        progress(round(done * first_share / max(total, 1)), whole)
+
+    def second(done, total):
+        progress(first_share + round(done * second_share / max(total, 1)), whole)
+
+    return first, second
+
+
 def _with_front(problem: _Problem, front: ExactFront, seeds, objectives):
     """The seeds and their ratios with the designs of another front (symmetric, say) added."""
     variables = [np.radians(front.lower), np.radians(front.upper)]
@@ -1021,7 +1039,7 @@ def exact_front(
         raise FtwInputError("lattice", f"expected the SweepResult of ftw.sweep, got {type(lattice).__name__}")
     evaluations = front_budget(arm, evaluations)
     bounds = check_link_bounds(arm, link_bounds) if links else None
-    load_kernel()  # thousands of exact designs: loaded once, before any worker forks
+    load_kernel(arm)  # thousands of exact designs: loaded once, before any worker forks
     problem = _Problem(arm, symmetric, failures, bounds, normalise=True)
     problem.budget = evaluations
     if arm.moving == 3:  # frozen joints fold into links: 3 moving joints are a 3R arm
@@ -1035,16 +1053,13 @@ def exact_front(
         # Symmetric limits are asymmetric ones: the symmetric front's designs seed and compete,
         # so that no point of it dominates a point of this front (hostile review: with 5 points,
         # two symmetric points were dominated by none of the asymmetric front's).
-        first = None if progress is None else (lambda done, total: progress(done, 2 * total))
+        first, progress = _shared_progress(progress, points, points + refine)
         inner = exact_front(
-            arm, points=points, failures=failures, links=links, link_bounds=link_bounds,
-            workers=workers, progress=first, lattice=lattice, evaluations=evaluations,
+            arm, points=points, failures=failures, links=links, link_bounds=link_bounds, workers=workers,
+            progress=first, lattice=lattice, evaluations=evaluations,
         )  # fmt: skip
         seeds, seed_objectives = _with_front(problem, inner, seeds, seed_objectives)
         before = inner.evaluations
-        if progress is not None:
-            outer = progress
-            progress = lambda done, total: outer(total + done, 2 * total)  # noqa: E731
     fixed = start_links = None
     if bounds is not None:
         start_links = seeds[0, problem.size :]

@@ -774,7 +774,7 @@ def serve(
     from ftw._pool import worker_pool
     from ftw.membership import load_kernel
 
-    load_kernel()  # every redraw is an exact design: the compiled kernel from the first one
+    load_kernel(arm)  # every redraw is an exact design: the compiled kernel from the first one
     with worker_pool(1) as pool:
         handler = app(arm, limits, failures=failures, pool=pool if compute_background else None, front=front)
         shown = address

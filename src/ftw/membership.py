@@ -457,17 +457,36 @@ def _projection(arm: Arm, points, joint, limits, window):
 
 
 _KERNEL_MODES = ("auto", "numpy", "numba")
-# "auto": the compiled kernel once a process has tested this many 3R points in numpy (~0.4 s of
-# work), so that a command evaluating one design does not pay numba's import (~0.3 s).
-_COMPILE_AFTER = 200_000
+# "auto": the compiled kernel once a process has tested this many 3R points in numpy (about 1 s
+# of work, what loading numba costs: its import and the cached kernel, ~0.9 s), so that a
+# command evaluating a few designs does not pay for it.
+_COMPILE_AFTER = 600_000
 _kernel_state = {"module": None, "points": 0}
+
+
+def _load_compiled():
+    """:mod:`ftw._compiled`, compiled (or read from numba's cache) by one call; False if it cannot be."""
+    from ftw._compat import import_uninterrupted
+
+    try:
+        module = import_uninterrupted("ftw._compiled")
+        # One call compiles it (or loads it from the cache) here, once: workers forked after
+        # this inherit it instead of each compiling its own (a cold cache: ~3-6 s apiece).
+        one = np.zeros(1)
+        module.decide(np.ones(3), one, one.copy(), 0, np.zeros((3, 2)), np.zeros(2), 0.0, 0.0, False)
+    except ImportError:
+        return False
+    except Exception as error:  # numba there but unusable (no cache directory it may write, ...)
+        _kernel_state["why"] = f"numba cannot compile here ({type(error).__name__}: {error})"
+        return False
+    return module
 
 
 def _compiled_kernel(count: int):
     """:mod:`ftw._compiled` if the 3R test of ``count`` more points should use it, else None.
 
     ``FTW_KERNEL`` chooses: ``auto`` (default; numba if installed, once it pays), ``numpy`` (the
-    reference kernel only) or ``numba`` (always; an error if numba is not installed).
+    reference kernel only) or ``numba`` (always; an error if numba cannot be used).
     """
     mode = os.environ.get("FTW_KERNEL", "auto").strip().lower() or "auto"
     if mode not in _KERNEL_MODES:
@@ -479,28 +498,23 @@ def _compiled_kernel(count: int):
         _kernel_state["points"] += count
         if mode == "auto" and _kernel_state["points"] < _COMPILE_AFTER:
             return None
-        from ftw._compat import import_uninterrupted
-
-        try:
-            module = import_uninterrupted("ftw._compiled")
-        except ImportError:
-            module = False
-        except Exception as error:  # numba there but unusable (no cache directory it may write)
-            module, _kernel_state["why"] = False, f"numba cannot compile here ({error})"
-        _kernel_state["module"] = module
+        module = _kernel_state["module"] = _load_compiled()
     if module is False and mode == "numba":
         why = _kernel_state.get("why", 'numba is not installed (pip install ".[fast]")')
         raise FtwInputError("FTW_KERNEL", f"{why}; use auto or numpy")
     return module or None
 
 
-def load_kernel() -> bool:
+def load_kernel(arm: Arm | None = None) -> bool:
     """Load the compiled 3R kernel now, if numba is installed and ``FTW_KERNEL`` allows; whether it is.
 
     A long job (an exact sweep of many designs, an optimisation, the explorer) calls this first,
-    before any worker process forks, so that each inherits the loaded kernel instead of loading
-    its own; short jobs leave it to the first 200,000 points.
+    before any worker process forks, so that each inherits the compiled kernel instead of
+    compiling or loading its own; short jobs leave it to the first ``_COMPILE_AFTER`` points.
+    Nothing is loaded for an ``arm`` of more than 3 moving joints (its tests are not 3R ones).
     """
+    if arm is not None and arm.moving != 3:
+        return False
     return _compiled_kernel(_COMPILE_AFTER) is not None
 
 

@@ -158,8 +158,7 @@ def optimise_limits(
         resolution = check_grid_resolution(resolution)  # here, not in a worker
     n = arm.n
     nominal = arm.nominal
-    # the physical range; a joint without limits is searched over one turn about θ*
-    physical = arm.physical.array
+    physical = arm.search_box  # the physical range; one turn of a joint that turns further
     if symmetric:
         most = np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal)
         lower_bound, upper_bound = np.minimum(np.full(n, np.radians(0.5)), most), most
@@ -173,7 +172,7 @@ def optimise_limits(
         a, b = x[:n], x[n:]
         return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
 
-    load_kernel()  # population x generations designs: loaded once, before the workers fork
+    load_kernel(arm)  # population x generations designs: loaded once, before the workers fork
     stack = contextlib.ExitStack()
     pool = stack.enter_context(worker_pool(workers)) if workers > 1 else None
     count = {"n": 0}

@@ -210,6 +210,19 @@ class Arm:
         """The physical limits B as a :class:`Limits`; a joint without limits spans 2π around θ*."""
         return Limits(self, self.lower, self.upper, _check=False)
 
+    @property
+    def search_box(self) -> np.ndarray:
+        """(n, 2) radians: where an optimiser may put asymmetric artificial limits.
+
+        The physical range; for a joint that turns a full turn or more, one turn inside it, as
+        centred on θ* as the range allows (θ* ± π for a joint without limits, [-π, π] for one of
+        ±180°, whatever θ*).
+        """
+        lower, upper = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
+        turn = upper - lower >= TWO_PI
+        start = np.clip(self.nominal - math.pi, lower, upper - TWO_PI)
+        return np.stack([np.where(turn, start, lower), np.where(turn, start + TWO_PI, upper)], axis=1)
+
     def unlimited(self, joint: int) -> bool:
         """Whether 0-based ``joint`` has a physical range of a full turn or more."""
         return bool(self.upper[joint] - self.lower[joint] >= TWO_PI)

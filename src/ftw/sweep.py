@@ -899,7 +899,7 @@ def sweep(
             chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
             tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
             if len(designs) >= _KERNEL_DESIGNS:
-                load_kernel()  # before the workers fork: each shares it instead of loading its own
+                load_kernel(arm)  # before the workers fork: each shares it instead of loading its own
             results = _run(tasks, workers, book, progress, scheduler)
             areas = np.concatenate([r[0] for r in results])
             unresolved = np.flatnonzero(np.isnan(areas).any(axis=1))
