@@ -128,3 +128,30 @@ def test_the_compiled_constants_are_the_numpy_kernels():
     compiled = importlib.import_module("ftw._compiled")
     assert compiled._TOL == importlib.import_module("ftw.membership")._TOL
     assert compiled._REACH == importlib.import_module("ftw.kinematics")._REACH
+
+
+@pytest.mark.parametrize(
+    "broken, words",
+    [
+        ("jit off", "numba's compiler is switched off \\(NUMBA_DISABLE_JIT\\)"),
+        ("numpy too new", "numba cannot be imported \\(Numba needs NumPy 2.3 or less"),
+    ],
+)
+def test_a_numba_that_cannot_help_is_named_and_left_out(monkeypatch, broken, words):
+    # Hostile review: with NUMBA_DISABLE_JIT=1 auto ran numba's uncompiled loops (15 s for one
+    # design), and a numba that fails to import was reported as "not installed".
+    membership = importlib.import_module("ftw.membership")
+    if broken == "jit off":
+        monkeypatch.setattr(importlib.import_module("numba").config, "DISABLE_JIT", True)
+    else:
+
+        def too_new(name):
+            raise ImportError("Numba needs NumPy 2.3 or less. Got NumPy 2.9.", name="ftw._compiled")
+
+        monkeypatch.setattr(importlib.import_module("ftw._compat"), "import_uninterrupted", too_new)
+    arm = ftw.preset("pa10")
+    monkeypatch.setenv("FTW_KERNEL", "auto")
+    assert not membership.load_kernel(arm)
+    monkeypatch.setenv("FTW_KERNEL", "numba")
+    with pytest.raises(FtwInputError, match=f"FTW_KERNEL: {words}"):
+        membership.check_kernel_choice()

@@ -1005,8 +1005,10 @@ def test_a_robot_file_given_as_a_preset_name_points_to_robot_file(capsys, tmp_pa
     )
 
 
-def test_an_unknown_kernel_in_the_environment_is_named(capsys, workdir, monkeypatch):
+@pytest.mark.parametrize("robot", ["pa10", "planar4r"])  # a 4R arm tests no 3R point: checked first
+def test_an_unknown_kernel_in_the_environment_is_named(capsys, workdir, monkeypatch, robot):
     monkeypatch.setenv("FTW_KERNEL", "fortran")
-    run = cli(capsys, "area", *P2, "--method", "exact")
+    dtheta = P2 if robot == "pa10" else ["--dtheta", "20", "20", "20", "20"]
+    run = cli(capsys, "area", "--robot", robot, *dtheta)
     assert_user_error(run, "FTW_KERNEL")
     assert "auto, numpy, numba" in run.err

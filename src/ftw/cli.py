@@ -433,6 +433,9 @@ def cli():
     Angles are in degrees and lengths in metres.  Bad input gives one line on stderr and exit
     status 2; an exact boundary that cannot be resolved, exit status 3; Ctrl-C, exit status 130.
     """
+    from ftw.membership import check_kernel_choice
+
+    check_kernel_choice()  # FTW_KERNEL, for every command (also one that tests no 3R point)
 
 
 @cli.command()

@@ -470,11 +470,17 @@ def _load_compiled():
 
     try:
         module = import_uninterrupted("ftw._compiled")
+        if module.numba.config.DISABLE_JIT:  # numba's loops uncompiled: ten times slower than numpy
+            _kernel_state["why"] = "numba's compiler is switched off (NUMBA_DISABLE_JIT)"
+            return False
         # One call compiles it (or loads it from the cache) here, once: workers forked after
-        # this inherit it instead of each compiling its own (a cold cache: ~3-6 s apiece).
+        # this inherit it instead of each compiling its own (a cold cache: ~3-6 s apiece).  Its
+        # failures (a full disk under the cache, say) are caught here too.
         one = np.zeros(1)
         module.decide(np.ones(3), one, one.copy(), 0, np.zeros((3, 2)), np.zeros(2), 0.0, 0.0, False)
-    except ImportError:
+    except ImportError as error:
+        if error.name != "numba":  # installed, but not importable (a numpy it does not support, ...)
+            _kernel_state["why"] = f"numba cannot be imported ({error})"
         return False
     except Exception as error:  # numba there but unusable (no cache directory it may write, ...)
         _kernel_state["why"] = f"numba cannot compile here ({type(error).__name__}: {error})"
@@ -500,9 +506,21 @@ def _compiled_kernel(count: int):
             return None
         module = _kernel_state["module"] = _load_compiled()
     if module is False and mode == "numba":
-        why = _kernel_state.get("why", 'numba is not installed (pip install ".[fast]")')
+        why = _kernel_state.get("why", "numba is not installed (the .[fast] extra)")
         raise FtwInputError("FTW_KERNEL", f"{why}; use auto or numpy")
     return module or None
+
+
+def check_kernel_choice() -> str:
+    """``FTW_KERNEL`` checked at once (and with ``numba``, numba loaded): the mode.
+
+    The CLI calls this first, so that a bad value is refused for every command, also those that
+    test no 3R point (a 4R arm's, say).
+    """
+    mode = os.environ.get("FTW_KERNEL", "auto").strip().lower() or "auto"
+    if mode == "numba" or mode not in _KERNEL_MODES:
+        _compiled_kernel(0)
+    return mode
 
 
 def load_kernel(arm: Arm | None = None) -> bool:
