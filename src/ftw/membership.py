@@ -523,15 +523,16 @@ def check_kernel_choice() -> str:
     return mode
 
 
-def load_kernel(arm: Arm | None = None) -> bool:
+def load_kernel(arm: Arm | None = None, *, points: int | None = None) -> bool:
     """Load the compiled 3R kernel now, if numba is installed and ``FTW_KERNEL`` allows; whether it is.
 
-    A long job (an exact sweep of many designs, an optimisation, the explorer) calls this first,
-    before any worker process forks, so that each inherits the compiled kernel instead of
-    compiling or loading its own; short jobs leave it to the first ``_COMPILE_AFTER`` points.
-    Nothing is loaded for an ``arm`` of more than 3 moving joints (its tests are not 3R ones).
+    A long job (an exact sweep of many designs, an optimisation, the explorer, a fine grid: one
+    that will test ``points`` 3R points, if it knows) calls this first, before any worker
+    process forks, so that each inherits the compiled kernel instead of compiling or loading its
+    own; short jobs leave it to the first ``_COMPILE_AFTER`` points.  Nothing is loaded for an
+    ``arm`` of more than 3 moving joints (its tests are not 3R ones), or for fewer ``points``.
     """
-    if arm is not None and arm.moving != 3:
+    if (arm is not None and arm.moving != 3) or (points is not None and points < _COMPILE_AFTER):
         return False
     return _compiled_kernel(_COMPILE_AFTER) is not None
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from ftw._validation import check_arm, check_resolution
 from ftw.measure.result import Areas, set_key
-from ftw.membership import Membership, failure_set, in_w0, limits_array, membership
+from ftw.membership import Membership, failure_set, in_w0, limits_array, load_kernel, membership
 from ftw.robot import Arm
 
 __all__ = ["Grid", "boundary_cells", "check_grid_resolution", "grid_areas", "make_grid"]
@@ -122,6 +122,7 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
     limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
     grid = make_grid(arm, resolution)
+    load_kernel(arm, points=len(grid.points) * (arm.n + 2))  # W0, each Wi and A0max's W0 at once
     blocks = np.array_split(np.arange(len(grid.points)), max(1, -(-len(grid.points) // 65536)))
     parts, full_parts = [], []
     for k, block in enumerate(blocks):
