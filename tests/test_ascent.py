@@ -494,6 +494,8 @@ def test_a_joint_of_a_full_turn_is_searched_within_its_own_range():
 
     arm = ftw.Arm.from_degrees("turn", [0.4, 0.3, 0.3], [-180, -150, -150], [180, 150, 150], [90, 0, 0])
     assert np.allclose(np.degrees(arm.search_box), [[-180, 180], [-150, 150], [-150, 150]])
+    box = np.array(ascent._Problem(arm, False, arm.failures).bounds)  # the gradient solves' too
+    assert np.allclose(np.degrees(box[:3]), [[-180, 180], [-150, 150], [-150, 150]])
     for symmetric in (True, False):
         found = optimise_limits(
             arm, symmetric=symmetric, population=8, generations=2, method="grid", resolution=30, workers=1
@@ -530,3 +532,31 @@ def test_two_fronts_report_their_progress_as_one_bar():
     assert [done for done, _ in calls] == sorted(done for done, _ in calls)
     assert calls[-1] == (13, 13) and calls[7] == (5, 13)
     assert ascent._shared_progress(None, 5, 8) == (None, None)
+
+
+@pytest.mark.parametrize(
+    "lower, upper, nominal",
+    [(-np.inf, np.inf, theta) for theta in (0, 280, 300, 320, 359)]
+    + [(-359, 1, 1), (-1, 359, -1), (-180, 180, 180), (-181, 181, 180), (-200, 250, 37)],
+)
+def test_every_design_of_the_search_box_is_a_design(lower, upper, nominal):
+    # Review: for a joint without limits and θ* of 284-359° the box was 2π plus a rounding step
+    # wide and Limits refused it ("at most 360 deg"); for [-359°, 1°] with θ* = 1° it left θ* out.
+    arm = ftw.Arm.from_degrees("t", [0.4, 0.3, 0.3], [lower, -150, -150], [upper, 150, 150], [nominal, 0, 0])
+    box = arm.search_box
+    assert box[0, 0] <= arm.nominal[0] <= box[0, 1]
+    assert box[0, 1] - box[0, 0] <= 2 * np.pi + 1e-12
+    ftw.Limits(arm, box[:, 0], box[:, 1])  # the whole box, and each end alone
+    ftw.Limits(arm, box[:, 0], box[:, 0])
+    ftw.Limits(arm, box[:, 1], box[:, 1])
+
+
+@pytest.mark.slow  # ~25 s: an asymmetric front and the symmetric one it starts from
+def test_the_asymmetric_front_reports_progress_on_one_fixed_total():
+    calls = []
+    exact_front(
+        ftw.preset("pa10"), points=2, symmetric=False, refine=1, progress=lambda d, t: calls.append((d, t))
+    )
+    assert len({total for _, total in calls}) == 1
+    assert [done for done, _ in calls] == sorted(done for done, _ in calls)
+    assert calls[-1][0] == calls[-1][1]

@@ -96,22 +96,42 @@ def test_the_kernel_is_chosen_by_name(monkeypatch):
         assert in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], limits).tolist() == [True, False]
 
 
-def test_the_kernel_falls_back_to_numpy_and_says_why(monkeypatch):
+@pytest.mark.parametrize(
+    "where, error, words",
+    [
+        ("_import_compiled", RuntimeError("cannot cache function 'decide': no locator available"),
+         "numba cannot compile here \\(RuntimeError: .*no locator available"),
+        ("_warm_up", OSError(28, "No space left on device"),  # the first compile, a full disk under the cache
+         "numba cannot compile here \\(OSError: \\[Errno 28\\] No space left on device"),
+        ("_import_compiled", ModuleNotFoundError("No module named 'numba'", name="numba"),
+         "numba is not installed \\(the .\\[fast\\] extra\\)"),
+    ],
+)  # fmt: skip
+def test_the_kernel_falls_back_to_numpy_and_says_why(monkeypatch, where, error, words):
+    # Hostile review: a full disk under numba's cache failed at the first compile, outside the
+    # guarded import, and `ftw area` exited 2 with "cannot write to standard output".
     membership = importlib.import_module("ftw.membership")
     arm = ftw.preset("pa10")
     limits = ftw.symmetric_limits(arm, [24.4, 45.1, 40.9])
-    expected = [True, False]
 
-    def unusable(name):
-        raise RuntimeError("cannot cache function 'decide': no locator available")
+    def broken(*args):
+        raise error
 
-    monkeypatch.setattr(importlib.import_module("ftw._compat"), "import_uninterrupted", unusable)
+    monkeypatch.setattr(membership, where, broken)
     monkeypatch.setenv("FTW_KERNEL", "auto")
     assert not membership.load_kernel(arm)  # auto: numpy, the same answers
-    assert in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], limits).tolist() == expected
+    assert in_w0(arm, [[0.0, 0.5], [1.4, 0.0]], limits).tolist() == [True, False]
     monkeypatch.setenv("FTW_KERNEL", "numba")
-    with pytest.raises(FtwInputError, match="FTW_KERNEL: numba cannot compile here .*no locator available"):
+    with pytest.raises(FtwInputError, match=f"^FTW_KERNEL: {words}.*; use auto or numpy$"):
         in_w0(arm, [[0.0, 0.5]], limits)
+
+
+def test_a_long_job_loads_the_kernel_only_when_it_pays(monkeypatch):
+    membership = importlib.import_module("ftw.membership")
+    monkeypatch.setenv("FTW_KERNEL", "auto")
+    assert not membership.load_kernel(ftw.preset("pa10"), points=10_000)
+    assert membership._kernel_state["module"] is None
+    assert membership.load_kernel(ftw.preset("pa10"), points=10**7)
 
 
 def test_the_kernel_is_loaded_up_front_only_for_3r_arms(monkeypatch):
@@ -145,10 +165,10 @@ def test_a_numba_that_cannot_help_is_named_and_left_out(monkeypatch, broken, wor
         monkeypatch.setattr(importlib.import_module("numba").config, "DISABLE_JIT", True)
     else:
 
-        def too_new(name):
+        def too_new():
             raise ImportError("Numba needs NumPy 2.3 or less. Got NumPy 2.9.", name="ftw._compiled")
 
-        monkeypatch.setattr(importlib.import_module("ftw._compat"), "import_uninterrupted", too_new)
+        monkeypatch.setattr(membership, "_import_compiled", too_new)
     arm = ftw.preset("pa10")
     monkeypatch.setenv("FTW_KERNEL", "auto")
     assert not membership.load_kernel(arm)

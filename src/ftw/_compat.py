@@ -9,6 +9,7 @@ stays the function (its signature, docstring and pickling untouched).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import importlib.abc
 import importlib.machinery
@@ -59,15 +60,16 @@ def install() -> None:
         sys.meta_path.append(_Finder())
 
 
-def import_uninterrupted(name: str):
-    """Import a third-party module with SIGINT and SIGTERM held back until it is done.
+@contextlib.contextmanager
+def signals_held():
+    """SIGINT and SIGTERM held back inside: remembered, and handed on once the block is done.
 
-    Some imports (trimesh's, under yourdfpy) catch BaseException while they probe optional
-    dependencies, which would swallow the exception ftw's signal handler raises: Ctrl-C would be
-    lost.  During the import a signal is only remembered; once the import returns it is handed
-    to the handler that was in place (which raises, or exits, as before).
+    Some third-party code catches BaseException (trimesh's imports, under yourdfpy, while they
+    probe optional dependencies; llvmlite's callbacks while numba compiles), which would swallow
+    the exception ftw's signal handler raises: Ctrl-C would be lost, or reported as another
+    error.  Once the block ends the signal goes to the handler that was in place (which raises,
+    or exits, as before).
     """
-    import importlib
     import os
     import signal
 
@@ -81,7 +83,7 @@ def import_uninterrupted(name: str):
     except ValueError:  # not the main thread: signals are not ours to handle
         pass
     try:
-        return importlib.import_module(name)
+        yield
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
@@ -91,3 +93,11 @@ def import_uninterrupted(name: str):
                 handler(got[0], None)
             else:
                 os.kill(os.getpid(), got[0])  # the default action, now that it can act
+
+
+def import_uninterrupted(name: str):
+    """Import a third-party module with SIGINT and SIGTERM held back until done (:func:`signals_held`)."""
+    import importlib
+
+    with signals_held():
+        return importlib.import_module(name)

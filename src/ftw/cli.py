@@ -433,9 +433,6 @@ def cli():
     Angles are in degrees and lengths in metres.  Bad input gives one line on stderr and exit
     status 2; an exact boundary that cannot be resolved, exit status 3; Ctrl-C, exit status 130.
     """
-    from ftw.membership import check_kernel_choice
-
-    check_kernel_choice()  # FTW_KERNEL, for every command (also one that tests no 3R point)
 
 
 @cli.command()
@@ -1782,6 +1779,10 @@ def _main(argv):
         warnings.simplefilter("ignore", RuntimeWarning)  # numerical noise; real problems are checked
         warnings.showwarning = _show_warning
         try:
+            if not {"--help", "-h", "--version"} & set(argv):  # help needs no kernel
+                from ftw.membership import check_kernel_choice
+
+                check_kernel_choice()  # FTW_KERNEL, for every command (also one that tests no 3R point)
             try:
                 cli.main(args=argv, prog_name="ftw", standalone_mode=False)
             except SystemExit as error:

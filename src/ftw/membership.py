@@ -464,22 +464,38 @@ _COMPILE_AFTER = 600_000
 _kernel_state = {"module": None, "points": 0}
 
 
+def _import_compiled():
+    import importlib
+
+    return importlib.import_module("ftw._compiled")
+
+
+def _warm_up(module) -> None:
+    """One call, which compiles the kernel (or loads it from numba's cache), with the real calls' types."""
+    one = np.zeros(1)
+    module.decide(np.ones(3), one, one.copy(), 0, np.zeros((3, 2)), np.zeros(2), 0.0, 0.0, False)
+
+
 def _load_compiled():
-    """:mod:`ftw._compiled`, compiled (or read from numba's cache) by one call; False if it cannot be."""
-    from ftw._compat import import_uninterrupted
+    """:mod:`ftw._compiled`, compiled (or read from numba's cache) by one call; False if it cannot be.
+
+    The import and the first call run with Ctrl-C held back until they are done (numba compiles
+    through llvmlite callbacks that would swallow it: :func:`ftw._compat.signals_held`).  Done
+    here once, workers forked after inherit the compiled kernel instead of each compiling its own
+    (a cold cache: ~3-6 s apiece), and its failures (a full disk under the cache, say) are caught.
+    """
+    from ftw._compat import signals_held
 
     try:
-        module = import_uninterrupted("ftw._compiled")
-        if module.numba.config.DISABLE_JIT:  # numba's loops uncompiled: ten times slower than numpy
-            _kernel_state["why"] = "numba's compiler is switched off (NUMBA_DISABLE_JIT)"
-            return False
-        # One call compiles it (or loads it from the cache) here, once: workers forked after
-        # this inherit it instead of each compiling its own (a cold cache: ~3-6 s apiece).  Its
-        # failures (a full disk under the cache, say) are caught here too.
-        one = np.zeros(1)
-        module.decide(np.ones(3), one, one.copy(), 0, np.zeros((3, 2)), np.zeros(2), 0.0, 0.0, False)
+        with signals_held():
+            module = _import_compiled()
+            if module.numba.config.DISABLE_JIT:  # numba's loops uncompiled: ten times slower than numpy
+                _kernel_state["why"] = "numba's compiler is switched off (NUMBA_DISABLE_JIT)"
+                return False
+            _warm_up(module)
     except ImportError as error:
-        if error.name != "numba":  # installed, but not importable (a numpy it does not support, ...)
+        if not (isinstance(error, ModuleNotFoundError) and error.name == "numba"):
+            # installed, but not importable (a numpy it does not support, ...)
             _kernel_state["why"] = f"numba cannot be imported ({error})"
         return False
     except Exception as error:  # numba there but unusable (no cache directory it may write, ...)

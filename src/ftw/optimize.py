@@ -160,7 +160,7 @@ def optimise_limits(
     nominal = arm.nominal
     physical = arm.search_box  # the physical range; one turn of a joint that turns further
     if symmetric:
-        most = np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal)
+        most = np.maximum(np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal), 0.0)
         lower_bound, upper_bound = np.minimum(np.full(n, np.radians(0.5)), most), most
     else:
         lower_bound = np.concatenate([physical[:, 0], physical[:, 0]])

@@ -219,9 +219,13 @@ class Arm:
         ±180°, whatever θ*).
         """
         lower, upper = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
+        nominal = np.asarray(self.nominal, dtype=float)
         turn = upper - lower >= TWO_PI
-        start = np.clip(self.nominal - math.pi, lower, upper - TWO_PI)
-        return np.stack([np.where(turn, start, lower), np.where(turn, start + TWO_PI, upper)], axis=1)
+        start = np.clip(nominal - math.pi, lower, upper - TWO_PI)
+        # θ* stays inside and the ends inside the physical range, whatever the rounding of 2π.
+        low = np.where(turn, np.minimum(start, nominal), lower)
+        high = np.where(turn, np.clip(start + TWO_PI, nominal, upper), upper)
+        return np.stack([low, high], axis=1)
 
     def unlimited(self, joint: int) -> bool:
         """Whether 0-based ``joint`` has a physical range of a full turn or more."""
@@ -296,7 +300,7 @@ class Limits:
                         f"leaves the physical range [{math.degrees(self.arm.lower[j]):g}, "
                         f"{math.degrees(self.arm.upper[j]):g}] deg",
                     )
-                if upper[j] - lower[j] > TWO_PI:
+                if upper[j] - lower[j] > TWO_PI + 1e-9:  # one turn, up to rounding (as _within)
                     raise FtwInputError("limits", f"joint {j + 1}: an artificial range is at most 360 deg")
         else:
             # Physical limits of an unlimited joint: one full turn centred on θ*.
