@@ -884,7 +884,12 @@ def _with_scattered(problem: _Problem, seeds, objectives, workers=None):
     rows = [k for k, f in enumerate(found) if f is not None]
     values = [found[k][0] for k in rows]
     ratios = _ratios([v["A0"] for v in values], [v["AF"] for v in values], [v["A0max"] for v in values])
-    designs = np.concatenate([seeds, extra[rows]])
+    return _pareto_seeds(seeds, objectives, extra[rows], ratios)
+
+
+def _pareto_seeds(seeds, objectives, designs, ratios):
+    """The Pareto designs of the seeds and some more designs, with their (k, 2) ratios."""
+    designs = np.concatenate([seeds, designs])
     ratios = np.concatenate([np.asarray(objectives, dtype=float).reshape(-1, 2), ratios])
     keep = pareto_mask(ratios)
     return designs[keep], ratios[keep]
@@ -914,10 +919,7 @@ def _with_front(problem: _Problem, front: ExactFront, seeds, objectives):
     variables = [np.radians(front.lower), np.radians(front.upper)]
     if front.links is not None:
         variables.append(front.links)
-    designs = np.concatenate([seeds, np.concatenate(variables, axis=1)])
-    ratios = np.concatenate([np.asarray(objectives, dtype=float).reshape(-1, 2), front.objectives])
-    keep = pareto_mask(ratios)
-    return designs[keep], ratios[keep]
+    return _pareto_seeds(seeds, objectives, np.concatenate(variables, axis=1), front.objectives)
 
 
 def _grid_front(problem: _Problem, points: int, workers=None, *, lattice=None):

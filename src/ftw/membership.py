@@ -504,15 +504,21 @@ def _load_compiled():
     return module
 
 
+def _kernel_mode() -> str:
+    """``FTW_KERNEL`` (case and spaces aside; empty is ``auto``), refused unless a known mode."""
+    mode = os.environ.get("FTW_KERNEL", "auto").strip().lower() or "auto"
+    if mode not in _KERNEL_MODES:
+        raise FtwInputError("FTW_KERNEL", f"{mode!r} is not one of {', '.join(_KERNEL_MODES)}")
+    return mode
+
+
 def _compiled_kernel(count: int):
     """:mod:`ftw._compiled` if the 3R test of ``count`` more points should use it, else None.
 
     ``FTW_KERNEL`` chooses: ``auto`` (default; numba if installed, once it pays), ``numpy`` (the
     reference kernel only) or ``numba`` (always; an error if numba cannot be used).
     """
-    mode = os.environ.get("FTW_KERNEL", "auto").strip().lower() or "auto"
-    if mode not in _KERNEL_MODES:
-        raise FtwInputError("FTW_KERNEL", f"{mode!r} is not one of {', '.join(_KERNEL_MODES)}")
+    mode = _kernel_mode()
     if mode == "numpy":
         return None
     module = _kernel_state["module"]
@@ -533,8 +539,8 @@ def check_kernel_choice() -> str:
     The CLI calls this first, so that a bad value is refused for every command, also those that
     test no 3R point (a 4R arm's, say).
     """
-    mode = os.environ.get("FTW_KERNEL", "auto").strip().lower() or "auto"
-    if mode == "numba" or mode not in _KERNEL_MODES:
+    mode = _kernel_mode()
+    if mode == "numba":
         _compiled_kernel(0)
     return mode
 

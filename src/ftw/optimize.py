@@ -158,13 +158,13 @@ def optimise_limits(
         resolution = check_grid_resolution(resolution)  # here, not in a worker
     n = arm.n
     nominal = arm.nominal
-    physical = arm.search_box  # the physical range; one turn of a joint that turns further
+    box = arm.search_box  # the physical range; one turn of a joint that turns further
     if symmetric:
-        most = np.maximum(np.minimum(nominal - physical[:, 0], physical[:, 1] - nominal), 0.0)
+        most = np.maximum(np.minimum(nominal - box[:, 0], box[:, 1] - nominal), 0.0)
         lower_bound, upper_bound = np.minimum(np.full(n, np.radians(0.5)), most), most
     else:
-        lower_bound = np.concatenate([physical[:, 0], physical[:, 0]])
-        upper_bound = np.concatenate([physical[:, 1], physical[:, 1]])
+        lower_bound = np.concatenate([box[:, 0], box[:, 0]])
+        upper_bound = np.concatenate([box[:, 1], box[:, 1]])
 
     def to_limits(x):
         if symmetric:
