@@ -21,7 +21,7 @@ from common import (
 from ftw.boundary import BoundaryError, arc_area_term, region_boundary
 from ftw.kinematics import forward
 from ftw.measure import areas, grid_areas
-from ftw.measure.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries
+from ftw.measure.exact import curve_a_area, curve_s_area, exact_areas, exact_boundaries, resolved_boundaries
 from ftw.robot import Arm, symmetric_limits
 
 
@@ -575,3 +575,77 @@ def test_crossings_closer_than_the_join_tolerance_still_close_the_loop(joint, si
     here = region_boundary(arm, base, "W0").area
     assert (area >= here) if grown else (area <= here)
     assert 1e-8 < abs(area - here) < 3e-7  # 1e-7 rad moves A0 by 1.5-2e-7 m² here (one-sided gradients)
+
+
+def _random_designs(count, seed):
+    """(arm, limits) of random 3R and 4R arms: links, physical limits, θ* and ranges all random."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(count):
+        n = 3 + k % 2
+        span = rng.uniform(60, 170, n)
+        lower, upper = -span + rng.uniform(-10, 10, n), span + rng.uniform(-10, 10, n)
+        nominal = rng.uniform(0.5 * lower, 0.5 * upper)
+        arm = Arm.from_degrees(
+            "random", list(rng.uniform(0.2, 0.6, n)), list(lower), list(upper), list(nominal)
+        )
+        room = np.degrees(np.minimum(arm.upper - arm.nominal, arm.nominal - arm.lower))
+        out.append((arm, symmetric_limits(arm, list(np.minimum(rng.uniform(3, 60, n), 0.999 * room)))))
+    return out
+
+
+@pytest.mark.parametrize(
+    "arm, limits", _random_designs(6, 11) + [(PA10, symmetric_limits(PA10, [24.4, 45.1, 40.9]))]
+)
+def test_every_curve_lies_inside_its_box(arm, limits):
+    parts, _ = resolved_boundaries(arm, limits)
+    for part in parts.values():
+        for arc in part.arcs:
+            points, box = arc.points(4001), arc.box
+            assert (points >= box[:2] - 1e-12).all() and (points <= box[2:] + 1e-12).all(), arc
+            if arc.kind == "arc":  # exact: as tight as the samples show (4000 steps)
+                step = arc.radius * abs(arc.end - arc.start) / 4000
+                assert (
+                    np.abs(np.r_[points.min(axis=0), points.max(axis=0)] - box).max()
+                    <= step**2 / arc.radius + 1e-12
+                )
+        if part.loops:
+            boxes = np.array([arc.box for arc in part.arcs])
+            assert (part.box[:2] <= boxes[:, :2]).all() and (part.box[2:] >= boxes[:, 2:]).all()
+
+
+@pytest.mark.parametrize(
+    "arm, limits", _random_designs(8, 5) + [(PA10, symmetric_limits(PA10, [24.4, 45.1, 40.9]))]
+)
+def test_wf_leaves_out_only_curves_that_cannot_bound_it(arm, limits, monkeypatch):
+    # WF lies inside W0 and every Wi: the curves of those boundaries outside the common box are
+    # left out of WF's candidates.  The same WF, to rounding, with every curve kept.
+    import ftw.boundary.regions as regions
+
+    parts, unresolved = resolved_boundaries(arm, limits)
+    if "WF" in unresolved:
+        pytest.skip("unresolved")
+    inputs = {k: v for k, v in parts.items() if k != "WF"}
+    kept = []
+    apart = regions._apart
+    monkeypatch.setattr(
+        regions, "_apart", lambda one, other: kept.append(apart(one, other)) or apart(one, other)
+    )
+    pruned = region_boundary(arm, limits, "WF", parts=inputs)
+    monkeypatch.setattr(regions, "_apart", lambda one, other: False)
+    whole = region_boundary(arm, limits, "WF", parts=inputs)
+    assert pruned.area == pytest.approx(whole.area, abs=1e-12)
+    assert sorted(pruned.signature) == sorted(whole.signature)
+    assert len(kept) == sum(len(inputs[name].arcs) for name in ("W0", *[f"W{j}" for j in arm.failures]))
+
+
+def test_wf_of_regions_whose_boxes_do_not_meet_is_empty():
+    from ftw.boundary.loops import Boundary
+    from ftw.boundary.regions import _common_box
+
+    near, far = Boundary("W0", [], 0.0), Boundary("W1", [], 0.0)
+    object.__setattr__(near, "box", np.array([0.0, 0.0, 1.0, 1.0]))
+    object.__setattr__(far, "box", np.array([2.0, 0.0, 3.0, 1.0]))
+    assert _common_box([near, far]) is None
+    object.__setattr__(far, "box", np.array([0.5, 0.5, 3.0, 1.0]))
+    assert _common_box([near, far]) == pytest.approx([0.5 - 1e-6, 0.5 - 1e-6, 1.0 + 1e-6, 1.0 + 1e-6])

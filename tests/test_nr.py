@@ -650,15 +650,32 @@ def test_4r_commands_end_to_end(capsys, tmp_path):
         capsys, "boundary", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--plot", str(tmp_path / "b")
     )
     assert code == 0 and "θ4 (deg)" in out and (tmp_path / "b" / "fig6_wf.png").exists()
-    # two joints locking together: W0, A0max and the single-failure areas exact, the rest named
-    # unresolved, exit status 3 (never a number that is not exact)
-    code, out, err = run_cli(
-        capsys, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact", "--tolerate", "2"
-    )
+    # two joints locking together: every W_S and WF exact here (tests below); where one does not
+    # resolve, the rest is printed and it is named unresolved, exit status 3 (never a number
+    # that is not exact)
+    two = ftw.exact_areas(arm.with_tolerance(2), limits)
+    argv = ["area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--method", "exact", "--tolerate", "2"]
+    code, out, err = run_cli(capsys, *argv)
     rows = dict(line.split(None, 1) for line in out.splitlines() if line[:1] == "A")
-    assert code == 3 and err.count("\n") == 1 and "locking together" in err
+    assert code == 0 and err == ""
+    assert rows["AF"].split()[0] == f"{two.AF:.6f}" and rows["A14"].split()[0] == f"{two.sets['A14']:.6f}"
+    from ftw.measure import exact as exact_module
+
+    cached = exact_module._ws_boundary
+
+    def refuse_w14(arm, limits, name):
+        if name == "W14":
+            raise ftw.BoundaryError("W14: the boundary does not close near (1.0, 2.0) m")
+        return cached(arm, limits, name)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(exact_module, "_ws_boundary", refuse_w14)
+        code, out, err = run_cli(capsys, *argv)
+    rows = dict(line.split(None, 1) for line in out.splitlines() if line[:1] == "A")
+    assert code == 3 and err.count("\n") == 1 and "W14, WF" in err
     assert rows["A0"].strip() == f"{exact.A0:.6f}" and rows["A4"].strip() == f"{exact.Ai[3]:.6f}"
-    assert all(rows[k].strip() == "unresolved" for k in ("AF", "A12", "A34", "AF/A0"))
+    assert rows["A12"].split()[0] == f"{two.sets['A12']:.6f}"
+    assert all(rows[k].strip() == "unresolved" for k in ("AF", "A14", "AF/A0"))
 
 
 @pytest.mark.parametrize(
@@ -1129,11 +1146,127 @@ def test_wf_of_two_locks_is_never_the_single_failure_wf():
     # tolerance: 0.3214 m² for planar4r tolerating two locks, whose WF is about 0.016 m².
     import dataclasses
 
-    from ftw.boundary import BoundaryError
-
     arm = dataclasses.replace(ftw.preset("planar4r"), tolerate=2)
-    with pytest.raises(BoundaryError, match="WF for 2 joints locking together"):
-        ftw.region_boundary(arm, ftw.symmetric_limits(arm, [20] * 4), "WF")
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    from ftw.measure.exact import resolved_boundaries
+
+    single = ftw.region_boundary(ftw.preset("planar4r"), limits, "WF").area
+    both = resolved_boundaries(arm, limits)[0]["WF"].area
+    assert single == pytest.approx(0.321353, abs=1e-6) and both == pytest.approx(0.016017, abs=1e-6)
+
+
+def _enclosed(boundary, points):
+    """Whether each point lies inside the boundary's loops (even-odd), from the loops densely sampled."""
+    from matplotlib.path import Path
+
+    inside = np.zeros(len(points), dtype=bool)
+    for loop in boundary.loops:
+        polygon = np.concatenate([arc.points(2000)[:-1] for arc in loop])
+        inside ^= Path(polygon).contains_points(points)
+    return inside
+
+
+def _distance_to(boundary, points):
+    samples = np.concatenate([arc.points(2000) for arc in boundary.arcs])
+    return np.array([np.hypot(*(samples - p).T).min() for p in points])
+
+
+@pytest.mark.parametrize(
+    "joints",
+    [
+        (1, 4),
+        (2, 3),
+        pytest.param((1, 3), marks=pytest.mark.slow),
+        pytest.param((3, 4), marks=pytest.mark.slow),
+    ],
+)
+def test_exact_sets_of_two_locks_against_brute_force(joints):
+    # W_S from its exact boundary against an independent brute force (a 41 x 41 lattice of locks,
+    # the two free joints in closed form), on a lattice over the region's box: the exact region
+    # holds no point that a lattice lock refutes (farther than 1 mm from its curves); the brute
+    # force, which misses bad locks between its lattice points, may hold a few more.
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    boundary = ftw.region_boundary(arm, limits, "W" + "".join(map(str, joints)))
+    box = boundary.box
+    x, y = np.meshgrid(
+        np.linspace(box[0] - 0.02, box[2] + 0.02, 60), np.linspace(box[1] - 0.02, box[3] + 0.02, 60)
+    )
+    points = np.stack([x.ravel(), y.ravel()], axis=1)
+    exact = _enclosed(boundary, points)
+    brute = brute_ws(arm, points, limits, joints, samples=41)
+    assert exact.sum() > 300  # not a vacuous region
+    refuted = np.flatnonzero(exact & ~brute)
+    assert (_distance_to(boundary, points[refuted]) < 1e-3).all()
+    extra = np.flatnonzero(brute & ~exact)
+    assert len(extra) <= 0.02 * exact.sum()
+    # and the exact region is what the membership test says at every point off the curves
+    differ = np.flatnonzero(exact != ftw.in_ws(arm, points, limits, joints))
+    assert (_distance_to(boundary, points[differ]) < 1e-4).all()
+
+
+def test_exact_areas_of_two_locks_against_fine_counts():
+    # Each A_S and AF within 6 standard deviations of the cell-counting error along its boundary,
+    # counted on a lattice over the region's own box (WF: about 0.016 m², 2 mm cells).
+    from ftw.measure.exact import areas_from_boundaries, resolved_boundaries
+
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    parts, unresolved = resolved_boundaries(arm, limits)
+    areas = areas_from_boundaries(arm, parts)
+    assert not unresolved and sorted(areas.sets) == ["A12", "A13", "A14", "A23", "A24", "A34"]
+    for name in ("W14", "WF"):
+        boundary = parts[name]
+        box = boundary.box
+        cell = (box[2:] - box[:2]).max() / 100
+        x, y = np.meshgrid(
+            np.arange(box[0] - cell, box[2] + cell, cell), np.arange(box[1] - cell, box[3] + cell, cell)
+        )
+        points = np.stack([x.ravel(), y.ravel()], axis=1)
+        if name == "WF":
+            counted = ftw.in_wf(arm, points, limits).sum() * cell**2
+        else:
+            counted = ftw.in_ws(arm, points, limits, [1, 4]).sum() * cell**2
+        length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+        assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3), name
+    assert areas.sets["A14"] == parts["W14"].area and areas.AF == parts["WF"].area
+    assert areas.AF < min(areas.sets.values()) and areas.AF <= areas.A0
+
+
+def test_with_joint_1_locked_the_base_circles_close_w14():
+    # W14 turns with joint 1's lock about the base: its boundary runs along circles about the base
+    # through the points of joint 4's corner curves nearest and farthest from it.  Without them its
+    # pieces do not close.
+    from ftw.boundary import regions
+
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    found = ftw.region_boundary(arm, limits, "W14")
+    assert any("joint 1 turns the corner" in arc.condition for arc in found.arcs)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(regions, "_base_circles", lambda *args: [])
+        with pytest.raises(ftw.BoundaryError, match="does not close"):
+            ftw.region_boundary(arm, limits, "W14")
+
+
+def test_a_set_boundary_missing_a_loop_is_refused():
+    # A whole loop of curves outside the candidate families would close without it: the lattice
+    # check against the membership test refuses such a boundary instead of giving its area.
+    import dataclasses
+
+    from ftw.boundary import regions
+
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [20] * 4)
+    found = ftw.region_boundary(arm, limits, "W13")
+
+    def member(points):
+        return ftw.in_ws(arm, points, limits, [1, 3])
+
+    regions._check_on_lattice(arm, found, member)  # the right boundary passes
+    for loops in ([], found.loops[1:] if len(found.loops) > 1 else []):
+        with pytest.raises(ftw.BoundaryError, match="misses a part of the region"):
+            regions._check_on_lattice(arm, dataclasses.replace(found, loops=loops), member)
 
 
 def test_an_exact_sweep_keeps_the_areas_that_resolve(monkeypatch):

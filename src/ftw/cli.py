@@ -635,7 +635,7 @@ def _boundary_tables(boundaries: dict, n: int) -> str:
     "--json",
     "as_json",
     is_flag=True,
-    help="Print one JSON object with lists W0, W1 .. Wn, WF (no WF with --tolerate 2 or more).",
+    help="Print one JSON object with lists W0, W1 .. Wn (each W_S with --tolerate), WF.",
 )
 @click.option(
     "--plot",
@@ -648,8 +648,9 @@ def _boundary_tables(boundaries: dict, n: int) -> str:
 def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     """Exact boundary curves of W0, W1 .. Wn and WF, as in Tables II-III (library: ftw.exact_boundaries).
 
-    For any number of joints W0, each W_i and WF are exact; with --tolerate 2 or more, the W_S of
-    joints locking together are not computed: they and WF are named on one line, exit status 3.
+    For any number of joints W0, each W_i and WF are exact; with --tolerate 2 or more, each W_S of
+    joints locking together too where its candidate curves close (docs/planar-nr.md).  What does
+    not resolve is named on one line, exit status 3, never drawn or given a number.
     """
     from ftw.measure.exact import resolved_boundaries
 
@@ -657,10 +658,9 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
     limits = _load_limits(arm, dtheta, lower, upper)
     failures = _failures(arm, fail)
     guard = None
-    if plot is not None and arm.tolerate == 1:
-        guard = _plot_guard(plot, ["fig5_w0", "fig6_wf"], [arm.to_dict(), limits.to_dict(), failures], force)
-    elif plot is not None:  # only W0 is exact, only its figure is written
-        guard = _plot_guard(plot, ["fig5_w0"], [arm.to_dict(), limits.to_dict(), failures], force)
+    if plot is not None:
+        config = [arm.to_dict(), limits.to_dict(), failures]
+        guard = _plot_guard(plot, ["fig5_w0", "fig6_wf"], config, force)
     parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
     out = {name: part.to_list() for name, part in parts.items()}
     if as_json:

@@ -100,8 +100,8 @@ def explorer_view(arm: Arm, lower, upper, *, failures=None) -> View:
         if arm.tolerate > 1:
             parts = {"W0": region_boundary(arm, limits, "W0")}
             message = (
-                f"WF and each A_S: exact boundaries of {arm.tolerate} joints locking together are not "
-                "implemented (this arm's W0 and A0 are exact; ftw area --method grid gives the rest)"
+                f"WF and each A_S of {arm.tolerate} joints locking together take seconds a design, too "
+                "slow to redraw live (W0 and A0 here are exact; ftw area --method exact gives the rest)"
             )
         else:
             parts = exact_boundaries(arm, limits, failures=failures)

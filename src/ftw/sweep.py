@@ -873,11 +873,6 @@ def sweep(
     """
     check_arm(arm)
     method = check_choice(method, Method, "method")
-    if method == "exact" and arm.tolerate > 1:
-        raise FtwInputError(
-            "tolerate",
-            f"exact areas of {arm.tolerate} joints locking at once are not implemented: use method grid",
-        )
     failures = failure_set(arm, failures)
     if workers is not None:
         workers = check_workers(workers)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cmath
 import dataclasses
 import functools
 import math
@@ -63,7 +64,7 @@ class Arc:
         """The boundary condition satisfied, as in Tables II-III: "q1 = ā1 and q3 = a̲3"."""
         if self.kind == "corner":
             return f"corner: {self.conditions[0]} crosses {self.conditions[1]}"
-        return " and ".join(self.conditions)
+        return " and ".join(c for c in self.conditions if c)
 
     def points(self, count: int = 64) -> np.ndarray:
         """(count, 2) points along the curve in its direction, metres."""
@@ -78,6 +79,35 @@ class Arc:
                 for length, angle in zip(self.links, np.cumsum(q, axis=0), strict=True)
             )
         return np.stack([z.real, z.imag], axis=1)
+
+    @functools.cached_property
+    def box(self) -> np.ndarray:
+        """[x_min, y_min, x_max, y_max] enclosing the curve, metres.
+
+        Exact for a circular arc (its ends, and the points of the circle facing the four axis
+        directions that the arc passes).  A corner curve is sampled every ~0.25° of its lock and
+        the box widened by the longest step between samples, which the curve cannot leave.
+        """
+        if self.kind == "corner":
+            count = max(9, int(abs(self.end - self.start) / math.radians(0.25)) + 2)
+            p = self.points(count)
+            margin = float(np.max(np.hypot(*np.diff(p, axis=0).T))) if count > 1 else 0.0
+            return np.r_[p.min(axis=0) - margin, p.max(axis=0) + margin]
+        q, angle, start = [self.fixed.get(j, 0.0) for j in range(1, len(self.links) + 1)], 0.0, 0j
+        q[self.joint - 1] = self.start
+        for length, value in zip(self.links, q, strict=True):
+            angle += value
+            start += length * cmath.exp(1j * angle)
+        sweep = self.end - self.start  # the angle about the centre turns with the joint
+        first = cmath.phase(start - self.centre)
+        ends = [start, self.centre + self.radius * cmath.exp(1j * (first + sweep))]
+        for k in range(4):  # the points facing +x, +y, -x, -y, where the arc passes them
+            if abs(sweep) >= TWO_PI or (
+                (k * math.pi / 2 - first) * math.copysign(1.0, sweep)
+            ) % TWO_PI <= abs(sweep):
+                ends.append(self.centre + self.radius * 1j**k)
+        x, y = [z.real for z in ends], [z.imag for z in ends]
+        return np.array([min(x), min(y), max(x), max(y)])
 
     def to_dict(self) -> dict:
         """JSON-ready dict: degrees for angles, m² for the area."""
@@ -156,6 +186,17 @@ class Boundary:
         whether two designs have the same boundary curves (Sec. IV).
         """
         return tuple(sorted(f"θ{a.joint} varies, {a.condition}" for a in self.arcs if abs(a.area) >= 1e-8))
+
+    @functools.cached_property
+    def box(self) -> np.ndarray:
+        """[x_min, y_min, x_max, y_max] enclosing the region (every curve's :meth:`Arc.box`).
+
+        An empty region has an empty box (minimum above maximum).
+        """
+        if not self.loops:
+            return np.array([np.inf, np.inf, -np.inf, -np.inf])
+        boxes = np.array([arc.box for arc in self.arcs])
+        return np.r_[boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)]
 
     @functools.cached_property
     def _circle_table(self) -> tuple[np.ndarray, ...]:
@@ -338,23 +379,28 @@ def _chains(region: str, p_begin, p_end, short=None) -> list[list[int]]:
     """
     n = len(p_begin)
     gap = np.abs(p_begin[None, :] - p_end[:, None])  # from the end of piece i to the start of j
-    spare = np.zeros(n, dtype=bool) if short is None else np.asarray(short, dtype=bool).copy()
-    used = spare.copy()
+    # For each end, the starts within the join tolerance, nearest first (ties: lower index, as
+    # an argmin over the row would take): a loop only ever continues to one of those.
+    i, j = np.nonzero(gap < _JOIN_TOL)
+    order = np.lexsort((j, gap[i, j], i))
+    near = [[] for _ in range(n)]
+    for a, b in zip(i[order].tolist(), j[order].tolist(), strict=True):
+        near[a].append(b)
+    spare = [False] * n if short is None else [bool(v) for v in short]
+    used = list(spare)
     chains = []
     for first in range(n):
         if used[first]:
             continue
         chain = [first]
         used[first] = True
-        while gap[chain[-1], first] >= _JOIN_TOL:
-            row = np.where(used, np.inf, gap[chain[-1]])
-            nxt = int(np.argmin(row))
-            if row[nxt] < _JOIN_TOL:
+        while first not in near[chain[-1]]:
+            nxt = next((k for k in near[chain[-1]] if not used[k]), None)
+            if nxt is not None:
                 used[nxt] = True
             else:  # a bridge: a short piece starting here
-                row = np.where(spare, gap[chain[-1]], np.inf)
-                nxt = int(np.argmin(row))
-                if row[nxt] >= _JOIN_TOL:
+                nxt = next((k for k in near[chain[-1]] if spare[k]), None)
+                if nxt is None:
                     where = p_end[chain[-1]]
                     raise BoundaryError(
                         f"{region}: the boundary does not close near ({where.real:.6f}, {where.imag:.6f}) m; "
@@ -374,14 +420,13 @@ def _chord_terms(chains, p_begin, p_end) -> float:
 
 def _merge(arm, chain, pieces, circles, forward, terms):
     """Consecutive pieces of one curve with one condition become one arc."""
+    circle, source, member = pieces.circle.tolist(), pieces.source.tolist(), pieces.member.tolist()
     runs = []
     for index in chain:
-        circle, source = bool(pieces.circle[index]), int(pieces.source[index])
-        if circle:
-            conditions = pieces.members[pieces.member[index]][0].conditions
+        if circle[index]:
+            key = ("circle", source[index], pieces.members[member[index]][0].conditions)
         else:
-            conditions = pieces.corners[source].conditions
-        key = ("circle" if circle else "corner", source, conditions)
+            key = ("corner", source[index], pieces.corners[source[index]].conditions)
         if runs and runs[-1][0] == key:
             runs[-1][1].append(index)
         else:
@@ -391,14 +436,15 @@ def _merge(arm, chain, pieces, circles, forward, terms):
         runs.pop()
     arcs = []
     links = tuple(arm.links)
+    start, end, ahead, term = pieces.start.tolist(), pieces.end.tolist(), forward.tolist(), terms.tolist()
     for (kind, source, _), indices in runs:
         first = indices[0]
         if kind == "circle":
-            candidate, offset, _, _ = pieces.members[pieces.member[first]]
-            centre, radius = circles.centre[source], circles.radius[source]
-            signed = (pieces.end[indices] - pieces.start[indices]) * np.where(forward[indices], 1, -1)
-            a0 = float(pieces.start[first] if forward[first] else pieces.end[first])
-            total = float(signed.sum())
+            candidate, offset, _, _ = pieces.members[member[first]]
+            signed = [end[k] - start[k] if ahead[k] else -(end[k] - start[k]) for k in indices]
+            # numpy's sum, as before (pairwise from eight terms on): the same last bit
+            total = sum(signed) if len(signed) < 8 else float(np.sum(signed))
+            a0 = start[first] if ahead[first] else end[first]
             t0 = _angle_in(a0 - offset, (candidate.lower, candidate.upper))
             t0 = a0 - offset if t0 is None else t0
             fixed = {j + 1: candidate.fixed[j] for j in range(len(candidate.fixed)) if j != candidate.varying}
@@ -410,11 +456,11 @@ def _merge(arm, chain, pieces, circles, forward, terms):
                     fixed,
                     candidate.conditions,
                     "arc",
-                    complex(centre),
-                    float(radius),
+                    complex(circles.centre[source]),
+                    float(circles.radius[source]),
                     # the pieces' own terms: a speck dropped inside the run leaves a gap that
                     # a0 .. a0 + total would shift the arc across (1e-9 m² seen)
-                    float(sum(terms[k] if forward[k] else -terms[k] for k in indices)),
+                    float(sum(term[k] if ahead[k] else -term[k] for k in indices)),
                     candidate,
                     links,
                 )
@@ -422,11 +468,12 @@ def _merge(arm, chain, pieces, circles, forward, terms):
         else:
             corner = pieces.corners[source]
             last = indices[-1]
-            if forward[first]:
-                t0, t1 = pieces.start[first], pieces.end[last]
+            if ahead[first]:
+                t0, t1 = start[first], end[last]
             else:
-                t0, t1 = pieces.end[first], pieces.start[last]
-            area = float((terms[indices] * np.where(forward[indices], 1, -1)).sum())
+                t0, t1 = end[first], start[last]
+            signed = [term[k] if ahead[k] else -term[k] for k in indices]
+            area = sum(signed) if len(signed) < 8 else float(np.sum(signed))
             fixed = {j + 1: v for a in (corner.first, corner.second) for j, v in a.values().items()}
             arcs.append(
                 Arc(

@@ -11,6 +11,8 @@ import numpy as np
 from ftw.boundary._shared import _JOIN_TOL, BoundaryError
 from ftw.boundary.candidates import (
     _Candidate,
+    _candidate_at,
+    _chain_circle_arrays,
     box_candidates,
     chain_box_candidates,
     slice_corner_candidates,
@@ -18,6 +20,8 @@ from ftw.boundary.candidates import (
 )
 from ftw.boundary.corners import (
     _active_corners,
+    _corner_geometry,
+    _corner_velocity,
     chain_corner_candidates,
     chain_flip_candidates,
     chain_slices,
@@ -25,7 +29,7 @@ from ftw.boundary.corners import (
 )
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
-from ftw.membership import failure_set, in_slice, in_w0, in_wi, limits_array
+from ftw.membership import failure_set, in_slice, in_w0, in_wi, in_ws, limits_array, region_name
 from ftw.robot import Arm, Folded, fold_frozen
 
 REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")  # of a 3R arm; W1 ... Wn for n joints
@@ -73,13 +77,16 @@ def _boundary_from_candidates(
 
 def _pruned(arm: Arm, candidates, member, corners, circles, on_slice=None):
     """The corner curves cut down to where they may be boundary (:func:`_active_corners`)."""
-    joint = corners[0].locked  # one locked joint per region (W2: joint 2, W3: joint 3)
-    held = {c.fixed[joint] for c in candidates if c.varying != joint and math.isfinite(c.fixed[joint])}
     # 21 samples a curve for n >= 4 (half the probes of 41, same areas on 48 random 4R
     # regions to 5e-15 m²: the pieces without a sample inside are probed anyway)
     samples = 41 if arm.n == 3 else 21
     centres = (circles.centre, circles.radius)
-    return _active_corners(arm, list(corners), member, centres, held, samples=samples, on_slice=on_slice)
+    out = []
+    for joint in dict.fromkeys(c.locked for c in corners):  # one locked joint, except in a W_S
+        group = [c for c in corners if c.locked == joint]
+        held = {c.fixed[joint] for c in candidates if c.varying != joint and math.isfinite(c.fixed[joint])}
+        out += _active_corners(arm, group, member, centres, held, samples=samples, on_slice=on_slice)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)
@@ -220,17 +227,15 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
     """
     limits = limits_array(limits, arm)
     names = ("W0", *[f"W{j}" for j in range(1, arm.n + 1)], "WF", "W0max")
-    if region not in names:
+    locked_set = _failure_set_of(arm, region)
+    if region not in names and locked_set is None:
         from ftw._validation import FtwInputError
 
-        joints = [int(c) for c in region[1:]] if region[1:].isdigit() else []
-        a_set = len(joints) > 1 and joints == sorted(set(joints)) and 1 <= joints[0] and joints[-1] <= arm.n
-        if region.startswith("W") and a_set:
-            raise BoundaryError(
-                f"exact boundaries of {region} (joints locking together) are not implemented; "
-                "ftw area --method grid gives its area"
-            )
-        raise FtwInputError("region", f"{region!r} is not one of {', '.join(names)}")
+        raise FtwInputError(
+            "region",
+            f"{region!r} is not one of {', '.join(names)}, nor W and the joints of a set that lock "
+            f"together (W13: joints 1 and 3; at most {arm.n - 2} of this arm's {arm.n})",
+        )
     folded = fold_frozen(arm)
     if folded is not None:
         try:
@@ -238,6 +243,8 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         except BoundaryError:
             pass  # rare (1 region of 60 random folded arms, review): the joints left in, as before
         parts = {k: b for k, b in (parts or {}).items() if getattr(b, "folded", None) is None}
+    if locked_set is not None:
+        return _set_boundary(arm, limits, region, locked_set)
     if region in ("W0", "W0max"):
         box, kinds, member = _region_setup(arm, limits, region)
         found = chain_box_candidates if arm.n != 3 else box_candidates
@@ -269,20 +276,23 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
             lock_range=limits[locked],
             exempt={id(c) for c in extra},
         )
-    if arm.tolerate > 1:  # WF of K >= 2 locks needs the W_S of K joints, which are not computed
-        raise BoundaryError(
-            f"exact boundaries of WF for {arm.tolerate} joints locking together are not implemented; "
-            "ftw area --method grid gives its area"
-        )
     failures = failure_set(arm, failures)
     parts = dict(parts or {})
-    names = ["W0"] + [f"W{j}" for j in failures]
+    sets = arm.failure_sets(failures)  # every S of the arm's tolerance (one joint each for 1)
+    names = ["W0"] + [region_name(joints) for joints in sets]
     for name in names:
         if name not in parts:
             parts[name] = region_boundary(arm, limits, name)
     candidates, corners = [], []
+    # WF lies inside every one of these regions, hence inside the intersection of their boxes:
+    # a curve outside it bounds no part of WF, and cuts other curves only where WF is not.
+    box = _common_box([parts[name] for name in names])
+    if box is None:
+        return Boundary("WF", [], 0.0)  # the regions' boxes do not meet: WF is empty
     for name in names:
         for arc in parts[name].arcs:
+            if _apart(arc.box, box):
+                continue
             low, high = sorted((arc.start, arc.end))
             if arc.kind == "corner":
                 corners.append(dataclasses.replace(arc.source, lower=low, upper=high))
@@ -292,15 +302,234 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
                 candidates.append(_Candidate(arc.joint - 1, tuple(fixed), arc.conditions, low, high, notch))
 
     def member(points):
-        # Each test only where the previous ones passed: WF = W0 ∩ (∩ Wi).
+        # Each test only where the previous ones passed: WF = W0 ∩ (∩ W_S).
         inside = in_w0(arm, points, limits)
-        for j in failures:
+        for joints in sets:
             rows = np.flatnonzero(inside)
-            inside[rows] = in_wi(arm, points[rows], limits, j)
+            inside[rows] = in_ws(arm, points[rows], limits, joints)
         return inside
 
     # The corner curves handed over are already cut to where they bound a Wi: no pruning.
     return _boundary_from_candidates(arm, "WF", candidates, member, corners, prune=False)
+
+
+def _failure_set_of(arm: Arm, region: str):
+    """The 0-based joints of a region of several joints locking together ("W13"), else None."""
+    digits = region[1:]
+    if not (region.startswith("W") and digits.isdigit() and len(digits) > 1):
+        return None
+    joints = [int(c) for c in digits]
+    if joints != sorted(set(joints)) or joints[0] < 1 or joints[-1] > arm.n or len(joints) > arm.n - 2:
+        return None
+    return tuple(j - 1 for j in joints)
+
+
+def _set_boundary(arm: Arm, limits: np.ndarray, region: str, locked: tuple) -> Boundary:
+    """W_S of several joints locking together, from the families that bound one joint's W_i.
+
+    The box holds the artificial ranges of the joints of S and the physical limits of the others.
+    Candidates: the arcs of the box's critical strata (each joint of S at an end of its range or
+    on the line: the boundary of the workspace at a corner of the lock box, and arcs standing
+    still to first order in every lock), and, for each joint of S as the one whose lock moves,
+    the corner curves and notch circles of its slices with the other joints of S at an end of
+    their ranges or on the line.  Where the boundary needs a curve outside these families (a
+    fold of the corner curves' two-parameter family, say), the pieces do not close and the
+    region is unresolved (:class:`BoundaryError`), never a wrong number.
+    """
+    box = arm.physical.array.copy()
+    kinds = [_PHYSICAL] * arm.n
+    for joint in locked:
+        box[joint] = limits[joint]
+        kinds[joint] = _ARTIFICIAL
+    candidates = chain_box_candidates(arm, box, kinds)
+    corners, extra = [], []
+    for joint in locked:
+        slices = chain_slices(arm, box, kinds, joint)
+        found = chain_corner_candidates(arm, box, kinds, joint, slices)
+        notches = chain_flip_candidates(arm, box, kinds, joint, slices)
+        if locked[0] == 0 and joint != 0:
+            extra += _base_circles(arm, box, found, notches)
+        corners += found
+        extra += notches
+    joints = [j + 1 for j in locked]
+
+    def member(points):
+        return in_ws(arm, points, limits, joints)
+
+    found = _boundary_from_candidates(arm, region, candidates + extra, member, corners)
+    _check_on_lattice(arm, found, member)
+    return found
+
+
+def _base_circles(arm: Arm, box, corners, notches) -> list[_Candidate]:
+    """Circles about the base through the points of the other locks' curves nearest and farthest.
+
+    With joint 1 in S, locking it at α turns the whole workspace of the other locks about the
+    base: W_S = ⋂_α R_α V, V the region of the other joints of S with joint 1 held.  In polar
+    coordinates a point belongs iff its arc of radius r, over joint 1's range, lies in V; the
+    boundary at a lock α inside the range is where that arc touches ∂V tangentially, i.e. at the
+    points of ∂V locally nearest to or farthest from the base.  For circles of V those lie on
+    the box's strata (joint 1 on the line); for the corner curves and notch circles of the other
+    locks they are these circles, and so are the corner curves' ends (vertices of V at the ends
+    of their lock's range).  Vertices of V where a corner curve crosses another curve inside
+    its range are not among them (as candidates, every such crossing came to 1,400 circles and
+    left the pieces unable to close): where one bounds W_S, it is unresolved.  Joint 1 turns
+    over its range on each.
+    """
+    out = []
+    radial = []  # (point, the corner it lies on, the lock there, why)
+    for corner in corners:
+        theta = np.linspace(corner.lower, corner.upper, 241)
+        point, velocity = _corner_velocity(np.array(corner.coefficients), corner.sign, theta)
+        slope = (np.conj(point) * velocity).real  # ½ d|x|²/dθ
+        valid = _corner_geometry(np.array(corner.coefficients), corner.sign, theta)[1] >= 0
+        k = np.flatnonzero((np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & valid[:-1] & valid[1:])
+        if len(k):
+
+            def gap(t, corner=corner):
+                z, dz = _corner_velocity(np.array(corner.coefficients), corner.sign, t)
+                return (np.conj(z) * dz).real
+
+            for t in _bisected(gap, theta[k], theta[k + 1]):
+                radial.append((corner, float(t), "nearest to or farthest from the base"))
+        for t, is_valid in ((corner.lower, valid[0]), (corner.upper, valid[-1])):
+            if is_valid:
+                radial.append((corner, float(t), "at an end of its lock's range"))
+    seen = set()  # one arc per point turned back to joint 1 at 0 (the arc is its turn over the range)
+    for corner, t, why in radial:
+        q = _corner_configuration(arm, box, corner, t)
+        if q is None:
+            continue
+        start = _corner_geometry(np.array(corner.coefficients), corner.sign, t)[0] * np.exp(-1j * q[0])
+        key = (round(float(start.real), 9), round(float(start.imag), 9))
+        if key in seen:
+            continue
+        seen.add(key)
+        text = f"joint 1 turns the corner of joint {corner.locked + 1} ({corner.conditions[0]} × "
+        text += f"{corner.conditions[1]}) {why}"
+        fixed = (math.nan, *q[1:])
+        out.append(_Candidate(0, fixed, (text,) + ("",) * (arm.n - 2), *box[0]))
+    for notch in notches:
+        centre, radius, offset = _chain_circle_arrays(arm.links, notch.varying, np.nan_to_num(notch.fixed))
+        if abs(centre) < 1e-12:
+            continue  # already a circle about the base
+        for side in (1.0, -1.0):  # the farthest and the nearest point of the circle
+            q = list(np.nan_to_num(notch.fixed))
+            q[notch.varying] = float(np.angle(side * centre / abs(centre))) - float(offset)
+            text = f"joint 1 turns the {'farthest' if side > 0 else 'nearest'} point of a notch circle"
+            out.append(_Candidate(0, (math.nan, *q[1:]), (text,) + ("",) * (arm.n - 2), *box[0]))
+    return out
+
+
+def _bisected(function, a, b, iterations: int = 60):
+    """Roots of ``function`` (vectorised) bracketed in [a, b], by bisection to rounding."""
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    fa = function(a)
+    for _ in range(iterations):
+        m = 0.5 * (a + b)
+        fm = function(m)
+        left = np.sign(fm) == np.sign(fa)
+        a, fa = np.where(left, m, a), np.where(left, fm, fa)
+        b = np.where(left, b, m)
+    return 0.5 * (a + b)
+
+
+def _corner_configuration(arm: Arm, box, corner, theta: float):
+    """Joint angles (n,) reaching a corner curve's point at lock θ, on its first slice (or None)."""
+    point = _corner_geometry(np.array(corner.coefficients), corner.sign, theta)[0]
+    for stratum in (corner.first, corner.second):
+        candidate = _candidate_at(arm, box, stratum, corner.locked, theta, "")
+        if candidate is None:
+            continue
+        q = np.nan_to_num(np.array(candidate.fixed, dtype=float))
+        centre, radius, offset = _chain_circle_arrays(arm.links, candidate.varying, q)
+        q[candidate.varying] = float(np.angle(point - centre)) - float(offset)
+        reached = sum(
+            length * np.exp(1j * angle) for length, angle in zip(arm.links, np.cumsum(q), strict=True)
+        )
+        if abs(reached - point) < 1e-9:
+            return q
+    return None
+
+
+#: Points a side of the lattice on which a W_S boundary is checked (:func:`_check_on_lattice`).
+SET_CHECK_RESOLUTION = 120
+_CHECK_CLEARANCE = 1e-4  # m: lattice points nearer the boundary than this are not compared
+
+
+def _check_on_lattice(arm: Arm, found: Boundary, member, resolution: int | None = None) -> None:
+    """Refuse a boundary whose region disagrees with the membership test away from the curves.
+
+    The candidate families of a W_S are not proven complete: where they miss part of a boundary
+    loop its pieces do not close, but a whole loop of missing curves (an island, a hole) would be
+    missed silently.  The region the loops enclose (even-odd) is compared with ``member`` on a
+    lattice over the arm's reach; a point where they differ farther than ``_CHECK_CLEARANCE``
+    from every curve raises :class:`BoundaryError`.  A loop missed in this way would have to
+    fit between lattice points (2 reach / resolution apart).
+    """
+    from matplotlib.path import Path
+
+    resolution = SET_CHECK_RESOLUTION if resolution is None else resolution
+    reach = float(arm.reach)
+    axis = (np.arange(resolution) + 0.5) / resolution * 2 * reach - reach
+    x, y = np.meshgrid(axis, axis)
+    points = np.stack([x.ravel(), y.ravel()], axis=1)
+    points = points[np.hypot(points[:, 0], points[:, 1]) <= reach]
+    polygons = []
+    for loop in found.loops:
+        # about every millimetre and every degree: within 4e-5 m of the curves (radii up to 2 m)
+        sampled = [arc.points(_samples(arc))[:-1] for arc in loop]
+        polygons.append(np.concatenate(sampled))
+    enclosed = np.zeros(len(points), dtype=bool)
+    for polygon in polygons:
+        enclosed ^= Path(polygon).contains_points(points)
+    differ = np.flatnonzero(enclosed != member(points))
+    if not len(differ):
+        return
+    outline = np.concatenate(polygons) if polygons else np.zeros((0, 2))
+    closing = [np.roll(p, -1, axis=0) for p in polygons]
+    ends = np.concatenate(closing) if closing else np.zeros((0, 2))
+    for k in differ:
+        if _segment_distance(points[k], outline, ends) > _CHECK_CLEARANCE:
+            where = points[k]
+            raise BoundaryError(
+                f"{found.region}: the boundary found misses a part of the region near "
+                f"({where[0]:.6f}, {where[1]:.6f}) m (a loop of curves outside the candidate families)"
+            )
+
+
+def _samples(arc) -> int:
+    p = arc.points(17)
+    length = float(np.hypot(*np.diff(p, axis=0).T).sum())
+    return max(16, int(np.ceil(length / 1e-3)), int(np.ceil(math.degrees(abs(arc.end - arc.start)))))
+
+
+def _segment_distance(point, starts, ends) -> float:
+    """Distance from a point to the nearest of the segments starts[k] -> ends[k]."""
+    if not len(starts):
+        return math.inf
+    d = ends - starts
+    length2 = np.maximum((d * d).sum(axis=1), 1e-300)
+    t = np.clip(((point - starts) * d).sum(axis=1) / length2, 0.0, 1.0)
+    nearest = starts + t[:, None] * d
+    return float(np.sqrt(((nearest - point) ** 2).sum(axis=1)).min())
+
+
+_BOX_MARGIN = 1e-6  # m, around the common box of WF's regions: far above rounding
+
+
+def _common_box(boundaries):
+    """The intersection of the regions' boxes, widened by ``_BOX_MARGIN``; None if empty."""
+    boxes = np.array([b.box for b in boundaries])
+    low, high = boxes[:, :2].max(axis=0), boxes[:, 2:].min(axis=0)
+    if (low > high).any():
+        return None
+    return np.r_[low - _BOX_MARGIN, high + _BOX_MARGIN]
+
+
+def _apart(one, other) -> bool:
+    """Whether two boxes [x_min, y_min, x_max, y_max] have no point in common."""
+    return bool(one[0] > other[2] or one[2] < other[0] or one[1] > other[3] or one[3] < other[1])
 
 
 def _folded_boundary(arm: Arm, folded: Folded, limits, region: str, failures, parts) -> Boundary:
@@ -311,6 +540,9 @@ def _folded_boundary(arm: Arm, folded: Folded, limits, region: str, failures, pa
     locks it at its one angle: the physical workspace W0max.  A frozen joint in the failure set
     adds nothing to WF (its W_i ⊇ W0).
     """
+    if _failure_set_of(arm, region) is not None or (region == "WF" and arm.tolerate > 1):
+        # several joints locking together: the shorter arm may tolerate fewer; left unfolded
+        raise BoundaryError(f"{region} of several joints locking together is not folded")
     shorter, short_limits = folded.arm, folded.limits(limits)
     name = region
     if region not in ("W0", "WF", "W0max"):  # W1 ... Wn

@@ -69,18 +69,41 @@ def _wi_boundary(arm: Arm, limits: np.ndarray, joint: int) -> Boundary:
     return found
 
 
+def _ws_boundary(arm: Arm, limits: np.ndarray, name: str) -> Boundary:
+    """W_S of several joints locking together, cached by the ranges of the joints of S.
+
+    A sweep over an n-dimensional lattice meets each combination of S's ranges many times (a
+    W_S costs seconds).  An unresolved W_S is cached too, as its error.
+    """
+    joints = [int(c) - 1 for c in name[1:]]
+    key = (
+        tuple(arm.links),
+        tuple(arm.lower),
+        tuple(arm.upper),
+        name,
+        *[(float(limits[j, 0]), float(limits[j, 1])) for j in joints],
+    )
+    found = _WI_CACHE.get(key)
+    if found is None:
+        try:
+            found = region_boundary(arm, limits, name)
+        except BoundaryError as error:
+            found = error
+        _WI_CACHE[key] = found
+        if len(_WI_CACHE) > _WI_CACHE_SIZE:
+            _WI_CACHE.popitem(last=False)
+    else:
+        _WI_CACHE.move_to_end(key)
+    if isinstance(found, BoundaryError):
+        raise BoundaryError(str(found))
+    return found
+
+
 def _post_failure_regions(arm: Arm, failures=None) -> list[str]:
     """W1 ... Wn, each W_S of the arm's tolerance, and WF."""
     singles = [f"W{j}" for j in range(1, arm.n + 1)]
     sets = [region_name(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
     return [*singles, *sets, "WF"]
-
-
-def _sets_unresolved(arm: Arm) -> str:
-    return (
-        f"exact boundaries of W_S for {arm.tolerate} joints locking together are not implemented "
-        "(single failures and W0 are exact for any n; for these areas use --method grid, ftw.grid_areas)"
-    )
 
 
 def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, Boundary], dict[str, str]]:
@@ -92,8 +115,9 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
         ``parts`` maps region names (``"W0"``, ``"W1"``, ..., ``"WF"``) to their :class:`Boundary`;
         ``unresolved`` maps each region left out to the reason.  W0 and each single-failure W_i
         are exact for any number of joints (W_i cached by [a_i, ā_i], as a sweep meets each range
-        many times); the W_S of several joints locking together (tolerance k ≥ 2) are not, and
-        neither is WF then.
+        many times).  The W_S of several joints locking together (tolerance k ≥ 2) resolve
+        where the candidate families of one lock suffice, checked against the membership test
+        on a lattice (:func:`ftw.boundary.regions._set_boundary`); WF then needs all of them.
     """
     check_arm(arm).check_tolerate()  # a 2-joint arm: no failure leaves it an area
     limits = limits_array(limits, arm)
@@ -110,10 +134,11 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
     for j in range(1, arm.n + 1):
         attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
     regions = _post_failure_regions(arm, failures)
-    if arm.tolerate > 1:
-        unresolved.update(dict.fromkeys(regions[arm.n :], _sets_unresolved(arm)))
-        return parts, unresolved
-    missing = [name for name in ("W0", *[f"W{j}" for j in failures]) if name in unresolved]
+    sets = regions[arm.n : -1]  # each W_S of the arm's tolerance (none for 1)
+    for name in sets:
+        attempt(name, lambda name=name: _ws_boundary(arm, limits, name))
+    needed = sets if arm.tolerate > 1 else [f"W{j}" for j in failures]
+    missing = [name for name in ("W0", *needed) if name in unresolved]
     if missing:
         unresolved["WF"] = f"WF needs {', '.join(missing)}: {unresolved[missing[0]]}"
     else:
@@ -153,7 +178,8 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     partial : bool, keyword-only
         Return what resolves instead of raising: the areas of regions left unresolved are NaN and
         ``details["unresolved"]`` (present only then) maps each to the reason (with a tolerance of
-        two or more joints locking together, each W_S of those joints and WF are NaN).
+        two or more joints locking together, a W_S whose boundary needs curves outside the
+        candidate families is NaN, and so is WF).
 
     Raises
     ------
@@ -173,8 +199,10 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     >>> import dataclasses
     >>> two = dataclasses.replace(four, tolerate=2)
     >>> some = exact_areas(two, symmetric_limits(two, [20] * 4), partial=True)
-    >>> round(some.A0, 6), round(some.Ai[0], 6), some.AF, sorted(some.details["unresolved"])[:2]
-    (0.609269, 2.902246, nan, ['W12', 'W13'])
+    >>> round(some.A0, 6), round(some.Ai[0], 6), round(some.sets["A12"], 6), some.AF
+    (0.609269, 2.902246, 0.295019, nan)
+    >>> sorted(some.details["unresolved"])  # W14 needs a curve outside the candidate families
+    ['W14', 'WF']
     """
     if not partial:
         parts = exact_boundaries(arm, limits, failures=failures)
@@ -255,10 +283,6 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     ((2, 5), 0.2223)
     """
     check_arm(arm).check_tolerate()
-    if arm.tolerate > 1:
-        raise FtwInputError(
-            "tolerate", _sets_unresolved(arm) + "; exact_areas(..., partial=True) gives the rest"
-        )
     if isinstance(limits, (str, bytes)) or not hasattr(limits, "__len__"):
         raise FtwInputError(
             "limits", f"expected an (m, {arm.n}, 2) array or a list of Limits, got {type(limits).__name__}"

@@ -373,7 +373,7 @@ def check_gradient_arm(arm: Arm, links: bool) -> None:
     if arm.tolerate > 1:  # the arm's own tolerance (a robot file's tolerate key): name the robot
         raise FtwInputError(
             "robot",
-            f"tolerates {arm.tolerate} joints locking at once, whose exact areas are not implemented "
+            f"tolerates {arm.tolerate} joints locking at once, whose exact gradients are not implemented "
             "(allowed: tolerate = 1; NSGA-II on grid areas takes it: --algorithm nsga2 --method grid)",
         )
     if links and arm.frozen:
