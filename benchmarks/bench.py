@@ -8,7 +8,9 @@ Run:  python benchmarks/bench.py            (all)
 from __future__ import annotations
 
 import contextlib
+import itertools
 import os
+import statistics
 import sys
 import time
 
@@ -308,6 +310,41 @@ def explore_benchmarks():
     )
 
 
+def sets_benchmarks(values=(10.0, 25.0, 40.0)):
+    """Exact W_S of planar4r tolerating 2 on the lattice values^4: how many resolve, and their cost.
+
+    ``python benchmarks/bench.py sets`` (81 designs, about 30 min on one core); ``sets-small``
+    takes 10° and 40° (16 designs).
+    """
+    from ftw.boundary import BoundaryError, region_boundary
+
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    names = ["W" + "".join(map(str, s)) for s in arm.failure_sets()]
+    resolved = dict.fromkeys(names, 0)
+    times, whole = [], 0
+    designs = list(itertools.product(values, repeat=4))
+    for dtheta in designs:
+        limits = ftw.symmetric_limits(arm, list(dtheta))
+        ok = 0
+        for name in names:
+            start = time.perf_counter()
+            try:
+                region_boundary(arm, limits, name)
+                resolved[name] += 1
+                ok += 1
+            except BoundaryError:
+                pass
+            times.append(time.perf_counter() - start)
+        whole += ok == len(names)
+    total = sum(resolved.values())
+    print(
+        f"sets: planar4r, tolerate 2, lattice {list(values)}^4: {total} of {len(designs) * len(names)} W_S "
+        f"resolve, all six in {whole} of {len(designs)} designs; per set median "
+        f"{statistics.median(times):.1f} s, max {max(times):.1f} s; "
+        + ", ".join(f"{name} {count}" for name, count in resolved.items())
+    )
+
+
 def main(argv):
     which = set(argv) or {"grid", "exact", "kernel", "nr", "tolerate", "gradient", "explore"}
     if "explore" in which:
@@ -323,6 +360,8 @@ def main(argv):
         nr_benchmarks(large="nr-large" in which)
     if "tolerate" in which:
         tolerance_benchmarks()
+    if "sets" in which or "sets-small" in which:
+        sets_benchmarks((10.0, 40.0) if "sets-small" in which else (10.0, 25.0, 40.0))
     if "cluster" in which or not argv:
         cluster_benchmarks()
 

@@ -1361,3 +1361,15 @@ def test_a_folded_region_that_does_not_close_is_done_again_unfolded():
     limits = ftw.Limits.from_degrees(arm, [180, -30, -50, -90, -170, -20], [180, 40, 10, -90, 100, 60])
     areas = ftw.exact_areas(arm, limits, boundaries=False)
     assert areas.Ai[4] == pytest.approx(1.223167897825956, abs=1e-9)
+
+
+@pytest.mark.slow
+def test_an_exact_sweep_of_two_locks_equals_its_designs():
+    # 40 s: exact sweeps take a tolerance of two; a set that does not resolve is NaN, the rest kept
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    result = ftw.sweep(arm, [[20], [20], [20], [20, 40]], method="exact", workers=1)
+    assert len(result.designs) == 2
+    for k, dtheta in enumerate(result.designs):
+        one = ftw.exact_areas(arm, ftw.symmetric_limits(arm, dtheta), boundaries=False, partial=True)
+        np.testing.assert_array_equal(result.areas[k], [one.A0, one.AF, *one.Ai])
+    assert np.isfinite(result.areas[0]).all()  # Δθ = 20° on every joint: all six sets resolve

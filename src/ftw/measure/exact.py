@@ -199,10 +199,8 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     >>> import dataclasses
     >>> two = dataclasses.replace(four, tolerate=2)
     >>> some = exact_areas(two, symmetric_limits(two, [20] * 4), partial=True)
-    >>> round(some.A0, 6), round(some.Ai[0], 6), round(some.sets["A12"], 6), some.AF
-    (0.609269, 2.902246, 0.295019, nan)
-    >>> sorted(some.details["unresolved"])  # W14 needs a curve outside the candidate families
-    ['W14', 'WF']
+    >>> round(some.A0, 6), round(some.sets["A12"], 6), round(some.AF, 6), "unresolved" in some.details
+    (0.609269, 0.295019, 0.016017, False)
     """
     if not partial:
         parts = exact_boundaries(arm, limits, failures=failures)
