@@ -1373,3 +1373,36 @@ def test_an_exact_sweep_of_two_locks_equals_its_designs():
         one = ftw.exact_areas(arm, ftw.symmetric_limits(arm, dtheta), boundaries=False, partial=True)
         np.testing.assert_array_equal(result.areas[k], [one.A0, one.AF, *one.Ai])
     assert np.isfinite(result.areas[0]).all()  # Δθ = 20° on every joint: all six sets resolve
+
+
+def test_a_set_that_closes_only_without_the_base_circles():
+    # W13 with Δθ1 = Δθ3 = 30°: the circles about the base add cuts next to its curves that keep
+    # the pieces from closing; without them it closes (and passes the lattice check).
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    found = ftw.region_boundary(arm, ftw.symmetric_limits(arm, [30, 10, 30, 10]), "W13")
+    assert found.area == pytest.approx(0.878612, abs=1e-6)
+    assert not any("joint 1 turns" in arc.condition for arc in found.arcs)
+
+
+def test_an_exact_sweep_of_two_locks_journals_every_design():
+    # seconds a design: Ctrl-C must keep each finished one, so each is its own journalled chunk
+    from ftw.sweep import _configuration
+
+    two = ftw.preset("planar4r").with_tolerance(2)
+    meta = _configuration(two, [[10, 20]] * 4, None, "exact", 200, (1, 2, 3, 4))[0]
+    assert meta["designs_per_chunk"] == 1
+    one = _configuration(ftw.preset("planar4r"), [[10, 20]] * 4, None, "exact", 200, (1, 2, 3, 4))[0]
+    assert "designs_per_chunk" not in one  # single failures: as before (the same configuration key)
+
+
+def test_an_unresolved_region_is_drawn_as_such(monkeypatch, tmp_path, capsys):
+    # ftw boundary --plot: a region that does not resolve gets a figure saying so, not the figure
+    # of an earlier design left in the folder
+    from common import leave_unresolved, run_cli
+
+    argv = ["boundary", "--robot", "pa10", "--dtheta", "24.4", "45.1", "40.9", "--plot", str(tmp_path)]
+    assert run_cli(capsys, *argv)[0] == 0
+    leave_unresolved(monkeypatch, 2)
+    code, out, err = run_cli(capsys, *argv, "--force")
+    assert code == 3 and err.count("\n") == 1
+    assert "WF unresolved" in (tmp_path / "fig6_wf.svg").read_text()

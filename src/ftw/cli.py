@@ -544,6 +544,12 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
     failures = _failures(arm, fail)
     if gradient and method != "exact":
         raise FtwInputError("gradient", "needs --method exact (grid areas have no exact derivatives)")
+    if gradient and arm.tolerate > 1:
+        raise FtwInputError(
+            "tolerate",
+            f"--gradient needs single failures (--tolerate 1): exact gradients of {arm.tolerate} joints "
+            "locking at once are not implemented",
+        )
     slow = resolution >= 1000 or (arm.tolerate > 1 and resolution >= 100)  # several locks: minutes
     progress = _progress_bar("grid") if method == "grid" and slow else None
     if method == "exact":
@@ -684,13 +690,23 @@ def boundary(robot, dtheta, lower, upper, fail, tolerate, as_json, plot, force):
         from ftw.figures import plot_boundary, save_figure
 
         for name, region in (("fig5_w0", "W0"), ("fig6_wf", "WF")):
-            if region not in parts:
-                continue
-            artists = plot_boundary(parts[region])
-            artists["ax"].figure.set_size_inches(9, 5.5)
-            for path in save_figure(artists["ax"].figure, plot / name, guard=guard):
+            if region in parts:
+                figure = plot_boundary(parts[region])["ax"].figure
+            else:  # said on the figure too: an older figure of another design is not left there
+                figure, ax = plt.subplots()
+                ax.text(
+                    0.5,
+                    0.5,
+                    f"{region} unresolved:\n{unresolved[region]}",
+                    ha="center",
+                    va="center",
+                    wrap=True,
+                )
+                ax.set_axis_off()
+            figure.set_size_inches(9, 5.5)
+            for path in save_figure(figure, plot / name, guard=guard):
                 click.echo(f"wrote {path}", err=as_json)
-            plt.close(artists["ax"].figure)
+            plt.close(figure)
     if unresolved:
         names = ", ".join(unresolved)
         _fail(f"exact boundaries unresolved for {names}: {_first_reason(unresolved)}", status=3)

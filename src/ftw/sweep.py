@@ -891,7 +891,10 @@ def sweep(
         if method == "exact":
             from ftw.measure.exact import exact_a0max
 
-            chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // 24)))
+            # Journalled in chunks of 24 designs (milliseconds each for 3R); one a chunk when
+            # several joints lock together (seconds each), so Ctrl-C keeps every finished design.
+            size = meta.get("designs_per_chunk", 24)
+            chunks = np.array_split(np.arange(len(designs)), max(1, -(-len(designs) // size)))
             tasks = [(_exact_chunk, (arm, limits_rad[c], failures)) for c in chunks]
             if len(designs) >= _KERNEL_DESIGNS:
                 load_kernel(arm)  # before the workers fork: each shares it instead of loading its own
@@ -951,6 +954,8 @@ def _configuration(arm, lattice, limits, method, resolution, failures):
         # How the grid is cut into journalled chunks: fixed by the grid alone (never by the
         # number of workers), so that a resumed sweep reads each chunk as the same points.
         meta["chunks"] = max(8, -(-len(grid.points) // 8192))
+    if method == "exact" and arm.tolerate > 1:
+        meta["designs_per_chunk"] = 1
     meta["config_key"] = config_key(meta)
     return meta, lattice, designs, limits_rad, grid
 

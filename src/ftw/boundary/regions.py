@@ -8,7 +8,7 @@ import re
 
 import numpy as np
 
-from ftw.boundary._shared import _JOIN_TOL, BoundaryError
+from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in
 from ftw.boundary.candidates import (
     _Candidate,
     _candidate_at,
@@ -30,7 +30,7 @@ from ftw.boundary.corners import (
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
 from ftw.membership import failure_set, in_slice, in_w0, in_wi, in_ws, limits_array, region_name
-from ftw.robot import Arm, Folded, fold_frozen
+from ftw.robot import TWO_PI, Arm, Folded, fold_frozen
 
 REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")  # of a 3R arm; W1 ... Wn for n joints
 
@@ -208,13 +208,15 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
     Parameters
     ----------
     arm : Arm
-    limits : Limits or (3, 2) array
-    region : {"W0", "W1", ..., "Wn", "WF", "W0max"}
-        W0max is W0 with physical limits only (its area is A0max); WF of single failures only.
+    limits : Limits or (n, 2) array (radians)
+    region : {"W0", "W1", ..., "Wn", "WF", "W0max"} or a set of joints locking together ("W13")
+        W0max is W0 with physical limits only (its area is A0max).  WF is W0 ∩ every W_S of the
+        arm's tolerance (the W_i for 1).  A set: ``W`` and its joints in increasing order, at
+        most n - 2 of them (:func:`_set_boundary`).
     failures : sequence of int, optional, keyword-only
         Failure index set for WF (1-based), default ``arm.failures``.
     parts : dict, optional, keyword-only
-        Boundaries already found for W0 and the Wi, reused for WF.
+        Boundaries already found for W0, the W_i and the W_S, reused for WF.
 
     Returns
     -------
@@ -342,13 +344,13 @@ def _set_boundary(arm: Arm, limits: np.ndarray, region: str, locked: tuple) -> B
         box[joint] = limits[joint]
         kinds[joint] = _ARTIFICIAL
     candidates = chain_box_candidates(arm, box, kinds)
-    corners, extra = [], []
+    corners, extra, base = [], [], []
     for joint in locked:
         slices = chain_slices(arm, box, kinds, joint)
         found = chain_corner_candidates(arm, box, kinds, joint, slices)
         notches = chain_flip_candidates(arm, box, kinds, joint, slices)
         if locked[0] == 0 and joint != 0:
-            extra += _base_circles(arm, box, found, notches)
+            base += _base_circles(arm, box, found, notches)
         corners += found
         extra += notches
     joints = [j + 1 for j in locked]
@@ -356,9 +358,18 @@ def _set_boundary(arm: Arm, limits: np.ndarray, region: str, locked: tuple) -> B
     def member(points):
         return in_ws(arm, points, limits, joints)
 
-    found = _boundary_from_candidates(arm, region, candidates + extra, member, corners)
-    _check_on_lattice(arm, found, member)
-    return found
+    # With the circles about the base first; where those (extra cuts, near-coincident curves)
+    # keep the pieces from closing, once more without them: either answer passes the same checks.
+    tries = [candidates + extra + base, candidates + extra] if base else [candidates + extra]
+    for k, candidates_tried in enumerate(tries):
+        try:
+            found = _boundary_from_candidates(arm, region, candidates_tried, member, corners)
+            _check_on_lattice(arm, found, member)
+            return found
+        except BoundaryError:
+            if k == len(tries) - 1:
+                raise
+    raise AssertionError("unreachable")
 
 
 def _base_circles(arm: Arm, box, corners, notches) -> list[_Candidate]:
@@ -415,10 +426,17 @@ def _base_circles(arm: Arm, box, corners, notches) -> list[_Candidate]:
             continue  # already a circle about the base
         for side in (1.0, -1.0):  # the farthest and the nearest point of the circle
             q = list(np.nan_to_num(notch.fixed))
-            q[notch.varying] = float(np.angle(side * centre / abs(centre))) - float(offset)
+            turned = float(np.angle(side * centre / abs(centre))) - float(offset)
+            q[notch.varying] = _within_range(turned, box[notch.varying])
             text = f"joint 1 turns the {'farthest' if side > 0 else 'nearest'} point of a notch circle"
             out.append(_Candidate(0, (math.nan, *q[1:]), (text,) + ("",) * (arm.n - 2), *box[0]))
     return out
+
+
+def _within_range(angle: float, limits) -> float:
+    """The angle taken into the joint's range where a whole turn does it, else into (-π, π]."""
+    inside = _angle_in(angle, limits)
+    return inside if inside is not None else math.remainder(angle, TWO_PI)
 
 
 def _bisected(function, a, b, iterations: int = 60):
@@ -443,7 +461,9 @@ def _corner_configuration(arm: Arm, box, corner, theta: float):
             continue
         q = np.nan_to_num(np.array(candidate.fixed, dtype=float))
         centre, radius, offset = _chain_circle_arrays(arm.links, candidate.varying, q)
-        q[candidate.varying] = float(np.angle(point - centre)) - float(offset)
+        q[candidate.varying] = _within_range(
+            float(np.angle(point - centre)) - float(offset), box[candidate.varying]
+        )
         reached = sum(
             length * np.exp(1j * angle) for length, angle in zip(arm.links, np.cumsum(q), strict=True)
         )

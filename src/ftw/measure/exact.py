@@ -166,12 +166,14 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
 
 
 def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, partial: bool = False) -> Areas:
-    """A0, AF, A1-A3 and A0max from the exact boundaries (Eqs. 8-13).
+    """A0, AF, A1 ... An (and each A_S of the arm's tolerance) and A0max from the exact boundaries.
+
+    Eqs. 8-13 of the paper, for any number of joints.
 
     Parameters
     ----------
     arm : Arm
-    limits : Limits or (3, 2) array
+    limits : Limits or (n, 2) array (radians)
     failures : sequence of int, optional, keyword-only
     boundaries : bool, keyword-only
         Include the boundary arcs (as JSON-ready lists) in ``details["boundary"]``.
