@@ -619,21 +619,25 @@ def test_every_curve_lies_inside_its_box(arm, limits):
 )
 def test_wf_leaves_out_only_curves_that_cannot_bound_it(arm, limits, monkeypatch):
     # WF lies inside W0 and every Wi: the curves of those boundaries outside the common box are
-    # left out of WF's candidates.  The same WF, to rounding, with every curve kept.
+    # left out of WF's candidates.  The same WF, to rounding, as with every curve kept (the
+    # reference, computed first: the pruned WF must resolve wherever it does).
     import ftw.boundary.regions as regions
 
     parts, unresolved = resolved_boundaries(arm, limits)
-    if "WF" in unresolved:
-        pytest.skip("unresolved")
     inputs = {k: v for k, v in parts.items() if k != "WF"}
-    kept = []
+    if any(name in unresolved for name in ("W0", *[f"W{j}" for j in arm.failures])):
+        pytest.skip("a region WF needs is unresolved")
     apart = regions._apart
+    monkeypatch.setattr(regions, "_apart", lambda one, other: False)
+    try:
+        whole = region_boundary(arm, limits, "WF", parts=inputs)
+    except BoundaryError:
+        pytest.skip("WF unresolved with every curve kept")
+    kept = []
     monkeypatch.setattr(
         regions, "_apart", lambda one, other: kept.append(apart(one, other)) or apart(one, other)
     )
     pruned = region_boundary(arm, limits, "WF", parts=inputs)
-    monkeypatch.setattr(regions, "_apart", lambda one, other: False)
-    whole = region_boundary(arm, limits, "WF", parts=inputs)
     assert pruned.area == pytest.approx(whole.area, abs=1e-12)
     assert sorted(pruned.signature) == sorted(whole.signature)
     assert len(kept) == sum(len(inputs[name].arcs) for name in ("W0", *[f"W{j}" for j in arm.failures]))

@@ -1174,8 +1174,8 @@ def _distance_to(boundary, points):
 @pytest.mark.parametrize(
     "joints",
     [
-        (1, 4),
         (2, 3),
+        pytest.param((1, 4), marks=pytest.mark.slow),
         pytest.param((1, 3), marks=pytest.mark.slow),
         pytest.param((3, 4), marks=pytest.mark.slow),
     ],
@@ -1233,6 +1233,7 @@ def test_exact_areas_of_two_locks_against_fine_counts():
     assert areas.AF < min(areas.sets.values()) and areas.AF <= areas.A0
 
 
+@pytest.mark.slow
 def test_with_joint_1_locked_the_base_circles_close_w14():
     # W14 turns with joint 1's lock about the base: its boundary runs along circles about the base
     # through the points of joint 4's corner curves nearest and farthest from it.  Without them its
@@ -1367,12 +1368,16 @@ def test_a_folded_region_that_does_not_close_is_done_again_unfolded():
 def test_an_exact_sweep_of_two_locks_equals_its_designs():
     # 40 s: exact sweeps take a tolerance of two; a set that does not resolve is NaN, the rest kept
     arm = ftw.preset("planar4r").with_tolerance(2)
+    from ftw.measure import exact
+
     result = ftw.sweep(arm, [[20], [20], [20], [20, 40]], method="exact", workers=1)
     assert len(result.designs) == 2
+    exact._WI_CACHE.clear()  # the designs one at a time computed afresh, not read from the sweep's
     for k, dtheta in enumerate(result.designs):
         one = ftw.exact_areas(arm, ftw.symmetric_limits(arm, dtheta), boundaries=False, partial=True)
         np.testing.assert_array_equal(result.areas[k], [one.A0, one.AF, *one.Ai])
     assert np.isfinite(result.areas[0]).all()  # Δθ = 20° on every joint: all six sets resolve
+    assert result.areas[0][1] == pytest.approx(0.016017, abs=1e-6)  # AF, as in the README
 
 
 def test_a_set_that_closes_only_without_the_base_circles():
@@ -1406,3 +1411,26 @@ def test_an_unresolved_region_is_drawn_as_such(monkeypatch, tmp_path, capsys):
     code, out, err = run_cli(capsys, *argv, "--force")
     assert code == 3 and err.count("\n") == 1
     assert "WF unresolved" in (tmp_path / "fig6_wf.svg").read_text()
+
+
+def test_a_closed_set_boundary_missing_a_thin_strip_is_refused():
+    # W13 of planar4r with Δθ = 40, 20, 40, 20: with or without the circles about the base the
+    # pieces close, but miss a strip about the base 0.6 mm wide over 63° (a vertex of the other
+    # lock's region, whose circle is not a candidate; about 1.8e-4 m²).  The square lattice alone
+    # caught it only by one lucky point (review); the polar lattice of spokes catches it.
+    from ftw.boundary import regions
+
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [40, 20, 40, 20])
+    checked = regions._check_on_lattice
+    with pytest.MonkeyPatch.context() as patch:
+        # the square lattice off: the polar one must refuse it on its own
+        patch.setattr(
+            regions,
+            "_check_on_lattice",
+            lambda a, f, m, resolution=None, points=None: (
+                points is not None and checked(a, f, m, points=points)
+            ),
+        )
+        with pytest.raises(ftw.BoundaryError, match="misses a part of the region"):
+            ftw.region_boundary(arm, limits, "W13")

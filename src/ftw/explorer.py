@@ -221,7 +221,7 @@ def lattice_step(arm: Arm) -> int | None:
 
     The paper's 5° for 3R arms (2,160 designs, ~15 s on one core); 10° for 4R arms (625 designs of
     5° ... 45°, ~45 s: an exact 4R design costs tens of times a 3R one); none for other arms or for
-    several joints locking at once (their exact areas take minutes, or do not exist).
+    several joints locking at once (their exact areas take seconds to minutes a design, or do not resolve).
     """
     if arm.tolerate > 1 or not 3 <= arm.n <= 4:
         return None

@@ -365,6 +365,8 @@ def _set_boundary(arm: Arm, limits: np.ndarray, region: str, locked: tuple) -> B
         try:
             found = _boundary_from_candidates(arm, region, candidates_tried, member, corners)
             _check_on_lattice(arm, found, member)
+            if locked[0] == 0:
+                _check_on_lattice(arm, found, member, points=_polar_lattice(arm))
             return found
         except BoundaryError:
             if k == len(tries) - 1:
@@ -477,7 +479,25 @@ SET_CHECK_RESOLUTION = 120
 _CHECK_CLEARANCE = 1e-4  # m: lattice points nearer the boundary than this are not compared
 
 
-def _check_on_lattice(arm: Arm, found: Boundary, member, resolution: int | None = None) -> None:
+#: Spokes, and the step along them (m), of the polar lattice of a W_S with joint 1 in S.
+POLAR_SPOKES, POLAR_STEP = 24, 5e-4
+
+
+def _polar_lattice(arm: Arm) -> np.ndarray:
+    """Points on ``POLAR_SPOKES`` spokes from the base, ``POLAR_STEP`` apart along each.
+
+    With joint 1 in S, a part of W_S that the families miss is bounded by circles about the base
+    (through vertices of the other locks' region, see :func:`_base_circles`): a strip that may be
+    a fraction of a millimetre wide and many degrees long, which the square lattice can miss.
+    Every strip wider than the step and longer than 15° crosses a spoke at a lattice point.
+    """
+    radii = np.arange(0.5 * POLAR_STEP, float(arm.reach), POLAR_STEP)
+    angles = np.arange(POLAR_SPOKES) * (TWO_PI / POLAR_SPOKES) + 0.1  # off the axes
+    z = radii[None, :] * np.exp(1j * angles[:, None])
+    return np.stack([z.real.ravel(), z.imag.ravel()], axis=1)
+
+
+def _check_on_lattice(arm: Arm, found: Boundary, member, resolution: int | None = None, points=None) -> None:
     """Refuse a boundary whose region disagrees with the membership test away from the curves.
 
     The candidate families of a W_S are not proven complete: where they miss part of a boundary
@@ -489,12 +509,13 @@ def _check_on_lattice(arm: Arm, found: Boundary, member, resolution: int | None 
     """
     from matplotlib.path import Path
 
-    resolution = SET_CHECK_RESOLUTION if resolution is None else resolution
-    reach = float(arm.reach)
-    axis = (np.arange(resolution) + 0.5) / resolution * 2 * reach - reach
-    x, y = np.meshgrid(axis, axis)
-    points = np.stack([x.ravel(), y.ravel()], axis=1)
-    points = points[np.hypot(points[:, 0], points[:, 1]) <= reach]
+    if points is None:
+        resolution = SET_CHECK_RESOLUTION if resolution is None else resolution
+        reach = float(arm.reach)
+        axis = (np.arange(resolution) + 0.5) / resolution * 2 * reach - reach
+        x, y = np.meshgrid(axis, axis)
+        points = np.stack([x.ravel(), y.ravel()], axis=1)
+        points = points[np.hypot(points[:, 0], points[:, 1]) <= reach]
     polygons = []
     for loop in found.loops:
         # about every millimetre and every degree: within 4e-5 m of the curves (radii up to 2 m)

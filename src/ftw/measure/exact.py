@@ -80,6 +80,7 @@ def _ws_boundary(arm: Arm, limits: np.ndarray, name: str) -> Boundary:
         tuple(arm.links),
         tuple(arm.lower),
         tuple(arm.upper),
+        tuple(arm.nominal),  # the W_S test cuts its locks' ranges every 0.25° from θ*
         name,
         *[(float(limits[j, 0]), float(limits[j, 1])) for j in joints],
     )
@@ -272,7 +273,8 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     -------
     (m, n + 2) float array; NaN for each area whose boundary cannot be resolved (what
     :func:`exact_areas` raises :class:`BoundaryError` for; the areas that do resolve are kept,
-    and AF needs W0 and every W_i of F).  A0max is ``exact_a0max(arm)``.
+    and AF needs W0 and every W_i of F, or every W_S of the arm's tolerance).  A0max is
+    ``exact_a0max(arm)``.
 
     Examples
     --------
