@@ -1422,15 +1422,8 @@ def test_a_closed_set_boundary_missing_a_thin_strip_is_refused():
 
     arm = ftw.preset("planar4r").with_tolerance(2)
     limits = ftw.symmetric_limits(arm, [40, 20, 40, 20])
-    checked = regions._check_on_lattice
     with pytest.MonkeyPatch.context() as patch:
         # the square lattice off: the polar one must refuse it on its own
-        patch.setattr(
-            regions,
-            "_check_on_lattice",
-            lambda a, f, m, resolution=None, points=None: (
-                points is not None and checked(a, f, m, points=points)
-            ),
-        )
+        patch.setattr(regions, "_square_lattice", lambda arm: np.zeros((0, 2)))
         with pytest.raises(ftw.BoundaryError, match="misses a part of the region"):
             ftw.region_boundary(arm, limits, "W13")

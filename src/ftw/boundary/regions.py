@@ -22,6 +22,7 @@ from ftw.boundary.corners import (
     _active_corners,
     _corner_geometry,
     _corner_velocity,
+    _roots,
     chain_corner_candidates,
     chain_flip_candidates,
     chain_slices,
@@ -29,6 +30,7 @@ from ftw.boundary.corners import (
 )
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
 from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
+from ftw.kinematics import forward
 from ftw.membership import failure_set, in_slice, in_w0, in_wi, in_ws, limits_array, region_name
 from ftw.robot import TWO_PI, Arm, Folded, fold_frozen
 
@@ -358,20 +360,25 @@ def _set_boundary(arm: Arm, limits: np.ndarray, region: str, locked: tuple) -> B
     def member(points):
         return in_ws(arm, points, limits, joints)
 
+    # The lattice the region is checked on: the square one, and the spokes from the base where
+    # joint 1 is in S (a missed part is then a strip along a circle about the base).
+    points = _square_lattice(arm)
+    if locked[0] == 0:
+        points = np.concatenate([points, _polar_lattice(arm)])
+
+    def attempt(tried):
+        found = _boundary_from_candidates(arm, region, tried, member, corners)
+        _check_on_lattice(arm, found, member, points)
+        return found
+
     # With the circles about the base first; where those (extra cuts, near-coincident curves)
     # keep the pieces from closing, once more without them: either answer passes the same checks.
-    tries = [candidates + extra + base, candidates + extra] if base else [candidates + extra]
-    for k, candidates_tried in enumerate(tries):
+    if base:
         try:
-            found = _boundary_from_candidates(arm, region, candidates_tried, member, corners)
-            _check_on_lattice(arm, found, member)
-            if locked[0] == 0:
-                _check_on_lattice(arm, found, member, points=_polar_lattice(arm))
-            return found
+            return attempt(candidates + extra + base)
         except BoundaryError:
-            if k == len(tries) - 1:
-                raise
-    raise AssertionError("unreachable")
+            pass
+    return attempt(candidates + extra)
 
 
 def _base_circles(arm: Arm, box, corners, notches) -> list[_Candidate]:
@@ -390,30 +397,32 @@ def _base_circles(arm: Arm, box, corners, notches) -> list[_Candidate]:
     over its range on each.
     """
     out = []
-    radial = []  # (point, the corner it lies on, the lock there, why)
+    radial = []  # (the corner, the lock there, why)
     for corner in corners:
+        coefficients = np.array(corner.coefficients)
         theta = np.linspace(corner.lower, corner.upper, 241)
-        point, velocity = _corner_velocity(np.array(corner.coefficients), corner.sign, theta)
+        point, velocity = _corner_velocity(coefficients, corner.sign, theta)
         slope = (np.conj(point) * velocity).real  # ½ d|x|²/dθ
-        valid = _corner_geometry(np.array(corner.coefficients), corner.sign, theta)[1] >= 0
+        valid = _corner_geometry(coefficients, corner.sign, theta)[1] >= 0
         k = np.flatnonzero((np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & valid[:-1] & valid[1:])
         if len(k):
 
-            def gap(t, corner=corner):
-                z, dz = _corner_velocity(np.array(corner.coefficients), corner.sign, t)
+            def gap(t, coefficients=coefficients, sign=corner.sign):
+                z, dz = _corner_velocity(coefficients, sign, t)
                 return (np.conj(z) * dz).real
 
-            for t in _bisected(gap, theta[k], theta[k + 1]):
+            for t in _roots(gap, theta[k], theta[k + 1]):
                 radial.append((corner, float(t), "nearest to or farthest from the base"))
         for t, is_valid in ((corner.lower, valid[0]), (corner.upper, valid[-1])):
             if is_valid:
                 radial.append((corner, float(t), "at an end of its lock's range"))
     seen = set()  # one arc per point turned back to joint 1 at 0 (the arc is its turn over the range)
     for corner, t, why in radial:
-        q = _corner_configuration(arm, box, corner, t)
-        if q is None:
+        found = _corner_configuration(arm, box, corner, t)
+        if found is None:
             continue
-        start = _corner_geometry(np.array(corner.coefficients), corner.sign, t)[0] * np.exp(-1j * q[0])
+        q, point = found
+        start = point * np.exp(-1j * q[0])
         key = (round(float(start.real), 9), round(float(start.imag), 9))
         if key in seen:
             continue
@@ -441,21 +450,8 @@ def _within_range(angle: float, limits) -> float:
     return inside if inside is not None else math.remainder(angle, TWO_PI)
 
 
-def _bisected(function, a, b, iterations: int = 60):
-    """Roots of ``function`` (vectorised) bracketed in [a, b], by bisection to rounding."""
-    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
-    fa = function(a)
-    for _ in range(iterations):
-        m = 0.5 * (a + b)
-        fm = function(m)
-        left = np.sign(fm) == np.sign(fa)
-        a, fa = np.where(left, m, a), np.where(left, fm, fa)
-        b = np.where(left, b, m)
-    return 0.5 * (a + b)
-
-
 def _corner_configuration(arm: Arm, box, corner, theta: float):
-    """Joint angles (n,) reaching a corner curve's point at lock θ, on its first slice (or None)."""
+    """(joint angles (n,), point) of a corner curve at lock θ, on its first slice (or None)."""
     point = _corner_geometry(np.array(corner.coefficients), corner.sign, theta)[0]
     for stratum in (corner.first, corner.second):
         candidate = _candidate_at(arm, box, stratum, corner.locked, theta, "")
@@ -466,11 +462,9 @@ def _corner_configuration(arm: Arm, box, corner, theta: float):
         q[candidate.varying] = _within_range(
             float(np.angle(point - centre)) - float(offset), box[candidate.varying]
         )
-        reached = sum(
-            length * np.exp(1j * angle) for length, angle in zip(arm.links, np.cumsum(q), strict=True)
-        )
-        if abs(reached - point) < 1e-9:
-            return q
+        x, y = forward(arm, q)
+        if abs(complex(x, y) - point) < 1e-9:
+            return q, complex(point)
     return None
 
 
@@ -497,25 +491,29 @@ def _polar_lattice(arm: Arm) -> np.ndarray:
     return np.stack([z.real.ravel(), z.imag.ravel()], axis=1)
 
 
-def _check_on_lattice(arm: Arm, found: Boundary, member, resolution: int | None = None, points=None) -> None:
+def _square_lattice(arm: Arm, resolution: int | None = None) -> np.ndarray:
+    """Points of a ``resolution``² lattice over the arm's reach (``SET_CHECK_RESOLUTION``), inside it."""
+    resolution = SET_CHECK_RESOLUTION if resolution is None else resolution
+    reach = float(arm.reach)
+    axis = (np.arange(resolution) + 0.5) / resolution * 2 * reach - reach
+    x, y = np.meshgrid(axis, axis)
+    points = np.stack([x.ravel(), y.ravel()], axis=1)
+    return points[np.hypot(points[:, 0], points[:, 1]) <= reach]
+
+
+def _check_on_lattice(arm: Arm, found: Boundary, member, points=None) -> None:
     """Refuse a boundary whose region disagrees with the membership test away from the curves.
 
     The candidate families of a W_S are not proven complete: where they miss part of a boundary
     loop its pieces do not close, but a whole loop of missing curves (an island, a hole) would be
-    missed silently.  The region the loops enclose (even-odd) is compared with ``member`` on a
-    lattice over the arm's reach; a point where they differ farther than ``_CHECK_CLEARANCE``
-    from every curve raises :class:`BoundaryError`.  A loop missed in this way would have to
-    fit between lattice points (2 reach / resolution apart).
+    missed silently.  The region the loops enclose (even-odd) is compared with ``member`` at
+    ``points`` (default :func:`_square_lattice`); a point where they differ farther than
+    ``_CHECK_CLEARANCE`` from every curve raises :class:`BoundaryError`.  A loop missed in this
+    way would have to fit between the points.
     """
     from matplotlib.path import Path
 
-    if points is None:
-        resolution = SET_CHECK_RESOLUTION if resolution is None else resolution
-        reach = float(arm.reach)
-        axis = (np.arange(resolution) + 0.5) / resolution * 2 * reach - reach
-        x, y = np.meshgrid(axis, axis)
-        points = np.stack([x.ravel(), y.ravel()], axis=1)
-        points = points[np.hypot(points[:, 0], points[:, 1]) <= reach]
+    points = _square_lattice(arm) if points is None else points
     polygons = []
     for loop in found.loops:
         # about every millimetre and every degree: within 4e-5 m of the curves (radii up to 2 m)

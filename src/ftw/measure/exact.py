@@ -49,6 +49,29 @@ _WI_CACHE: collections.OrderedDict = collections.OrderedDict()
 _WI_CACHE_SIZE = 2048
 
 
+def _cached(key, make, *, errors: bool = False) -> Boundary:
+    """``make()`` kept in ``_WI_CACHE`` by ``key`` (least recently used out first).
+
+    ``errors``: a :class:`BoundaryError` is kept too, and raised again for the same key.
+    """
+    found = _WI_CACHE.get(key)
+    if found is None:
+        try:
+            found = make()
+        except BoundaryError as error:
+            if not errors:
+                raise
+            found = error
+        _WI_CACHE[key] = found
+        if len(_WI_CACHE) > _WI_CACHE_SIZE:
+            _WI_CACHE.popitem(last=False)
+    else:
+        _WI_CACHE.move_to_end(key)
+    if isinstance(found, BoundaryError):
+        raise BoundaryError(str(found))
+    return found
+
+
 def _wi_boundary(arm: Arm, limits: np.ndarray, joint: int) -> Boundary:
     key = (
         tuple(arm.links),
@@ -58,15 +81,7 @@ def _wi_boundary(arm: Arm, limits: np.ndarray, joint: int) -> Boundary:
         float(limits[joint - 1, 0]),
         float(limits[joint - 1, 1]),
     )
-    found = _WI_CACHE.get(key)
-    if found is None:
-        found = region_boundary(arm, limits, f"W{joint}")
-        _WI_CACHE[key] = found
-        if len(_WI_CACHE) > _WI_CACHE_SIZE:
-            _WI_CACHE.popitem(last=False)
-    else:
-        _WI_CACHE.move_to_end(key)
-    return found
+    return _cached(key, lambda: region_boundary(arm, limits, f"W{joint}"))
 
 
 def _ws_boundary(arm: Arm, limits: np.ndarray, name: str) -> Boundary:
@@ -84,20 +99,7 @@ def _ws_boundary(arm: Arm, limits: np.ndarray, name: str) -> Boundary:
         name,
         *[(float(limits[j, 0]), float(limits[j, 1])) for j in joints],
     )
-    found = _WI_CACHE.get(key)
-    if found is None:
-        try:
-            found = region_boundary(arm, limits, name)
-        except BoundaryError as error:
-            found = error
-        _WI_CACHE[key] = found
-        if len(_WI_CACHE) > _WI_CACHE_SIZE:
-            _WI_CACHE.popitem(last=False)
-    else:
-        _WI_CACHE.move_to_end(key)
-    if isinstance(found, BoundaryError):
-        raise BoundaryError(str(found))
-    return found
+    return _cached(key, lambda: region_boundary(arm, limits, name), errors=True)
 
 
 def _post_failure_regions(arm: Arm, failures=None) -> list[str]:
