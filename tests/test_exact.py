@@ -258,6 +258,24 @@ def test_twin_pieces_are_dropped_but_touching_closed_curves_are_not():
     assert _without_duplicates(keep, forward, starts, ends, middles).tolist() == [0, 2, 3]
 
 
+def test_twin_pieces_whose_parameters_put_their_middles_apart_are_dropped():
+    from ftw.boundary.loops import _without_duplicates
+
+    # A circle piece and a corner piece between the same two vertices, 1e-8 m apart, whose
+    # parameter middles lie 7e-5 m apart along them (W4 of a random 5R arm); and a third piece
+    # between the same vertices bulging 1 mm away, which is no twin.
+    x = np.linspace(0.0, 4e-4, 65)
+    lines = np.array([x + 0j, x + 1e-8j, x + 1e-3j * np.sin(np.pi * x / 4e-4)])
+    keep = np.arange(3)
+    forward = np.ones(3, dtype=bool)
+    starts, ends = lines[:, 0], lines[:, -1]
+    middles = np.array([2e-4 + 0j, 2.7e-4 + 1e-8j, 2e-4 + 1e-3j])
+    assert _without_duplicates(keep, forward, starts, ends, middles).tolist() == [0, 1, 2]
+    assert _without_duplicates(
+        keep, forward, starts, ends, middles, 1e-7, lambda rows: lines[rows]
+    ).tolist() == [0, 2]
+
+
 def test_wf_equal_to_w0_gives_af_over_a0_exactly_one():
     # Small limits: no single failure costs any of W0.  WF's loops are summed over other pieces
     # than W0's, so the two areas used to differ by 1e-16 and rounding decided which of these
@@ -349,9 +367,28 @@ def test_without_probing_the_unsampled_pieces_a_stretch_is_lost(design, monkeypa
     assert abs(pruned - whole) > 5e-11
 
 
-def test_an_unresolved_a0max_leaves_the_other_areas_exact():
-    # Joint 1 with physical limits ±179.999° (a hostile audit): W0max does not close; with
-    # partial=True the other areas are still given (exact_areas raised BoundaryError before).
+def test_a_joint_short_of_a_full_turn_by_two_thousandths_of_a_degree_closes_with_a_looser_join():
+    # Joint 1 with physical limits ±179.999° (a hostile audit): W0max's vertices at the gap lie
+    # 1e-6 m apart; it closes with the looser join (checked on a lattice) and is the annulus
+    # of the full turn but for a notch of about 1e-11 m².
+    links = [0.5, 0.4, 0.3]
+    arm = Arm(
+        "near180", links, np.radians([-179.999, -140, -130]), np.radians([179.999, 140, 130]), [0, 0, 0]
+    )
+    full = Arm("full", links, np.radians([-180, -140, -130]), np.radians([180, 140, 130]), [0, 0, 0])
+    found = region_boundary(arm, symmetric_limits(arm, [40, 50, 60]), "W0max")
+    assert found.area == pytest.approx(
+        region_boundary(full, symmetric_limits(full, [40, 50, 60]), "W0max").area, abs=1e-9
+    )
+
+
+def test_an_unresolved_a0max_leaves_the_other_areas_exact(monkeypatch):
+    # Joint 1 with physical limits ±179.999° (a hostile audit): W0max does not close with the
+    # 1e-7 m join alone; with partial=True the other areas are still given (exact_areas raised
+    # BoundaryError before).
+    import ftw.boundary.regions as regions
+
+    monkeypatch.setattr(regions, "_LOOSE_JOIN", ())
     arm = Arm(
         "near180",
         [0.5, 0.4, 0.3],
@@ -371,8 +408,11 @@ def test_an_unresolved_a0max_leaves_the_other_areas_exact():
         assert abs(exact[key] - fine[key]) <= grid.errors[key], key
 
 
-def test_the_cli_prints_what_resolves_when_a0max_does_not(capsys, tmp_path):
+def test_the_cli_prints_what_resolves_when_a0max_does_not(capsys, tmp_path, monkeypatch):
+    import ftw.boundary.regions as regions
     from hostile_helpers import run_inprocess
+
+    monkeypatch.setattr(regions, "_LOOSE_JOIN", ())
 
     robot = tmp_path / "near180.toml"
     robot.write_text(

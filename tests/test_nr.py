@@ -1061,12 +1061,19 @@ def test_exact_post_failure_areas_of_a_4r_arm_are_monotone_and_nested():
 
 
 def _region_cells(arm, limits, region, resolution):
-    """Area of one W_i counted on a grid, and 6 σ of the counting error along a boundary."""
+    """Area of W0 or one W_i counted on a grid, and the grid's cell size."""
     from ftw.measure.grid import make_grid
 
     grid = make_grid(arm, resolution)
-    inside = ftw.in_wi(arm, grid.points, limits, int(region[1:]))
+    if region == "W0":
+        inside = ftw.in_w0(arm, grid.points, limits)
+    else:
+        inside = ftw.in_wi(arm, grid.points, limits, int(region[1:]))
     return inside.sum() * grid.cell_area, grid.cell
+
+
+def _degrees_case(links, lower, upper, nominal, low, up, region):
+    return {"links": links, "degrees": (lower, upper, nominal, low, up), "region": region}
 
 
 @pytest.mark.parametrize(
@@ -1085,12 +1092,59 @@ def _region_cells(arm, limits, region, resolution):
             "up": [0.9031718910909906, 1.54246716545835, 0.2778823459234685, -0.35456070386980165],
             "region": "W2",
         },
+        # two corner curves sharing a slice circle that touch (their other circles, about one
+        # centre, have equal radii at that lock only): Newton's steps had stopped 1.7e-5 m short
+        {
+            "preset": "planar4r",
+            "dtheta": [49.27516080599591, 49.436743435507154, 33.34290585731781, 20.719075904847788],
+            "region": "W2",
+        },
+        {
+            "preset": "planar4r",
+            "dtheta": [29.669925541820692, 48.94167200297237, 17.953405151839426, 22.588155987505747],
+            "region": "W2",
+        },
+        # the same on a random arm (W3); and an arc of joint 4 inside the circle of the singular
+        # chain, tangent to it where joint 1 reaches its limit: pieces 1e-5 m long judged boundary
+        # on both circles (W0, closed with a looser join and checked on a lattice)
+        _degrees_case(
+            [0.156, 0.201, 0.327, 0.458],
+            [-85.5, -105.4, -81.8, -164.9],
+            [85.5, 105.4, 81.8, 164.9],
+            [-42.2, 0.0, -15.5, 0.0],
+            [-82.94, -4.16, -30.49, -14.62],
+            [-31.42, 4.16, -0.14, 14.62],
+            "W3",
+        ),
+        _degrees_case(
+            [0.397, 0.306, 0.53, 0.28],
+            [-105.7, -169.9, -107.7, -116.3],
+            [105.7, 169.9, 107.7, 116.3],
+            [0.0, 25.6, 44.1, -14.5],
+            [-28.35, -19.04, 29.91, -46.9],
+            [28.35, 70.24, 58.29, 31.38],
+            "W0",
+        ),
+        # a free last joint: vertices 2e-6 m apart that the 1e-7 m join could not chain
+        _degrees_case(
+            [0.257, 0.395, 0.316, 0.422],
+            [-61.4, -152.0, -141.5, -math.inf],
+            [61.4, 152.0, 141.5, math.inf],
+            [0.0, 29.6, -86.4, 65.8],
+            [-16.36, -9.59, -123.09, 21.83],
+            [16.36, 68.79, -66.23, 109.77],
+            "W4",
+        ),
     ],
 )
 def test_4r_post_failure_boundaries_that_once_did_not_close(case):
     if "preset" in case:
         arm = ftw.preset(case["preset"])
         limits = ftw.symmetric_limits(arm, case["dtheta"])
+    elif "degrees" in case:
+        lower, upper, nominal, low, up = case["degrees"]
+        arm = ftw.Arm.from_degrees("r", case["links"], lower, upper, nominal)
+        limits = ftw.Limits.from_degrees(arm, low, up)
     else:
         upper = np.array(case["upper"])
         arm = ftw.Arm("r", np.array(case["links"]), -upper, upper, np.array(case["nominal"]))

@@ -937,55 +937,49 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
     """(rows, parameters) where two corner curves on one slice circle meet at the same lock.
 
     Two corners that share a slice circle S (S ∩ X and S ∩ Y) are two points of S(θ); they meet
-    where S passes through a point of X ∩ Y, and where X and Y touch all along (a stratum and its
-    face, arms of four or more joints) the two curves touch there rather than cross, which the
-    polyline search cannot see.  Minima of |A(θ) - B(θ)|² on common samples, refined as roots of
-    its derivative in closed form; kept where the curves are within ``_MEET`` of each other.
+    where S passes through a point of X ∩ Y.  Where X and Y touch all along (a stratum and its
+    face, arms of four or more joints), or touch at that lock only (two circles about one centre
+    whose radii become equal there: W3 of a random 4R arm, where the two curves touch 1 mm from
+    where a notch circle cuts them 1.7e-5 m apart), the curves touch rather than cross, which
+    the polyline search cannot see.  Minima of |A(θ) - B(θ)|² on common samples, refined as
+    roots of its derivative in closed form; kept where the curves are within ``_MEET``.  Only
+    minima that the curves' travel between samples could bring within ``_MEET`` are refined.
     """
     empty = (np.zeros(0, int), np.zeros(0))
     if len(lower) < 2:
         return empty
-    keys = {}
-    for index, row in enumerate(coefficients):
-        for half in (row[:5], row[5:]):
-            keys.setdefault((int(locked[index]), half.tobytes()), []).append(index)
-    pairs = {}
-    for (_, shared), members in keys.items():
-        for m_index, m in enumerate(members):
-            for n in members[m_index + 1 :]:
-                if m != n and lower[n] < upper[m] and lower[m] < upper[n]:
-                    pairs[(min(m, n), max(m, n))] = shared
-    if not pairs:
-        return empty
-    first, second = (np.array(side) for side in zip(*sorted(pairs), strict=True))
-
-    # Only where the two other circles touch all along (their crossings elsewhere are points
-    # where the curves cross, which the polylines find).
-    def other_half(row, shared):
-        halves = (coefficients[row][:5], coefficients[row][5:])
-        return [half for half in halves if half.tobytes() != shared][:1]
-
-    others = np.array(
+    # Each slice circle (a half of the coefficients, with the locked joint) by number.
+    ids = {}
+    halves = np.array(
         [
-            other_half(m, pairs[(m, n)]) + other_half(n, pairs[(m, n)])
-            for m, n in zip(first, second, strict=True)
-        ],
-        dtype=object,
-    )
-    keep = [len(row) == 2 for row in others]
-    first, second, others = first[keep], second[keep], others[keep]
-    if not len(first):
+            [ids.setdefault((int(locked[index]), half.tobytes()), len(ids)) for half in (row[:5], row[5:])]
+            for index, row in enumerate(coefficients)
+        ]
+    ).reshape(-1, 2)
+    owner = np.repeat(np.arange(len(halves)), 2)
+    order = np.argsort(halves.ravel(), kind="stable")
+    circle, owner = halves.ravel()[order], owner[order]
+    bounds = np.flatnonzero(np.r_[True, circle[1:] != circle[:-1], True])
+    first, second = [], []
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        if b - a > 1:
+            i, j = np.triu_indices(b - a, 1)
+            first.append(owner[a:b][i])
+            second.append(owner[a:b][j])
+    if not first:
         return empty
-    other = np.array([np.concatenate(row) for row in others], dtype=complex)
-    scale = float(np.abs(coefficients).max()) ** 2
-    probe = np.linspace(0.0, 1.0, 5)
-    at = (
-        np.maximum(lower[first], lower[second])[:, None]
-        + (np.minimum(upper[first], upper[second]) - np.maximum(lower[first], lower[second]))[:, None]
-        * probe[None, :]
+    first, second = np.concatenate(first), np.concatenate(second)
+    first, second = np.minimum(first, second), np.maximum(first, second)
+    # Distinct curves (each with a circle besides the one shared) whose lock ranges overlap.
+    keep = (
+        (first != second)
+        & (lower[second] < upper[first])
+        & (lower[first] < upper[second])
+        & (halves[first, 0] != halves[first, 1])
+        & (halves[second, 0] != halves[second, 1])
     )
-    touching = (np.abs(_corner_geometry(other[:, None, :], 1.0, at)[1]) <= _TOUCHING * scale).all(axis=1)
-    first, second = first[touching], second[touching]
+    pair = np.unique(first[keep].astype(np.int64) * len(halves) + second[keep])
+    first, second = pair // len(halves), pair % len(halves)
     if not len(first):
         return empty
     lo, hi = np.maximum(lower[first], lower[second]), np.minimum(upper[first], upper[second])
@@ -1002,6 +996,12 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
     low = np.zeros(d.shape, dtype=bool)
     low[:, 1:-1] = (d[:, 1:-1] <= d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
     low &= np.isfinite(d)
+    # A minimum between samples j - 1 and j + 1 is at least d_j less both curves' travel there,
+    # which their chords bound (with a margin for the arcs): the rest cannot come within _MEET.
+    step = np.abs(np.diff(za, axis=1)) + np.abs(np.diff(zb, axis=1))
+    travel = np.zeros(d.shape)
+    travel[:, 1:-1] = np.maximum(step[:, :-1], step[:, 1:])
+    low &= np.sqrt(d) <= 2.0 * travel + _MEET
     k, j = np.nonzero(low)
     if not len(k):
         return empty

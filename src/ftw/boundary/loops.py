@@ -321,32 +321,61 @@ def _curve_name(region: str, index: int) -> str:
     return letters[index] if index < len(letters) else f"c{index}"
 
 
-def _without_duplicates(keep, forward, starts, ends, middles):
+def _without_duplicates(keep, forward, starts, ends, middles, tol=_JOIN_TOL, along=None):
     """Boundary pieces less those running between the same two vertices as an earlier one.
 
     Two curves from one vertex to another, both with the region on their left, can only both be
     boundary if the lens between them is thinner than the probes can resolve (two candidate
     circles a few 1e-11 m apart); either bounds the region to that accuracy, so one is kept.
     ``middles`` (one per kept piece) tells such twins from two closed curves that merely start
-    at the same point (two circles touching where both are cut).
+    at the same point (two circles touching where both are cut).  ``along(rows)``, optional:
+    points along those kept pieces, (len(rows), k); two pieces are also twins where the middle
+    of each lies within ``tol`` of the other's points (a corner curve and a circle 1e-7 m apart
+    over 0.4 mm, whose parameters put their middles 7e-5 m apart: W4 of a random 5R arm).
     """
     begin = np.where(forward[keep], starts[keep], ends[keep])
     end = np.where(forward[keep], ends[keep], starts[keep])
-    same = (
-        (np.abs(begin[:, None] - begin[None, :]) < _JOIN_TOL)
-        & (np.abs(end[:, None] - end[None, :]) < _JOIN_TOL)
-        & (np.abs(middles[:, None] - middles[None, :]) < _JOIN_TOL)
-    )
+    ends_meet = (np.abs(begin[:, None] - begin[None, :]) < tol) & (np.abs(end[:, None] - end[None, :]) < tol)
+    same = ends_meet & (np.abs(middles[:, None] - middles[None, :]) < tol)
+    if along is not None:
+        i, j = np.nonzero(np.triu(ends_meet & ~same, 1))
+        if len(i):
+            rows = np.unique(np.concatenate([i, j]))
+            where = np.searchsorted(rows, np.stack([i, j]))
+            points = along(rows)
+            gap_i = _polyline_distance(middles[i], points[where[1]])
+            gap_j = _polyline_distance(middles[j], points[where[0]])
+            twins = (gap_i < tol) & (gap_j < tol)
+            same[i[twins], j[twins]] = same[j[twins], i[twins]] = True
     earlier = np.tril(same, -1).any(axis=1)
     return keep[~earlier]
 
 
-def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray, starts, ends, short=None):
+def _polyline_distance(points, lines):
+    """(m,) distance from each point to the polyline through the row of ``lines`` (m, k) it pairs with."""
+    a, b = lines[:, :-1], lines[:, 1:]
+    d = b - a
+    length2 = np.maximum(np.abs(d) ** 2, 1e-300)
+    t = np.clip(((np.conj(d) * (points[:, None] - a)).real) / length2, 0.0, 1.0)
+    return np.abs(a + t * d - points[:, None]).min(axis=1)
+
+
+def _loops(
+    arm: Arm,
+    region: str,
+    circles: _Circles,
+    pieces,
+    forward: np.ndarray,
+    starts,
+    ends,
+    short=None,
+    tol=_JOIN_TOL,
+):
     """Chain oriented boundary pieces into closed loops of merged curves.
 
     ``forward`` says whether each piece runs with the region on its left in its own parameter
     direction; ``starts`` and ``ends`` are its end points in that direction; ``short`` marks the
-    pieces shorter than the join tolerance, used only to bridge a gap (:func:`_chains`).
+    pieces shorter than the join tolerance ``tol``, used only to bridge a gap (:func:`_chains`).
 
     Returns the loops and the Green's-theorem terms of the chords that close the gaps (shorter
     than the join tolerance) left at vertices by rounding and by dropped specks: a gap of
@@ -365,15 +394,15 @@ def _loops(arm: Arm, region: str, circles: _Circles, pieces, forward: np.ndarray
         source = pieces.source[rows]
         centre, radius = circles.centre[source], circles.radius[source]
         terms[rows] = arc_area_term(centre, radius, pieces.start[rows], pieces.end[rows])
-    chains = _chains(region, p_begin, p_end, short)
+    chains = _chains(region, p_begin, p_end, short, tol)
     loops = [_merge(arm, chain, pieces, circles, forward, terms) for chain in chains]
     return loops, _chord_terms(chains, p_begin, p_end)
 
 
-def _chains(region: str, p_begin, p_end, short=None) -> list[list[int]]:
+def _chains(region: str, p_begin, p_end, short=None, tol=_JOIN_TOL) -> list[list[int]]:
     """Pieces chained end to start into closed loops (lists of indices), nearest start first.
 
-    ``short`` pieces (shorter than the join tolerance) neither start a loop nor continue one
+    ``short`` pieces (shorter than the join tolerance ``tol``) neither start a loop nor continue one
     that another piece continues: each is used once, only where no other piece starts within
     the tolerance; those left over are dropped (crossings computed twice).
     """
@@ -381,7 +410,7 @@ def _chains(region: str, p_begin, p_end, short=None) -> list[list[int]]:
     gap = np.abs(p_begin[None, :] - p_end[:, None])  # from the end of piece i to the start of j
     # For each end, the starts within the join tolerance, nearest first (ties: lower index, as
     # an argmin over the row would take): a loop only ever continues to one of those.
-    i, j = np.nonzero(gap < _JOIN_TOL)
+    i, j = np.nonzero(gap < tol)
     order = np.lexsort((j, gap[i, j], i))
     near = [[] for _ in range(n)]
     for a, b in zip(i[order].tolist(), j[order].tolist(), strict=True):

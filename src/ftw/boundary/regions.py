@@ -29,7 +29,7 @@ from ftw.boundary.corners import (
     corner_candidates,
 )
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
-from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _pieces, _probes
+from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _piece_points, _pieces, _probes
 from ftw.kinematics import forward
 from ftw.membership import failure_set, in_slice, in_w0, in_wi, in_ws, limits_array, region_name
 from ftw.robot import TWO_PI, Arm, Folded, fold_frozen
@@ -168,20 +168,60 @@ def _boundary_from_candidates_once(
     inside = member(np.stack([probes.real, probes.imag], axis=1))
     in_left[rows], in_right[rows] = inside[: len(rows)], inside[len(rows) :]
     starts, ends = _piece_ends(circles, pieces)
-    # A boundary piece shorter than the join tolerance is mostly a crossing or touching point
-    # computed twice; it would close on itself as a loop of its own, so it only bridges a gap
-    # the others leave (two crossings 1e-7 m apart on a curve, from three circles 5e-8 m apart).
     radius = np.append(circles.radius, 0.0)[np.where(pieces.circle, pieces.source, -1)]
     length = np.where(pieces.circle, radius * (pieces.end - pieces.start), np.abs(ends - starts))
-    boundary, long = in_left != in_right, length >= _JOIN_TOL
-    edges = boundary & long
-    if not edges.any():
+    boundary = in_left != in_right
+    if not (boundary & (length >= _JOIN_TOL)).any():
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
-    keep = _without_duplicates(np.flatnonzero(edges), in_left, starts, ends, middles[edges])
+    scale = max(1.0, float(arm.reach))
+    for k, tol in enumerate((_JOIN_TOL, *(t * scale for t in _LOOSE_JOIN))):
+        try:
+            found = _closed(
+                arm, region, circles, pieces, (in_left, starts, ends, middles), boundary, length, tol
+            )
+        except BoundaryError:
+            if k == len(_LOOSE_JOIN):
+                raise
+            continue
+        if k:
+            _check_on_lattice(arm, found, member)
+        return found
+    raise AssertionError("unreachable")
+
+
+# Join tolerances (m, times the reach if over 1 m) tried after _JOIN_TOL, where the pieces do not
+# close: two circles tangent at a vertex (W0 of a random 4R arm: an arc of joint 4 inside the
+# circle of the singular chain, touching it where joint 1 reaches its limit) cross each other
+# at points 1e-5 m apart, and the slivers between them are judged boundary on both sides.
+_LOOSE_JOIN = (1e-6, 1e-5)
+_TWIN_SAMPLES = 65  # points along each of two pieces between the same vertices, to tell twins
+
+
+def _closed(arm: Arm, region: str, circles, pieces, sides, boundary, length, tol: float) -> Boundary:
+    """The loops of the boundary pieces, vertices joined within ``tol`` (m).
+
+    A boundary piece shorter than ``tol`` is mostly a crossing or touching point computed twice;
+    it would close on itself as a loop of its own, so it only bridges a gap the others leave (two
+    crossings 1e-7 m apart on a curve, from three circles 5e-8 m apart).  Dropping it, or
+    bridging a gap shorter than ``tol`` with a chord, changes the area by less than ``tol``².
+    """
+    in_left, starts, ends, middles = sides
+    long = length >= tol
+    edges = boundary & long
+    keep = np.flatnonzero(edges)
+
+    def along(rows):
+        some = pieces.take(keep[rows])
+        fractions = np.linspace(0.0, 1.0, _TWIN_SAMPLES)
+        return _piece_points(
+            circles, some, some.start[:, None] + (some.end - some.start)[:, None] * fractions
+        )
+
+    keep = _without_duplicates(keep, in_left, starts, ends, middles[edges], tol, along)
     keep = np.sort(np.concatenate([keep, np.flatnonzero(boundary & ~long)]))  # the order pieces come in
     kept = pieces.take(keep)
-    short = length[keep] < _JOIN_TOL
-    loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep], short)
+    short = length[keep] < tol
+    loops, chords = _loops(arm, region, circles, kept, in_left[keep], starts[keep], ends[keep], short, tol)
     area = float(sum(arc.area for loop in loops for arc in loop)) + chords
     return Boundary(region, loops, area)
 
