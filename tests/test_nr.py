@@ -1125,6 +1125,17 @@ def _degrees_case(links, lower, upper, nominal, low, up, region):
             [28.35, 70.24, 58.29, 31.38],
             "W0",
         ),
+        # two corner curves sharing a slice circle that touch (a double root): the root search
+        # had stopped with them 1.2e-9 m apart, above the 1e-9 m that counts as meeting
+        _degrees_case(
+            [0.167, 0.463, 0.215, 0.358],
+            [-109.9, -107.7, -145.0, -math.inf],
+            [114.8, 79.4, 145.0, math.inf],
+            [-8.2, 0.0, 1.4, -79.0],
+            [-59.78, -24.42, -23.08, -129.83],
+            [43.38, 8.46, 25.88, -59.12],
+            "W2",
+        ),
         # a free last joint: vertices 2e-6 m apart that the 1e-7 m join could not chain
         _degrees_case(
             [0.257, 0.395, 0.316, 0.422],

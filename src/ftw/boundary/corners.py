@@ -629,16 +629,17 @@ def _newton_roots(function, a, b, *, iterations: int = 30):
     return x
 
 
-def _roots(function, a, b, *, iterations: int = 60):
+def _roots(function, a, b, *, iterations: int = 60, small: float = 1e-13):
     """Roots of a vectorised ``function`` in brackets [a, b] (arrays), by the Illinois method.
 
-    Each bracket must hold a sign change (or a zero at an end); all are refined at once.
+    Each bracket must hold a sign change (or a zero at an end); all are refined at once.  Done
+    where the bracket is down to rounding or |value| < ``small``.
     """
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
     fa, fb = function(a), function(b)
     for _ in range(iterations):
         # Done where the bracket is down to rounding or the value is (m² or m²/rad of g).
-        done = (np.abs(b - a) <= 1e-13 * np.maximum(1.0, np.abs(a))) | (np.abs(fb) < 1e-13) | (fa == 0)
+        done = (np.abs(b - a) <= 1e-13 * np.maximum(1.0, np.abs(a))) | (np.abs(fb) < small) | (fa == 0)
         if done.all():
             break
         denominator = fb - fa
@@ -1010,7 +1011,9 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
     k, a, b = k[ok], a[ok], b[ok]
     if not len(k):
         return empty
-    roots = _roots(lambda x: slope(k, x), a, b)
+    # To the bracket's rounding: where the curves touch, the slope is cubic in the distance to
+    # the root, and stopping at a slope of 1e-13 m²/rad left them 1.2e-9 m apart (W2 of a 4R arm).
+    roots = _roots(lambda x: slope(k, x), a, b, small=0.0)
     gap = np.abs(
         _corner_geometry(coefficients[first[k]], sign[first[k]], roots)[0]
         - _corner_geometry(coefficients[second[k]], sign[second[k]], roots)[0]
