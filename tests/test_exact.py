@@ -276,6 +276,26 @@ def test_twin_pieces_whose_parameters_put_their_middles_apart_are_dropped():
     ).tolist() == [0, 2]
 
 
+def test_two_tangent_circles_bounding_a_crescent_are_not_twins_at_a_loose_join():
+    from ftw.boundary.loops import _without_duplicates
+
+    # Circles of radii 0.5 and 0.5 - 4e-8 m touching at 0.5 + 0j, cut there, one the region's
+    # outer edge and the other a hole's: a crescent up to 8e-8 m wide (middles 8e-8 m apart),
+    # which neither join may take for one curve twice (the review of the looser join).
+    angles = np.linspace(0.0, 2 * np.pi, 65)
+    outer = 0.5 * np.exp(1j * angles)
+    inner = 4e-8 + (0.5 - 4e-8) * np.exp(1j * angles)
+    lines = np.array([outer, inner])
+    forward = np.array([True, False])
+    starts, ends = lines[:, 0], lines[:, -1]
+    middles = lines[:, 32]
+    for tol in (1e-7, 1.5e-5):
+        kept = _without_duplicates(
+            np.arange(2), forward, starts, ends, middles, tol, lambda rows: lines[rows], 3e-7
+        )
+        assert kept.tolist() == [0, 1]
+
+
 def test_wf_equal_to_w0_gives_af_over_a0_exactly_one():
     # Small limits: no single failure costs any of W0.  WF's loops are summed over other pieces
     # than W0's, so the two areas used to differ by 1e-16 and rounding decided which of these
@@ -370,7 +390,7 @@ def test_without_probing_the_unsampled_pieces_a_stretch_is_lost(design, monkeypa
 def test_a_joint_short_of_a_full_turn_by_two_thousandths_of_a_degree_closes_with_a_looser_join():
     # Joint 1 with physical limits ±179.999° (a hostile audit): W0max's vertices at the gap lie
     # 1e-6 m apart; it closes with the looser join (checked on a lattice) and is the annulus
-    # of the full turn but for a notch of about 1e-11 m².
+    # of the full turn (the other joints reach every point of it).
     links = [0.5, 0.4, 0.3]
     arm = Arm(
         "near180", links, np.radians([-179.999, -140, -130]), np.radians([179.999, 140, 130]), [0, 0, 0]
@@ -378,7 +398,7 @@ def test_a_joint_short_of_a_full_turn_by_two_thousandths_of_a_degree_closes_with
     full = Arm("full", links, np.radians([-180, -140, -130]), np.radians([180, 140, 130]), [0, 0, 0])
     found = region_boundary(arm, symmetric_limits(arm, [40, 50, 60]), "W0max")
     assert found.area == pytest.approx(
-        region_boundary(full, symmetric_limits(full, [40, 50, 60]), "W0max").area, abs=1e-9
+        region_boundary(full, symmetric_limits(full, [40, 50, 60]), "W0max").area, abs=1e-12
     )
 
 
@@ -387,8 +407,10 @@ def test_an_unresolved_a0max_leaves_the_other_areas_exact(monkeypatch):
     # 1e-7 m join alone; with partial=True the other areas are still given (exact_areas raised
     # BoundaryError before).
     import ftw.boundary.regions as regions
+    import ftw.measure.exact as exact_module
 
     monkeypatch.setattr(regions, "_LOOSE_JOIN", ())
+    monkeypatch.setattr(exact_module, "_A0MAX_CACHE", {})
     arm = Arm(
         "near180",
         [0.5, 0.4, 0.3],
@@ -410,9 +432,11 @@ def test_an_unresolved_a0max_leaves_the_other_areas_exact(monkeypatch):
 
 def test_the_cli_prints_what_resolves_when_a0max_does_not(capsys, tmp_path, monkeypatch):
     import ftw.boundary.regions as regions
+    import ftw.measure.exact as exact_module
     from hostile_helpers import run_inprocess
 
     monkeypatch.setattr(regions, "_LOOSE_JOIN", ())
+    monkeypatch.setattr(exact_module, "_A0MAX_CACHE", {})
 
     robot = tmp_path / "near180.toml"
     robot.write_text(

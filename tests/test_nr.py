@@ -1092,8 +1092,10 @@ def _degrees_case(links, lower, upper, nominal, low, up, region):
             "up": [0.9031718910909906, 1.54246716545835, 0.2778823459234685, -0.35456070386980165],
             "region": "W2",
         },
-        # two corner curves sharing a slice circle that touch (their other circles, about one
-        # centre, have equal radii at that lock only): Newton's steps had stopped 1.7e-5 m short
+        # twin pieces: a circle piece and a corner piece between the same two vertices, about
+        # 1e-7 m apart, both judged boundary; their parameter middles lie far apart, so only the
+        # distance from each middle to the other piece tells them (the second also needs the
+        # looser join, 1.4e-6 m)
         {
             "preset": "planar4r",
             "dtheta": [49.27516080599591, 49.436743435507154, 33.34290585731781, 20.719075904847788],
@@ -1104,9 +1106,8 @@ def _degrees_case(links, lower, upper, nominal, low, up, region):
             "dtheta": [29.669925541820692, 48.94167200297237, 17.953405151839426, 22.588155987505747],
             "region": "W2",
         },
-        # the same on a random arm (W3); and an arc of joint 4 inside the circle of the singular
-        # chain, tangent to it where joint 1 reaches its limit: pieces 1e-5 m long judged boundary
-        # on both circles (W0, closed with a looser join and checked on a lattice)
+        # two corner curves sharing a slice circle that touch where their other circles, about
+        # one centre, reach equal radii at one lock: the meeting search skipped such pairs (W3)
         _degrees_case(
             [0.156, 0.201, 0.327, 0.458],
             [-85.5, -105.4, -81.8, -164.9],
@@ -1116,6 +1117,9 @@ def _degrees_case(links, lower, upper, nominal, low, up, region):
             [-31.42, 4.16, -0.14, 14.62],
             "W3",
         ),
+        # an arc of joint 4 inside the circle of the singular chain, tangent to it where joint 1
+        # reaches its limit: pieces 1e-5 m long judged boundary on both circles (W0, closed with
+        # the 1.5e-5 m join and checked on a lattice)
         _degrees_case(
             [0.397, 0.306, 0.53, 0.28],
             [-105.7, -169.9, -107.7, -116.3],
@@ -1125,8 +1129,9 @@ def _degrees_case(links, lower, upper, nominal, low, up, region):
             [28.35, 70.24, 58.29, 31.38],
             "W0",
         ),
-        # two corner curves sharing a slice circle that touch (a double root): the root search
-        # had stopped with them 1.2e-9 m apart, above the 1e-9 m that counts as meeting
+        # two corner curves sharing a slice circle that touch (a double root): missed by the old
+        # meeting search, and then its root search stopped with them 1.2e-9 m apart, above the
+        # 1e-9 m that counts as meeting
         _degrees_case(
             [0.167, 0.463, 0.215, 0.358],
             [-109.9, -107.7, -145.0, -math.inf],
@@ -1136,7 +1141,7 @@ def _degrees_case(links, lower, upper, nominal, low, up, region):
             [43.38, 8.46, 25.88, -59.12],
             "W2",
         ),
-        # a free last joint: vertices 2e-6 m apart that the 1e-7 m join could not chain
+        # a free last joint: closes with the 1.4e-6 m join (vertices 2e-6 m apart)
         _degrees_case(
             [0.257, 0.395, 0.316, 0.422],
             [-61.4, -152.0, -141.5, -math.inf],
@@ -1164,6 +1169,31 @@ def test_4r_post_failure_boundaries_that_once_did_not_close(case):
     counted, cell = _region_cells(arm, limits, case["region"], 300)
     length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
     assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3)
+
+
+def test_a_boundary_closed_only_by_the_looser_join_must_pass_the_lattice_check(monkeypatch):
+    # W0 of the arm above whose arc of joint 4 is tangent to the singular circle: it closes with
+    # the 1.5e-5 m join only, and is refused when the lattice check refuses it.
+    import ftw.boundary.regions as regions
+
+    arm = ftw.Arm.from_degrees(
+        "r",
+        [0.397, 0.306, 0.53, 0.28],
+        [-105.7, -169.9, -107.7, -116.3],
+        [105.7, 169.9, 107.7, 116.3],
+        [0.0, 25.6, 44.1, -14.5],
+    )
+    limits = ftw.Limits.from_degrees(arm, [-28.35, -19.04, 29.91, -46.9], [28.35, 70.24, 58.29, 31.38])
+    checked = []
+
+    def refuse(arm, found, member, points=None):
+        checked.append(found.region)
+        raise ftw.BoundaryError(f"{found.region}: refused")
+
+    monkeypatch.setattr(regions, "_check_on_lattice", refuse)
+    with pytest.raises(ftw.BoundaryError, match="does not close"):
+        ftw.region_boundary(arm, limits, "W0")
+    assert checked and set(checked) == {"W0"}
 
 
 def test_a_4r_arm_with_a_free_joint_has_exact_post_failure_boundaries():

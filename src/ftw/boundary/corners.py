@@ -629,11 +629,13 @@ def _newton_roots(function, a, b, *, iterations: int = 30):
     return x
 
 
-def _roots(function, a, b, *, iterations: int = 60, small: float = 1e-13):
+def _roots(function, a, b, *, iterations: int = 60, small: float = 1e-13, freeze: bool = False):
     """Roots of a vectorised ``function`` in brackets [a, b] (arrays), by the Illinois method.
 
     Each bracket must hold a sign change (or a zero at an end); all are refined at once.  Done
-    where the bracket is down to rounding or |value| < ``small``.
+    where the bracket is down to rounding or |value| < ``small``.  ``freeze``: a bracket done
+    stays as it is while the others go on (else it is stepped on, as it always was here: a zero
+    at an end can then leave the bracket, so the answer depended on the other brackets).
     """
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
     fa, fb = function(a), function(b)
@@ -642,6 +644,8 @@ def _roots(function, a, b, *, iterations: int = 60, small: float = 1e-13):
         done = (np.abs(b - a) <= 1e-13 * np.maximum(1.0, np.abs(a))) | (np.abs(fb) < small) | (fa == 0)
         if done.all():
             break
+        if freeze and done.any():
+            a_done, b_done, fa_done, fb_done = a[done], b[done], fa[done], fb[done]
         denominator = fb - fa
         c = np.where(
             denominator != 0, b - fb * (b - a) / np.where(denominator != 0, denominator, 1), 0.5 * (a + b)
@@ -653,6 +657,8 @@ def _roots(function, a, b, *, iterations: int = 60, small: float = 1e-13):
         fa = np.where(same, fa * 0.5, fb)
         a = np.where(same, a, b)
         b, fb = c, fc
+        if freeze and done.any():
+            a[done], b[done], fa[done], fb[done] = a_done, b_done, fa_done, fb_done
     return np.where(np.abs(fa) < np.abs(fb), a, b)
 
 
@@ -997,7 +1003,7 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
     low = np.zeros(d.shape, dtype=bool)
     low[:, 1:-1] = (d[:, 1:-1] <= d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
     low &= np.isfinite(d)
-    # A minimum between samples j - 1 and j + 1 is at least d_j less both curves' travel there,
+    # A minimum between samples j - 1 and j + 1 is at least √d_j less both curves' travel there,
     # which their chords bound (with a margin for the arcs): the rest cannot come within _MEET.
     step = np.abs(np.diff(za, axis=1)) + np.abs(np.diff(zb, axis=1))
     travel = np.zeros(d.shape)
@@ -1013,7 +1019,7 @@ def _meeting_cuts(locked, coefficients, sign, lower, upper, samples: int = 65):
         return empty
     # To the bracket's rounding: where the curves touch, the slope is cubic in the distance to
     # the root, and stopping at a slope of 1e-13 m²/rad left them 1.2e-9 m apart (W2 of a 4R arm).
-    roots = _roots(lambda x: slope(k, x), a, b, small=0.0)
+    roots = _roots(lambda x: slope(k, x), a, b, small=0.0, freeze=True)
     gap = np.abs(
         _corner_geometry(coefficients[first[k]], sign[first[k]], roots)[0]
         - _corner_geometry(coefficients[second[k]], sign[second[k]], roots)[0]

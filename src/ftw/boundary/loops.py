@@ -321,31 +321,43 @@ def _curve_name(region: str, index: int) -> str:
     return letters[index] if index < len(letters) else f"c{index}"
 
 
-def _without_duplicates(keep, forward, starts, ends, middles, tol=_JOIN_TOL, along=None):
+def _without_duplicates(keep, forward, starts, ends, middles, tol=_JOIN_TOL, along=None, apart=_JOIN_TOL):
     """Boundary pieces less those running between the same two vertices as an earlier one.
 
     Two curves from one vertex to another, both with the region on their left, can only both be
     boundary if the lens between them is thinner than the probes can resolve (two candidate
     circles a few 1e-11 m apart); either bounds the region to that accuracy, so one is kept.
     ``middles`` (one per kept piece) tells such twins from two closed curves that merely start
-    at the same point (two circles touching where both are cut).  ``along(rows)``, optional:
-    points along those kept pieces, (len(rows), k); two pieces are also twins where the middle
-    of each lies within ``tol`` of the other's points (a corner curve and a circle 1e-7 m apart
-    over 0.4 mm, whose parameters put their middles 7e-5 m apart: W4 of a random 5R arm).
+    at the same point (two circles touching where both are cut).  Vertices are the same within
+    ``tol``; the curves must be within ``_JOIN_TOL`` of each other, whatever ``tol``.
+    ``along(rows)``, optional: points along those kept pieces in their parameter direction,
+    (len(rows), k); two pieces are also twins where the middle of each lies within ``apart`` of
+    the other's points and both run the same way there (a corner curve and a circle 1e-7 m apart
+    over 0.4 mm, whose parameters put their middles 7e-5 m apart: W4 of a random 5R arm).  Both
+    can be boundary with the region on one side only where the probes cannot resolve the lens
+    between them, so ``apart`` is twice the probes' distance (:func:`~ftw.boundary.pieces._probes`).
     """
     begin = np.where(forward[keep], starts[keep], ends[keep])
     end = np.where(forward[keep], ends[keep], starts[keep])
     ends_meet = (np.abs(begin[:, None] - begin[None, :]) < tol) & (np.abs(end[:, None] - end[None, :]) < tol)
-    same = ends_meet & (np.abs(middles[:, None] - middles[None, :]) < tol)
+    same = ends_meet & (np.abs(middles[:, None] - middles[None, :]) < _JOIN_TOL)
     if along is not None:
-        i, j = np.nonzero(np.triu(ends_meet & ~same, 1))
+        i, j = np.nonzero(np.triu(ends_meet, 1))
+        same = np.zeros_like(same)
         if len(i):
             rows = np.unique(np.concatenate([i, j]))
             where = np.searchsorted(rows, np.stack([i, j]))
             points = along(rows)
-            gap_i = _polyline_distance(middles[i], points[where[1]])
-            gap_j = _polyline_distance(middles[j], points[where[0]])
-            twins = (gap_i < tol) & (gap_j < tol)
+            # the direction each runs with the region on its left, at its middle sample: a
+            # region's edge and a hole's edge a hair apart (a crescent) are no twins
+            half = points.shape[1] // 2
+            heading = (points[:, half + 1] - points[:, half - 1]) * np.where(forward[keep[rows]], 1, -1)
+            alike = (np.conj(heading[where[0]]) * heading[where[1]]).real > 0
+            near = np.abs(middles[i] - middles[j]) < _JOIN_TOL
+            near |= (_polyline_distance(middles[i], points[where[1]]) < apart) & (
+                _polyline_distance(middles[j], points[where[0]]) < apart
+            )
+            twins = near & alike
             same[i[twins], j[twins]] = same[j[twins], i[twins]] = True
     earlier = np.tril(same, -1).any(axis=1)
     return keep[~earlier]

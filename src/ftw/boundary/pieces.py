@@ -280,15 +280,9 @@ def _gap_to_circles(coefficients, sign, rows, groups, circles):
 
 
 def _refine_crossing(first, second, s1, s2):
-    """Newton's method on x1(s1) = x2(s2), with the curves' derivatives in closed form.
-
-    Two corner curves sharing a slice stratum can touch where their three strata meet (W3 of a
-    random 4R arm): the root is double, Newton's steps only halve the gap, and 20 of them left
-    it at 1.7e-5 m, a cut the boundary could not close across.  Hence up to 80 steps (most
-    crossings take five).
-    """
+    """Newton's method on x1(s1) = x2(s2), with the curves' derivatives in closed form."""
     c1, c2 = np.array(first.coefficients), np.array(second.coefficients)
-    for _ in range(80):
+    for _ in range(20):
         z1, d1 = _corner_velocity(c1, first.sign, s1)
         z2, d2 = _corner_velocity(c2, second.sign, s2)
         residual = complex(z1 - z2)

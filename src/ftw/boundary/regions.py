@@ -29,7 +29,15 @@ from ftw.boundary.corners import (
     corner_candidates,
 )
 from ftw.boundary.loops import Boundary, _loops, _without_duplicates
-from ftw.boundary.pieces import _distinct_corners, _group, _piece_ends, _piece_points, _pieces, _probes
+from ftw.boundary.pieces import (
+    _PROBE,
+    _distinct_corners,
+    _group,
+    _piece_ends,
+    _piece_points,
+    _pieces,
+    _probes,
+)
 from ftw.kinematics import forward
 from ftw.membership import failure_set, in_slice, in_w0, in_wi, in_ws, limits_array, region_name
 from ftw.robot import TWO_PI, Arm, Folded, fold_frozen
@@ -56,25 +64,38 @@ def _boundary_from_candidates(
     corner curve is used whole.  ``locked``: the 0-based joint of a Wi and ``lock_range`` its
     artificial range: its slices then decide most pieces first (:class:`_Slices`; ``exempt``:
     candidates always given the region's own test).  If that does not close, the region is done
-    again without them, exactly as before they were used.
+    again without them, exactly as before they were used.  Where no attempt closes with vertices
+    joined within ``_JOIN_TOL``, each is tried again with the looser ``_LOOSE_JOIN``.
     """
     circles = _group(arm, candidates)
+    pruned = {}
+
+    def active(on_slice=None):  # each pruning once, for both passes below
+        if on_slice not in pruned:
+            pruned[on_slice] = _pruned(arm, candidates, member, corners, circles, on_slice)
+        return pruned[on_slice]
+
+    attempts = []  # (corner curves, slices), in order
     if locked is not None:
         slices = _Slices(locked, tuple(lock_range), lambda p, theta: in_slice(arm, p, locked, theta), exempt)
-        try:
-            active = corners
-            if corners and prune:
-                active = _pruned(arm, candidates, member, corners, circles, slices.member)
-            return _boundary_from_candidates_once(arm, region, candidates, member, active, circles, slices)
-        except BoundaryError:
-            pass
+        attempts.append(lambda: (active(slices.member) if corners and prune else corners, slices))
     if corners and prune:
-        try:
-            active = _pruned(arm, candidates, member, corners, circles)
-            return _boundary_from_candidates_once(arm, region, candidates, member, active, circles)
-        except BoundaryError:
-            pass
-    return _boundary_from_candidates_once(arm, region, candidates, member, corners, circles)
+        attempts.append(lambda: (active(), None))
+    attempts.append(lambda: (corners, None))
+    # Every attempt with vertices joined within _JOIN_TOL first; only then the looser joins
+    # (checked on a lattice), so that a strict closure is never passed over for a loose one.
+    scale = max(1.0, float(arm.reach))
+    strict = None
+    for joins in ((_JOIN_TOL,), tuple(t * scale for t in _LOOSE_JOIN)):
+        for attempt in attempts if joins else ():
+            try:
+                tried, sliced = attempt()
+                return _boundary_from_candidates_once(
+                    arm, region, candidates, member, tried, circles, sliced, joins
+                )
+            except BoundaryError as error:
+                strict = error if joins[0] == _JOIN_TOL else strict
+    raise strict  # as the last strict attempt said: where its pieces do not close
 
 
 def _pruned(arm: Arm, candidates, member, corners, circles, on_slice=None):
@@ -142,12 +163,21 @@ class _Slices:
 
 
 def _boundary_from_candidates_once(
-    arm: Arm, region: str, candidates, member, corners, circles, slices: _Slices | None = None
+    arm: Arm,
+    region: str,
+    candidates,
+    member,
+    corners,
+    circles,
+    slices: _Slices | None = None,
+    joins=(_JOIN_TOL,),
 ) -> Boundary:
     """Group, split, probe, keep, chain: the pipeline of :mod:`ftw.boundary` once.
 
     ``circles``: the candidates grouped by circle (:func:`~ftw.boundary.pieces._group`);
-    ``slices``: the region's slices, which decide most pieces of a Wi for less (:class:`_Slices`).
+    ``slices``: the region's slices, which decide most pieces of a Wi for less (:class:`_Slices`);
+    ``joins``: the join tolerances tried in turn (m); a boundary closed with one above
+    ``_JOIN_TOL`` must also pass :func:`_check_on_lattice`, or the next is tried.
     """
     corners, circular = _distinct_corners(list(corners), circles)
     if circular:
@@ -173,19 +203,17 @@ def _boundary_from_candidates_once(
     boundary = in_left != in_right
     if not (boundary & (length >= _JOIN_TOL)).any():
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
-    scale = max(1.0, float(arm.reach))
-    for k, tol in enumerate((_JOIN_TOL, *(t * scale for t in _LOOSE_JOIN))):
+    for k, tol in enumerate(joins):
         try:
             found = _closed(
                 arm, region, circles, pieces, (in_left, starts, ends, middles), boundary, length, tol
             )
+            if tol > _JOIN_TOL:
+                _check_on_lattice(arm, found, member)
+            return found
         except BoundaryError:
-            if k == len(_LOOSE_JOIN):
+            if k == len(joins) - 1:
                 raise
-            continue
-        if k:
-            _check_on_lattice(arm, found, member)
-        return found
     raise AssertionError("unreachable")
 
 
@@ -217,7 +245,8 @@ def _closed(arm: Arm, region: str, circles, pieces, sides, boundary, length, tol
             circles, some, some.start[:, None] + (some.end - some.start)[:, None] * fractions
         )
 
-    keep = _without_duplicates(keep, in_left, starts, ends, middles[edges], tol, along)
+    apart = max(_JOIN_TOL, 2 * _PROBE * float(arm.reach))
+    keep = _without_duplicates(keep, in_left, starts, ends, middles[edges], tol, along, apart)
     keep = np.sort(np.concatenate([keep, np.flatnonzero(boundary & ~long)]))  # the order pieces come in
     kept = pieces.take(keep)
     short = length[keep] < tol
