@@ -458,7 +458,7 @@ def _skipped_boundary_pieces(arm, limits, region):
     seen = []
     once = regions._boundary_from_candidates_once
 
-    def spy(arm, region, candidates, member, corners, circles, slices=None):
+    def spy(arm, region, candidates, member, corners, circles, slices=None, *joins):
         if slices is not None:
             kept, circular = _distinct_corners(list(corners), circles)
             grouped = _group(arm, list(candidates) + circular) if circular else circles
@@ -467,7 +467,7 @@ def _skipped_boundary_pieces(arm, limits, region):
             ask = slices.asks(pieces, grouped, left, right, {id(c) for c in circular})
             sides = member(np.stack([np.r_[left.real, right.real], np.r_[left.imag, right.imag]], axis=1))
             seen.append(int((~ask & (sides[: len(pieces)] != sides[len(pieces) :])).sum()))
-        return once(arm, region, candidates, member, corners, circles, slices)
+        return once(arm, region, candidates, member, corners, circles, slices, *joins)
 
     regions._boundary_from_candidates_once = spy
     fold = regions.fold_frozen

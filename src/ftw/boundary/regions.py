@@ -56,6 +56,7 @@ def _boundary_from_candidates(
     locked: int | None = None,
     lock_range=None,
     exempt=(),
+    loose=True,
 ) -> Boundary:
     """The region's boundary from its candidate arcs and corner curves, given its membership test.
 
@@ -65,7 +66,9 @@ def _boundary_from_candidates(
     artificial range: its slices then decide most pieces first (:class:`_Slices`; ``exempt``:
     candidates always given the region's own test).  If that does not close, the region is done
     again without them, exactly as before they were used.  Where no attempt closes with vertices
-    joined within ``_JOIN_TOL``, each is tried again with the looser ``_LOOSE_JOIN``.
+    joined within ``_JOIN_TOL``, each is tried again with the looser ``_LOOSE_JOIN`` (unless
+    ``loose`` is false: a W_S, whose attempts cost seconds each and which never closed that way
+    where the strict join failed).
     """
     circles = _group(arm, candidates)
     pruned = {}
@@ -86,7 +89,7 @@ def _boundary_from_candidates(
     # (checked on a lattice), so that a strict closure is never passed over for a loose one.
     scale = max(1.0, float(arm.reach))
     strict = None
-    for joins in ((_JOIN_TOL,), tuple(t * scale for t in _LOOSE_JOIN)):
+    for joins in ((_JOIN_TOL,), tuple(t * scale for t in _LOOSE_JOIN) if loose else ()):
         for attempt in attempts if joins else ():
             try:
                 tried, sliced = attempt()
@@ -436,7 +439,7 @@ def _set_boundary(arm: Arm, limits: np.ndarray, region: str, locked: tuple) -> B
         points = np.concatenate([points, _polar_lattice(arm)])
 
     def attempt(tried):
-        found = _boundary_from_candidates(arm, region, tried, member, corners)
+        found = _boundary_from_candidates(arm, region, tried, member, corners, loose=False)
         _check_on_lattice(arm, found, member, points)
         return found
 
