@@ -340,10 +340,11 @@ def _without_duplicates(keep, forward, starts, ends, middles, tol=_JOIN_TOL, alo
     begin = np.where(forward[keep], starts[keep], ends[keep])
     end = np.where(forward[keep], ends[keep], starts[keep])
     ends_meet = (np.abs(begin[:, None] - begin[None, :]) < tol) & (np.abs(end[:, None] - end[None, :]) < tol)
-    same = ends_meet & (np.abs(middles[:, None] - middles[None, :]) < _JOIN_TOL)
-    if along is not None:
+    if along is None:
+        same = ends_meet & (np.abs(middles[:, None] - middles[None, :]) < _JOIN_TOL)
+    else:
         i, j = np.nonzero(np.triu(ends_meet, 1))
-        same = np.zeros_like(same)
+        same = np.zeros_like(ends_meet)
         if len(i):
             rows = np.unique(np.concatenate([i, j]))
             where = np.searchsorted(rows, np.stack([i, j]))

@@ -87,18 +87,21 @@ def _boundary_from_candidates(
     attempts.append(lambda: (corners, None))
     # Every attempt with vertices joined within _JOIN_TOL first; only then the looser joins
     # (checked on a lattice), so that a strict closure is never passed over for a loose one.
-    scale = max(1.0, float(arm.reach))
-    strict = None
-    for joins in ((_JOIN_TOL,), tuple(t * scale for t in _LOOSE_JOIN) if loose else ()):
-        for attempt in attempts if joins else ():
+    passes = [(_JOIN_TOL,)]
+    if loose and _LOOSE_JOIN:
+        passes.append(tuple(t * max(1.0, float(arm.reach)) for t in _LOOSE_JOIN))
+    strict = None  # what the last strict attempt said: where its pieces do not close
+    for joins in passes:
+        for attempt in attempts:
             try:
                 tried, sliced = attempt()
                 return _boundary_from_candidates_once(
                     arm, region, candidates, member, tried, circles, sliced, joins
                 )
             except BoundaryError as error:
-                strict = error if joins[0] == _JOIN_TOL else strict
-    raise strict  # as the last strict attempt said: where its pieces do not close
+                if joins is passes[0]:
+                    strict = error
+    raise strict
 
 
 def _pruned(arm: Arm, candidates, member, corners, circles, on_slice=None):
@@ -206,18 +209,19 @@ def _boundary_from_candidates_once(
     boundary = in_left != in_right
     if not (boundary & (length >= _JOIN_TOL)).any():
         return Boundary(region, [], 0.0)  # an empty region (WF often is)
-    for k, tol in enumerate(joins):
+
+    def close(tol):
+        found = _closed(arm, region, circles, pieces, (in_left, starts, ends, middles), boundary, length, tol)
+        if tol > _JOIN_TOL:
+            _check_on_lattice(arm, found, member)
+        return found
+
+    for tol in joins[:-1]:
         try:
-            found = _closed(
-                arm, region, circles, pieces, (in_left, starts, ends, middles), boundary, length, tol
-            )
-            if tol > _JOIN_TOL:
-                _check_on_lattice(arm, found, member)
-            return found
+            return close(tol)
         except BoundaryError:
-            if k == len(joins) - 1:
-                raise
-    raise AssertionError("unreachable")
+            pass
+    return close(joins[-1])
 
 
 # Join tolerances (m, times the reach if over 1 m) tried after _JOIN_TOL, where the pieces do not
