@@ -186,12 +186,13 @@ def test_limit_gradients_of_4r_arms(make, dtheta):
             [-9.7, 3.26, 19.05, -31.37],
             [30.0, 17.22, 44.58, 7.89],
         ),
-        (
+        pytest.param(  # a second arm, 20 s: the first holds both terms in the default run
             [0.2058, 0.5733, 0.2343, 0.538],
             [-111.99, -170.79, -111.12, -160.79],
             [116.79, 164.87, 110.39, 167.1],
             [-34.99, 24.62, 11.85, -14.93],
             [40.93, 13.73, 22.57, 40.91],
+            marks=pytest.mark.slow,
         ),
     ],
 )

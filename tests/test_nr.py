@@ -462,7 +462,8 @@ def brute_ws(arm, points, limits, joints, samples):
 @pytest.mark.parametrize(
     "dtheta, joints",
     [
-        ([20, 20, 20, 20], (2, 3)),
+        # W23 is also held against a brute force by test_exact_sets_of_two_locks_against_brute_force
+        pytest.param([20, 20, 20, 20], (2, 3), marks=pytest.mark.slow),
         ([30, 40, 30, 50], (1, 3)),
         pytest.param([40, 60, 60, 60], (2, 4), marks=pytest.mark.slow),
         pytest.param([25, 35, 45, 30], (3, 4), marks=pytest.mark.slow),
@@ -1246,8 +1247,13 @@ def test_wf_of_two_locks_is_never_the_single_failure_wf():
     from ftw.measure.exact import resolved_boundaries
 
     single = ftw.region_boundary(ftw.preset("planar4r"), limits, "WF").area
-    both = resolved_boundaries(arm, limits)[0]["WF"].area
-    assert single == pytest.approx(0.321353, abs=1e-6) and both == pytest.approx(0.016017, abs=1e-6)
+    parts, unresolved = resolved_boundaries(arm, limits)
+    assert single == pytest.approx(0.321353, abs=1e-6) and parts["WF"].area == pytest.approx(
+        0.016017, abs=1e-6
+    )
+    # and the rest of exact_areas' example (its doctest is skipped: this is the 30 s it costs)
+    assert not unresolved and parts["W12"].area == pytest.approx(0.295019, abs=1e-6)
+    assert parts["W0"].area == pytest.approx(0.609269, abs=1e-6)
 
 
 def _enclosed(boundary, points):

@@ -201,10 +201,10 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     >>> four = preset("planar4r")
     >>> round(exact_areas(four, symmetric_limits(four, [20] * 4)).AF, 6)
     0.321353
-    >>> import dataclasses
-    >>> two = dataclasses.replace(four, tolerate=2)
-    >>> some = exact_areas(two, symmetric_limits(two, [20] * 4), partial=True)
+    >>> two = four.with_tolerance(2)  # six pairs locking together: about 20-30 s
+    >>> some = exact_areas(two, symmetric_limits(two, [20] * 4), partial=True)  # doctest: +SKIP
     >>> round(some.A0, 6), round(some.sets["A12"], 6), round(some.AF, 6), "unresolved" in some.details
+    ... # doctest: +SKIP
     (0.609269, 0.295019, 0.016017, False)
     """
     if not partial:
