@@ -606,9 +606,27 @@ def test_a_4r_sweep_tolerating_two_equals_its_designs_one_at_a_time():
     arm = ftw.preset("planar4r").with_tolerance(2)
     result = ftw.sweep(arm, [[0, 7.3, 20], [20], [0, 20], [20]], resolution=36, workers=1)
     assert np.nanmax(result.areas[:, 1]) > 0
+    # each W_S's area is a column of its own, after A1 ... A4
+    assert result.sets == ("A12", "A13", "A14", "A23", "A24", "A34") and result.areas.shape == (6, 12)
     for k in range(len(result.designs)):
         one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=36)
-        assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
+        assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai, *[one.sets[s] for s in result.sets]]
+    # and so is a list of limits (each design on its own)
+    listed = ftw.sweep(arm, limits=[ftw.symmetric_limits(arm, d) for d in result.designs[:2]], resolution=36)
+    assert listed.sets == result.sets and listed.areas.tolist() == result.areas[:2].tolist()
+
+
+def test_a_sweep_tolerating_two_writes_and_reads_every_set_column(tmp_path):
+    arm = ftw.preset("planar4r").with_tolerance(2).with_failures([1, 2, 4])
+    result = ftw.sweep(arm, [[10, 20], [10], [10], [10]], resolution=30, workers=1, out=tmp_path / "s.csv")
+    header = (tmp_path / "s.csv").read_text().splitlines()[0].split(",")
+    assert header[4:14] == ["A0", "AF", "A1", "A2", "A3", "A4", "A12", "A14", "A24", "A0max"]
+    for path in ("s.csv", "s.json"):
+        again = ftw.read_sweep(tmp_path / path)
+        assert again.sets == ("A12", "A14", "A24") and again.areas.tolist() == result.areas.tolist()
+    # a 3-joint sweep keeps its columns
+    three = ftw.sweep(ftw.preset("pa10"), [[10], [10], [10]], resolution=30, workers=1)
+    assert three.sets == () and list(three.rows()[0])[:8] == ["d1", "d2", "d3", "A0", "AF", "A1", "A2", "A3"]
 
 
 def test_4r_commands_end_to_end(capsys, tmp_path):
@@ -1476,7 +1494,7 @@ def test_an_exact_sweep_of_two_locks_equals_its_designs():
     exact._WI_CACHE.clear()  # the designs one at a time computed afresh, not read from the sweep's
     for k, dtheta in enumerate(result.designs):
         one = ftw.exact_areas(arm, ftw.symmetric_limits(arm, dtheta), boundaries=False, partial=True)
-        np.testing.assert_array_equal(result.areas[k], [one.A0, one.AF, *one.Ai])
+        np.testing.assert_array_equal(result.areas[k], [one.A0, one.AF, *one.Ai, *one.sets.values()])
     assert np.isfinite(result.areas[0]).all()  # Δθ = 20° on every joint: all six sets resolve
     assert result.areas[0][1] == pytest.approx(0.016017, abs=1e-6)  # AF, as in the README
 

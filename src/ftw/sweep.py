@@ -39,6 +39,7 @@ from ftw._validation import (
 from ftw.boundary import BoundaryError, region_boundary
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
+from ftw.measure.result import set_key
 from ftw.membership import (
     failure_set,
     in_w0,
@@ -70,11 +71,20 @@ _KERNEL_DESIGNS = 64  # an exact sweep of this many designs loads the compiled k
 MAX_DESIGNS = 5_000_000  # a sweep keeps a row of areas per design: beyond this, memory runs out
 
 
-def columns(joints: int) -> list[str]:
-    """The CSV columns of a sweep of an arm with ``joints`` joints (:data:`COLUMNS` for three)."""
+def columns(joints: int, sets=()) -> list[str]:
+    """The CSV columns of a sweep of an arm with ``joints`` joints (:data:`COLUMNS` for three).
+
+    ``sets``: the area keys of the failure sets of a tolerance of two or more (``"A12"``, ...),
+    after A1 ... An.
+    """
     d = [f"d{j}" for j in range(1, joints + 1)]
     a = [f"A{j}" for j in range(1, joints + 1)]
-    return [*d, "A0", "AF", *a, "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
+    return [*d, "A0", "AF", *a, *sets, "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
+
+
+def set_columns(arm: Arm, failures) -> list[str]:
+    """The area keys a sweep adds for each failure set of the arm's tolerance (none for one lock)."""
+    return [set_key(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
 
 
 def limit_columns(joints: int) -> list[str]:
@@ -217,7 +227,8 @@ class SweepResult:
     designs : (n, 3) array
         Δθ per design, degrees.
     areas : (n, 5) array
-        A0, AF, A1, A2, A3 per design, m².
+        A0, AF, A1, A2, A3 per design, m² (A0, AF, A1 ... An for n joints, then the area of each
+        failure set of a tolerance of two or more, in the order of ``sets``).
     A0max : float
     pareto : (n,) bool array
         Pareto optimal for maximising (A0/A0max, AF/A0); see :func:`ftw.pareto.pareto_mask`.
@@ -226,6 +237,9 @@ class SweepResult:
     limits : (n, 3, 2) array, optional
         Artificial limits [lower, upper] per joint, degrees; for asymmetric designs ``designs``
         holds NaN.
+    sets : tuple of str
+        Area keys of the failure sets (``("A12", "A13", ...)``) with a tolerance of two or more
+        joints locking at once; empty otherwise.
     """
 
     designs: np.ndarray
@@ -233,10 +247,17 @@ class SweepResult:
     A0max: float
     meta: dict
     limits: np.ndarray | None = None
+    sets: tuple = ()
     pareto: np.ndarray = dataclasses.field(init=False)
     paths: list = dataclasses.field(init=False, default_factory=list, repr=False)
 
     def __post_init__(self):
+        self.sets = tuple(self.sets)
+        names = columns(self.designs.shape[1], self.sets)[self.designs.shape[1] : -4]
+        if self.areas.shape[1:] != (len(names),):
+            raise ValueError(
+                f"areas must have {len(names)} columns ({', '.join(names)}), got {self.areas.shape}"
+            )
         self.pareto = pareto_mask(self.objectives)
 
     @property
@@ -255,7 +276,7 @@ class SweepResult:
         """One dict per design with the keys of :func:`columns` (and :func:`limit_columns`)."""
         objectives = self.objectives
         n = self.joints
-        names = [f"d{j}" for j in range(1, n + 1)] + ["A0", "AF"] + [f"A{j}" for j in range(1, n + 1)]
+        names = columns(n, self.sets)[:-4]
         limit_names = limit_columns(n)
         out = []
         for k in range(len(self.designs)):
@@ -297,7 +318,7 @@ class SweepResult:
         with guard.write(shown, newline="") as file:
             writer = csv.DictWriter(
                 file,
-                fieldnames=columns(self.joints)
+                fieldnames=columns(self.joints, self.sets)
                 + (limit_columns(self.joints) if self.limits is not None else []),
             )
             writer.writeheader()
@@ -363,8 +384,10 @@ def read_sweep(path) -> SweepResult:
         if missing:
             raise ValueError(f"missing column(s) {', '.join(missing)}")
         designs = np.array([[_number(r[f"d{j}"]) for j in range(1, n + 1)] for r in rows])
+        # the areas of the failure sets of a tolerance of two or more: A and two or more joints
+        sets = tuple(c for c in rows[0] if re.fullmatch(r"A[1-9]{2,}", c))
         areas = np.array(
-            [[_number(r[c]) for c in ["A0", "AF", *[f"A{j}" for j in range(1, n + 1)]]] for r in rows]
+            [[_number(r[c]) for c in ["A0", "AF", *[f"A{j}" for j in range(1, n + 1)], *sets]] for r in rows]
         )
         a0max = float(rows[0]["A0max"])
         limits = None
@@ -392,11 +415,14 @@ def read_sweep(path) -> SweepResult:
         raise FtwInputError(
             argument, "not an ftw sweep file (areas must satisfy 0 <= AF <= A0 <= A0max, with A0max > 0)"
         )
-    return SweepResult(designs, areas, a0max, meta, limits)
+    return SweepResult(designs, areas, a0max, meta, limits, sets)
 
 
 def lattice_counts(arm: Arm, points, axes_radians, failures):
     """Counts of member cells of W0, WF, W1 ... Wn for every design, and of W0max, over ``points``.
+
+    With a tolerance of two or more, each design's row also counts the members of every W_S of
+    the tolerance (in the order of :func:`set_columns`).
 
     Each point is in W0 for Δθ1 from its distance-table entry up, and in Wi for Δθi up to its
     half-width, so per point and (Δθ2 ... Δθn) the designs it belongs to are a run of Δθ1 values:
@@ -432,8 +458,9 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
     expand = (slice(None),) + (None,) * (n - 1)
     everything = np.broadcast_to(n1, first.shape)
     w0 = runs(first, everything, first < n1)
+    sets = []
     if arm.tolerate > 1:
-        stop, valid = _set_constraints(arm, points, axes_radians, failures, first)
+        stop, valid, sets = _set_constraints(arm, points, axes_radians, failures, first)
     else:
         stop = np.minimum(last[0][expand], n1) if 1 in failures else everything
         stop = np.broadcast_to(stop, first.shape)
@@ -444,7 +471,7 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
                 index[j - 1] = slice(None)
                 valid = valid & (np.arange(sizes[j - 1])[tuple(index)] < last[j - 1][expand])
     wf = runs(first, stop, valid)
-    counts = np.empty((*sizes, n + 2), dtype=np.int64)
+    counts = np.empty((*sizes, n + 2 + len(sets)), dtype=np.int64)
     counts[..., 0] = w0
     counts[..., 1] = wf
     for j, axis in enumerate(axes_radians):
@@ -453,8 +480,10 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
         shape = [1] * n
         shape[j] = len(axis)
         counts[..., 2 + j] = np.broadcast_to(inside.reshape(shape), sizes)
+    for k, inside in enumerate(sets):
+        counts[..., n + 2 + k] = np.broadcast_to(inside, sizes)
     full = int(in_w0(arm, points, arm.physical).sum())
-    return counts.reshape(-1, n + 2), full
+    return counts.reshape(-1, counts.shape[-1]), full
 
 
 def _set_constraints(arm: Arm, points, axes_radians, failures, first):
@@ -463,14 +492,23 @@ def _set_constraints(arm: Arm, points, axes_radians, failures, first):
     For each failure set S, :func:`~ftw.membership.ws_lattice_counts` gives how many Δθ of S's
     first joint keep the point in W_S per combination of its other joints' Δθ; S then bounds the
     run (S holds joint 1) or removes combinations (it does not).  Returns (stop, valid) as the
-    single-failure case does.
+    single-failure case does, and for each S the number of points in W_S per design (an array
+    that broadcasts to the lattice's shape).
     """
     n, sizes = arm.n, [len(axis) for axis in axes_radians]
     stop = np.full(first.shape, sizes[0])
     valid = np.ones(first.shape, dtype=bool)
+    members = []
     for joints in arm.failure_sets(failures):
         lead, rest = joints[0] - 1, [j - 1 for j in joints[1:]]
         count = ws_lattice_counts(arm, points, joints, axes_radians[lead], [axes_radians[r] for r in rest])
+        # Points in W_S at lead index i (and a combination of the rest): those with count > i.
+        index = np.arange(sizes[lead]).reshape([-1] + [1] * (count.ndim - 1))
+        inside = (count[:, None] > index[None]).sum(axis=0)  # (K_lead, K_rest...)
+        shape = [1] * n
+        for axis, joint in zip(range(inside.ndim), [lead, *rest], strict=True):
+            shape[joint] = inside.shape[axis]
+        members.append(inside.reshape(shape))
         shape = [len(points)] + [sizes[t] if t in rest else 1 for t in range(1, n)]
         count = count.reshape(shape)
         if lead == 0:
@@ -480,7 +518,7 @@ def _set_constraints(arm: Arm, points, axes_radians, failures, first):
             index[lead] = sizes[lead]
             valid &= np.arange(sizes[lead]).reshape(index) < count
     valid &= first < stop
-    return np.broadcast_to(stop, first.shape), valid
+    return np.broadcast_to(stop, first.shape), valid, members
 
 
 def _w0_first(arm: Arm, points, axes_radians) -> np.ndarray:
@@ -902,7 +940,7 @@ def sweep(
             areas = np.concatenate([r[0] for r in results])
             unresolved = np.flatnonzero(np.isnan(areas).any(axis=1))
             meta["unresolved"] = [limits_deg[k].tolist() for k in unresolved]
-            result = SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg)
+            result = SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg, meta.get("sets", ()))
         else:
             chunks = np.array_split(np.arange(len(grid.points)), meta["chunks"])
             prepare = None
@@ -916,7 +954,14 @@ def sweep(
             results = _run(tasks, workers, book, progress, scheduler, prepare=prepare)
             counts = sum(r[0] for r in results)
             full = sum(r[1] for r in results)
-            result = SweepResult(designs, counts * grid.cell_area, full * grid.cell_area, meta, limits_deg)
+            result = SweepResult(
+                designs,
+                counts * grid.cell_area,
+                full * grid.cell_area,
+                meta,
+                limits_deg,
+                meta.get("sets", ()),
+            )
         if targets is not None:
             result.paths = targets.write(result)
         book.remove()
@@ -954,8 +999,10 @@ def _configuration(arm, lattice, limits, method, resolution, failures):
         # How the grid is cut into journalled chunks: fixed by the grid alone (never by the
         # number of workers), so that a resumed sweep reads each chunk as the same points.
         meta["chunks"] = max(8, -(-len(grid.points) // 8192))
-    if method == "exact" and arm.tolerate > 1:
-        meta["designs_per_chunk"] = 1
+    if arm.tolerate > 1:
+        meta["sets"] = set_columns(arm, failures)  # one more column per failure set
+        if method == "exact":
+            meta["designs_per_chunk"] = 1
     meta["config_key"] = config_key(meta)
     return meta, lattice, designs, limits_rad, grid
 
@@ -1011,16 +1058,22 @@ class _Outputs:
 
 
 def _grid_limits_chunk(arm: Arm, points, limits_rad, failures):
-    """Counts of member cells of W0, WF, W1-W3 per design of a list of limits, and of W0max."""
-    counts = np.empty((len(limits_rad), arm.n + 2), dtype=np.int64)
+    """Member cells of W0, WF, W1 ... Wn (and each W_S) per design of a list of limits, and of W0max."""
+    sets = arm.failure_sets(failures) if arm.tolerate > 1 else []
+    counts = np.empty((len(limits_rad), arm.n + 2 + len(sets)), dtype=np.int64)
     for k, limits in enumerate(limits_rad):
         member = membership(arm, points, limits, failures=failures)
-        counts[k] = [member.w0.sum(), member.wf.sum(), *member.wi.sum(axis=1)]
+        counts[k] = [
+            member.w0.sum(),
+            member.wf.sum(),
+            *member.wi.sum(axis=1),
+            *[member.ws[j].sum() for j in sets],
+        ]
     return counts, int(in_w0(arm, points, arm.physical).sum())
 
 
 def _exact_chunk(arm: Arm, limits_rad, failures):
-    """Exact A0, AF, A1-A3 of each design; NaN where a boundary cannot be resolved."""
+    """Exact A0, AF, A1 ... An (and each A_S) of each design; NaN where a boundary cannot be resolved."""
     from ftw.measure.exact import exact_areas_many
 
     return exact_areas_many(arm, limits_rad, failures=failures), 0

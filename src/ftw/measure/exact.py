@@ -16,7 +16,7 @@ import numpy as np
 
 from ftw._validation import FtwInputError, check_arm
 from ftw.boundary import Boundary, BoundaryError, region_boundary
-from ftw.measure.result import Areas
+from ftw.measure.result import Areas, set_key
 from ftw.membership import failure_set, limits_array, region_name
 from ftw.robot import Arm
 
@@ -265,6 +265,9 @@ def areas_from_boundaries(
 def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
     """Exact areas of many designs in one call: an (m, n + 2) array, columns A0, AF, A1 ... An.
 
+    With a tolerance of two or more joints locking at once, one more column per failure set
+    (``A12``, ``A13``, ... in the order of ``arm.failure_sets(failures)``).
+
     Parameters
     ----------
     arm : Arm
@@ -273,7 +276,8 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
 
     Returns
     -------
-    (m, n + 2) float array; NaN for each area whose boundary cannot be resolved (what
+    (m, n + 2) float array (n + 2 + the number of failure sets with a tolerance of two or
+    more); NaN for each area whose boundary cannot be resolved (what
     :func:`exact_areas` raises :class:`BoundaryError` for; the areas that do resolve are kept,
     and AF needs W0 and every W_i of F, or every W_S of the arm's tolerance).  A0max is
     ``exact_a0max(arm)``.
@@ -297,11 +301,12 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
             f"expected an (m, {arm.n}, 2) array of [lower, upper] per joint, got shape {limits.shape}",
         )
     designs = [limits_array(one, arm) for one in limits]
-    out = np.full((len(designs), arm.n + 2), np.nan)
+    sets = [set_key(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
+    out = np.full((len(designs), arm.n + 2 + len(sets)), np.nan)
     for k, one in enumerate(designs):
         # what resolves is kept: one W_i that does not close leaves A0 and the other A_j exact
         result = exact_areas(arm, one, failures=failures, boundaries=False, partial=True)
-        out[k] = [result.A0, result.AF, *result.Ai]
+        out[k] = [result.A0, result.AF, *result.Ai, *[result.sets[name] for name in sets]]
     return out
 
 
