@@ -2,7 +2,8 @@
 
 Run:  python benchmarks/bench.py            (all)
       python benchmarks/bench.py grid       (only the grid figures; also: exact, kernel, nr, nr-large,
-                                             tolerate, gradient, explore, cluster)
+                                             tolerate, gradient, explore, cluster,
+                                             sets, sets-small, sets-random)
 """
 
 from __future__ import annotations
@@ -345,6 +346,80 @@ def sets_benchmarks(values=(10.0, 25.0, 40.0)):
     )
 
 
+def _random_4r(rng):
+    """A random 4R arm tolerating 2 and artificial limits 3-30° either side of its θ* (degrees)."""
+    links = np.round(rng.uniform(0.15, 0.6, 4), 3)
+    physical = rng.uniform(80, 170, 4)
+    lower, upper = -physical, physical.copy()
+    asymmetric = rng.random(4) < 0.4
+    upper[asymmetric] = np.minimum(
+        170,
+        physical[asymmetric] * rng.uniform(0.6, 1.0, asymmetric.sum()) + rng.uniform(0, 40, asymmetric.sum()),
+    )
+    nominal = rng.uniform(0.4 * lower, 0.4 * upper)
+    low = np.round(np.maximum(lower, nominal - rng.uniform(3, 30, 4)), 2)
+    high = np.round(np.minimum(upper, nominal + rng.uniform(3, 30, 4)), 2)
+    nominal = np.round(nominal, 1)
+    arm = ftw.Arm.from_degrees(
+        "r", links.tolist(), lower.tolist(), upper.tolist(), nominal.tolist(), tolerate=2
+    )
+    return arm, ftw.Limits.from_degrees(
+        arm, np.minimum(low, nominal).tolist(), np.maximum(high, nominal).tolist()
+    )
+
+
+def random_sets_benchmarks(count=12, seed=5):
+    """Exact W_S of random 4R arms tolerating 2: how many resolve, and each against a count of in_ws.
+
+    ``python benchmarks/bench.py sets-random`` (12 arms, 72 sets, about 10 min on one core).  Each
+    resolved W_S is compared with ``in_ws`` counted on a randomly offset lattice of 160 cells a
+    side over its box: z = (exact - count) / σ, σ = 0.33 √(perimeter · cell³).
+    """
+    from ftw.boundary import BoundaryError, region_boundary
+
+    rng = np.random.default_rng(seed)
+    resolved, total, whole, z, times = 0, 0, 0, [], []
+    for _ in range(count):
+        arm, limits = _random_4r(rng)
+        ok = 0
+        for joints in arm.failure_sets():
+            name = "W" + "".join(map(str, joints))
+            total += 1
+            start = time.perf_counter()
+            try:
+                found = region_boundary(arm, limits, name)
+            except BoundaryError:
+                times.append(time.perf_counter() - start)
+                continue
+            times.append(time.perf_counter() - start)
+            resolved += 1
+            ok += 1
+            if found.area <= 0 or not found.arcs:
+                continue
+            box = found.box
+            pad = 0.01 * max(box[2] - box[0], box[3] - box[1])
+            low, high = box[:2] - pad, box[2:] + pad
+            cell = max(high - low) / 160
+            offset = rng.uniform(0, cell, 2)
+            x, y = np.meshgrid(
+                np.arange(low[0] + offset[0], high[0], cell), np.arange(low[1] + offset[1], high[1], cell)
+            )
+            count_area = (
+                ftw.in_ws(arm, np.stack([x.ravel(), y.ravel()], 1), limits, joints).sum() * cell * cell
+            )
+            perimeter = sum(
+                np.linalg.norm(np.diff(arc.points(200), axis=0), axis=1).sum() for arc in found.arcs
+            )
+            z.append((found.area - count_area) / (0.33 * np.sqrt(perimeter * cell**3)))
+        whole += ok == len(arm.failure_sets())
+    z = np.array(z)
+    print(
+        f"sets-random: {count} random 4R arms, tolerate 2: {resolved} of {total} W_S resolve, all six in "
+        f"{whole} arms; against in_ws counts: mean {z.mean():.2f} σ, spread {z.std():.2f} σ, "
+        f"at most {np.abs(z).max():.2f} σ; per set median {statistics.median(times):.1f} s"
+    )
+
+
 def main(argv):
     which = set(argv) or {"grid", "exact", "kernel", "nr", "tolerate", "gradient", "explore"}
     if "explore" in which:
@@ -362,6 +437,8 @@ def main(argv):
         tolerance_benchmarks()
     if "sets" in which or "sets-small" in which:
         sets_benchmarks((10.0, 40.0) if "sets-small" in which else (10.0, 25.0, 40.0))
+    if "sets-random" in which:
+        random_sets_benchmarks()
     if "cluster" in which or not argv:
         cluster_benchmarks()
 
