@@ -136,3 +136,23 @@ def test_design_among_listed_asymmetric_limits():
     assert result.covering >= 1 and result.verified
     for design in result.pareto:
         assert in_wf(PA10, task, np.radians(np.stack([design.lower, design.upper], axis=1))).all()
+
+
+def test_design_of_a_4r_arm_among_listed_limits_and_by_default():
+    # Listed limits for an arm of four joints (they were refused as not 3 x 2), and the default
+    # lattice of such an arm (it was the paper's three-joint lattice).
+    import ftw
+
+    arm = ftw.preset("planar4r")
+    task = disc_points([0.8, 0.6], 0.05)
+    lattice = Lattice((10.0, 20.0), (20.0,), (20.0,), (20.0,))
+    by_lattice = design_for_task(arm, task, lattice=lattice, resolution=40)
+    limits = [
+        np.degrees(np.stack([arm.nominal - h, arm.nominal + h], axis=1)) for h in np.radians(lattice.designs)
+    ]
+    listed = design_for_task(arm, task, limits=np.array(limits), resolution=40)
+    assert listed.covering == by_lattice.covering == 1  # Δθ1 = 10° leaves part of the disc out
+    assert listed.recommended.lower == pytest.approx(by_lattice.recommended.lower)
+    assert in_wf(
+        arm, task, ftw.Limits.from_degrees(arm, listed.recommended.lower, listed.recommended.upper)
+    ).all()

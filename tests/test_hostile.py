@@ -227,6 +227,18 @@ BAD_INVOCATIONS = [
     row(["sweep", "--step", "0"], ["--step"], not_names=["--from"], id="sweep-step-0"),
     row(["sweep", "--step", "-5"], ["--step"], not_names=["--from"], id="sweep-step-negative"),
     row(["sweep", "--to", "90", "nan", "60"], ["--to"], not_names=["--from"], id="sweep-to-nan"),
+    # --from alone, with a count that is not the arm's (once a traceback from the default --to)
+    row(["sweep", "--robot", "planar4r", "--from", "10", "10", "10"], ["--from", "4"], id="sweep-4r-from-3"),
+    row(["sweep", "--from", "10", "10", "10", "10"], ["--from", "3"], id="sweep-3r-from-4"),
+    row(
+        ["sweep", "--robot", "planar4r", "--from", "10"], ["--from"], not_names=["--to"], id="sweep-4r-from-1"
+    ),
+    row(["sweep", "--robot", "planar4r", "--to", "20", "20"], ["--to", "4"], id="sweep-4r-to-2"),
+    row(
+        ["design", "--robot", "planar4r", "--from", "10", "10", "10", "--disc", "1", "0.4", "0.01"],
+        ["--from"],
+        id="design-4r-from-3",
+    ),
     row(
         ["design", "--disc", "0", "0.5", "0.05", "--step", "inf"],
         ["--step"],
@@ -305,6 +317,115 @@ def test_bad_invocation_is_one_line_exit_2(capsys, workdir, argv, names, files, 
     run = cli(capsys, *argv)
     assert_user_error(run, *names, not_names=not_names)
     assert (workdir / "afile").read_text() == "a user's file\n"
+
+
+@pytest.fixture(scope="module")
+def tolerance_two_sweep(tmp_path_factory):
+    """A 2-design sweep of planar4r tolerating two locks (set columns A12 ... A34), CSV and twin."""
+    folder = tmp_path_factory.mktemp("t2")
+    arm = ftw.preset("planar4r").with_tolerance(2)
+    ftw.sweep(arm, [[10, 20], [10], [10], [10]], resolution=30, workers=1, out=folder / "t2.csv")
+    return folder
+
+
+def _edited_sweep(folder, edit, twin):
+    """The tolerance-2 sweep as CSV text, edited (header, rows) -> (header, rows), and its twin or None."""
+    import csv
+
+    with open(folder / "t2.csv", newline="") as file:
+        reader = csv.reader(file)
+        header, *rows = list(reader)
+    header, rows = edit(header, rows)
+    text = "\n".join(",".join(line) for line in [header, *rows]) + "\n"
+    return text, (folder / "t2.json").read_text() if twin else None
+
+
+def _swap(header, rows, a="A12", b="A13"):
+    i, j = header.index(a), header.index(b)
+    order = list(range(len(header)))
+    order[i], order[j] = j, i
+    return [header[k] for k in order], [[r[k] for k in order] for r in rows]
+
+
+def _drop(header, rows, name="A13"):
+    k = header.index(name)
+    return header[:k] + header[k + 1 :], [r[:k] + r[k + 1 :] for r in rows]
+
+
+def _set(header, rows, name="A13", value="0"):
+    k = header.index(name)
+    return header, [r[:k] + [value] + r[k + 1 :] for r in rows]
+
+
+@pytest.mark.parametrize("twin", [True, False], ids=["with-twin", "csv-alone"])
+@pytest.mark.parametrize(
+    "edit, words",
+    [
+        (_drop, "set columns"),
+        (_swap, "set columns"),
+        (lambda h, r: (h[:-1] + ["A12"], [x[:-1] + [x[h.index("A12")]] for x in r]), "more than once"),
+        (lambda h, r: _set(h, r, "A13", "0"), "AF <= A_S"),  # WF lies in every W_S
+        (lambda h, r: _set(h, r, "A13", "1e20"), "A0max"),
+    ],
+    ids=["drop-a13", "swap-a12-a13", "a12-twice", "a13-below-af", "a13-above-a0max"],
+)
+def test_an_edited_tolerance_two_sweep_file_is_refused(
+    capsys, tmp_path, tolerance_two_sweep, edit, words, twin
+):
+    # Each set's column is checked (against the twin's list of sets where there is one): a file
+    # read with a column lost, moved or doubled would give the wrong A_S to every design.
+    text, meta = _edited_sweep(tolerance_two_sweep, edit, twin)
+    (tmp_path / "s.csv").write_text(text)
+    if meta is not None:
+        (tmp_path / "s.json").write_text(meta)
+    for command in (
+        ["pareto", str(tmp_path / "s.csv")],
+        ["figures", str(tmp_path / "s.csv"), "--out", str(tmp_path)],
+    ):
+        line = assert_user_error(run_inprocess(capsys, *command), "s.csv")
+        assert words in line
+    with pytest.raises(ftw.FtwInputError, match=re.escape(words)):
+        ftw.read_sweep(tmp_path / "s.csv")
+
+
+@pytest.mark.parametrize(
+    "data, words",
+    [
+        (lambda d: {**d, "meta": "hand edited"}, "meta must be an object"),
+        (lambda d: [d], "an object"),
+        (
+            lambda d: {
+                **d,
+                "designs": [d["designs"][0], {k: v for k, v in d["designs"][1].items() if k != "A13"}],
+            },
+            "no A13",
+        ),
+        (lambda d: {**d, "designs": [{**d["designs"][0], "A13": True}, d["designs"][1]]}, "got true"),
+    ],
+    ids=["meta-a-string", "a-list", "a13-missing-from-a-later-design", "an-area-true"],
+)
+def test_an_edited_json_sweep_is_refused(capsys, tmp_path, tolerance_two_sweep, data, words):
+    (tmp_path / "s.json").write_text(
+        json.dumps(data(json.loads((tolerance_two_sweep / "t2.json").read_text())))
+    )
+    for command in (
+        ["pareto", str(tmp_path / "s.json")],
+        ["figures", str(tmp_path / "s.json"), "--out", str(tmp_path)],
+    ):
+        line = assert_user_error(run_inprocess(capsys, *command), "s.json")
+        assert words in line
+
+
+def test_a_csv_beside_a_foreign_json_is_read_without_it(capsys, tmp_path, tolerance_two_sweep):
+    # a twin that is not ftw's (a list, a robot that is a string) leaves the good CSV readable
+    shutil.copy(tolerance_two_sweep / "t2.csv", tmp_path / "s.csv")
+    (tmp_path / "s.json").write_text("[1, 2]")
+    assert run_inprocess(capsys, "pareto", str(tmp_path / "s.csv")).code == 0
+    meta = json.loads((tolerance_two_sweep / "t2.json").read_text())
+    meta["meta"]["robot"] = "x"
+    (tmp_path / "s.json").write_text(json.dumps(meta))
+    run = run_inprocess(capsys, "figures", str(tmp_path / "s.csv"), "--out", str(tmp_path / "f"))
+    assert run.code == 0, run.err
 
 
 # Refused at once: a task beyond the arm's reach of 1.4 m must not start sampling or sweeping.

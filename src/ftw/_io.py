@@ -317,8 +317,8 @@ class OutputGuard:
                 continue
             raise FtwInputError(
                 self.argument,
-                f"{shown} exists and ftw did not write it with these settings; use --force to "
-                "replace it, or choose another path",
+                f"{shown} exists and ftw did not write it with these settings (a file from an earlier "
+                "version of ftw counts as other settings); use --force to replace it, or choose another path",
             )
 
     @contextlib.contextmanager

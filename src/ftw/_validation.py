@@ -34,14 +34,19 @@ __all__ = [
 class FtwInputError(ValueError):
     """A user-supplied value is not allowed; the message names the argument and what is."""
 
-    def __init__(self, argument: str, message: str):
+    def __init__(self, argument: str, message: str, *, path: bool = False):
         self.argument = argument
         self.message = message
+        self.path = path  # ``argument`` is a file the user named, not an option: shown as it is
         super().__init__(f"{argument}: {message}")
 
     def __reduce__(self):
         # Picklable, so that an error raised in a worker process reaches the user as itself.
-        return (type(self), (self.argument, self.message))
+        return (_input_error, (type(self), self.argument, self.message, self.path))
+
+
+def _input_error(cls, argument, message, path):
+    return cls(argument, message, path=path)
 
 
 class FtwWarning(UserWarning):

@@ -108,7 +108,7 @@ def _argument_text(error: FtwInputError) -> str:
     if name == "robot" and _ROBOT_SOURCE[0] != "robot":
         name = _ROBOT_SOURCE[0]
         error = FtwInputError(name, error.message)
-    if name.startswith("-") or any(c in name for c in "/. ") or name.isupper():  # FTW_KERNEL: no option
+    if error.path or name.startswith("-") or any(c in name for c in "/. ") or name.isupper():  # FTW_KERNEL
         return str(error)
     option = _OPTION_NAMES.get(name, "--" + name.replace("_", "-"))
     return option + str(error)[len(name) :]

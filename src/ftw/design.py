@@ -134,8 +134,8 @@ def polygon_points(vertices, *, spacing: float = 0.01) -> np.ndarray:
 class Design:
     """One candidate set of artificial limits and its areas."""
 
-    dtheta: np.ndarray | None  # (3,) degrees, None for limits not symmetric about θ*
-    lower: np.ndarray  # (3,) degrees
+    dtheta: np.ndarray | None  # (n,) degrees, None for limits not symmetric about θ*
+    lower: np.ndarray  # (n,) degrees
     upper: np.ndarray
     A0: float
     AF: float
@@ -206,13 +206,13 @@ def design_for_task(
     task : (N, 2) array
         Task points in metres.
     lattice : Lattice, optional, keyword-only
-        Designs to try; default the paper's lattice.
+        Designs to try; default the arm's lattice (:meth:`Lattice.for_arm`: the paper's for 3 joints).
     weight : float in [0, 1], optional, keyword-only
         Recommend the covering Pareto design maximising weight·A0/A0max + (1 - weight)·AF/A0.
         Default (None): maximise min(A0/A0max, AF/A0), the balanced choice of Sec. III.
     method : {"grid", "exact"}, keyword-only
         How the areas of the designs are computed; coverage is always decided exactly per point.
-    limits : (n, 3, 2) array, optional, keyword-only
+    limits : (count, n, 2) array, optional, keyword-only
         Instead of a lattice: candidate limits [lower, upper] per joint (degrees), asymmetric ones
         too.
 
@@ -253,7 +253,7 @@ def design_for_task(
         tried = (
             tried
             if tried is not None
-            else len((Lattice.from_range() if lattice is None else lattice).designs)
+            else len((Lattice.for_arm(arm) if lattice is None else Lattice.coerce(lattice)).designs)
         )
         reason = (
             f"{outside} of the {len(task)} task points lie outside the arm's physical workspace "
@@ -261,13 +261,13 @@ def design_for_task(
         )
         return DesignResult(None, [], 0, tried, rule, False, method, failures, reason)
     if limits is None:
-        lattice = Lattice.from_range() if lattice is None else Lattice.coerce(lattice)
+        lattice = Lattice.for_arm(arm) if lattice is None else Lattice.coerce(lattice)
         counts, _ = lattice_counts(arm, task, [np.radians(a) for a in lattice.axes], failures)
         covers = counts[:, 1] == len(task)
         half = np.radians(lattice.designs)
         candidates = np.degrees(np.stack([arm.nominal - half, arm.nominal + half], axis=2))
     else:
-        candidates = check_finite_array(limits, "limits", shape=(-1, 3, 2))
+        candidates = check_finite_array(limits, "limits", shape=(-1, arm.n, 2))
         covers = np.array(
             [membership(arm, task, np.radians(c), failures=failures).wf.all() for c in candidates], dtype=bool
         )

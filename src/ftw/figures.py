@@ -82,19 +82,24 @@ def plot_tradeoff(result, *, normalised: bool = False, ax=None) -> dict:
         )
         ax.add_patch(interest)
         artists["interest"] = interest
-    method = result.meta.get("method", "grid")
-    detail = (
-        f", {result.meta['resolution']}² grid" if method == "grid" and "resolution" in result.meta else ""
-    )
-    ax.set(
-        xlabel=xlabel,
-        ylabel=ylabel,
-        title=f"{title}\n({result.meta.get('robot', {}).get('name', 'arm')}, {method}{detail})",
-    )
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=f"{title}\n({_sweep_caption(result.meta)})")
     ax.title.set_fontsize(10)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return artists
+
+
+def _sweep_caption(meta: dict) -> str:
+    """The caption of a sweep figure from its meta: robot, method, grid, tolerance (several locks)."""
+    robot = meta.get("robot") if isinstance(meta.get("robot"), dict) else {}
+    method = meta.get("method", "grid")
+    parts = [str(robot.get("name", "arm")), str(method)]
+    if method == "grid" and "resolution" in meta:
+        parts[-1] += f", {meta['resolution']}² grid"
+    tolerate = robot.get("tolerate", 1)
+    if isinstance(tolerate, int) and tolerate > 1:
+        parts.append(f"tolerating {tolerate} locked at once")
+    return ", ".join(parts)
 
 
 def plot_exact_front(front, lattice=None, *, ax=None) -> dict:

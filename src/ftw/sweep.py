@@ -186,6 +186,9 @@ class Lattice:
         multiple of ``step`` that fits (nearer than 5°: its one value is that room).
         ``start``/``stop`` override either end.
         """
+        for name, value in (("from", start), ("to", stop)):
+            if value is not None and np.ndim(value) == 1 and len(value) != arm.n:
+                raise FtwInputError(name, f"give {arm.n} values, one per joint, got {len(value)}")
         if arm.n == 3 and start is None and stop is None:
             return cls.from_range(step=step)
         room = np.degrees(np.minimum(arm.nominal - arm.physical.lower, arm.physical.upper - arm.nominal))
@@ -334,7 +337,44 @@ class SweepResult:
 
 
 def _number(value) -> float:
+    if isinstance(value, bool):  # JSON true/false: float() would take it for 1 or 0
+        raise ValueError(f"expected a number, got {json.dumps(value)}")
     return float("nan") if value is None else float(value)
+
+
+def _twin_meta(twin: Path) -> dict:
+    """The metadata of a CSV's JSON twin; none where the twin is missing or is not one of ftw's."""
+    try:
+        data = json.loads(twin.read_text(encoding="utf-8")) if twin.exists() else {}
+    except (OSError, ValueError):
+        return {}
+    meta = data.get("meta", {}) if isinstance(data, dict) else {}
+    return meta if isinstance(meta, dict) else {}
+
+
+def _set_columns_of(header, n: int, meta: dict) -> tuple[str, ...]:
+    """The A_S columns of a sweep file, in order, checked: every set of k joints of some F, in order.
+
+    Where the metadata names the sets (``meta["sets"]``), the columns must be exactly those.
+    """
+    sets = tuple(c for c in header if re.fullmatch(r"A[1-9]{2,}", c))
+    expected = meta.get("sets")
+    if expected is not None:
+        if list(sets) != list(expected):
+            raise ValueError(
+                f"its set columns {', '.join(sets) or '(none)'} are not {', '.join(map(str, expected))}"
+            )
+        return sets
+    if not sets:
+        return sets
+    joints = [tuple(int(c) for c in name[1:]) for name in sets]
+    k, every = len(joints[0]), sorted({j for s in joints for j in s})
+    if not (2 <= k <= n - 2 and every[-1] <= n and joints == list(itertools.combinations(every, k))):
+        raise ValueError(
+            f"its set columns {', '.join(sets)} are not every set of {k} of joints "
+            f"{', '.join(map(str, every))} in order, for {n} joints"
+        )
+    return sets
 
 
 def read_sweep(path) -> SweepResult:
@@ -357,24 +397,32 @@ def read_sweep(path) -> SweepResult:
     path = Path(path)
     argument = str(path)
     if path.is_dir():
-        raise FtwInputError(argument, "is a folder; give a sweep file (CSV or JSON)")
+        raise FtwInputError(argument, "is a folder; give a sweep file (CSV or JSON)", path=True)
     try:
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as error:
-        raise FtwInputError(argument, f"cannot read sweep file ({error.__class__.__name__})") from None
+        raise FtwInputError(
+            argument, f"cannot read sweep file ({error.__class__.__name__})", path=True
+        ) from None
     meta = {}
     try:
         if path.suffix == ".json":
             data = json.loads(text)
+            if not isinstance(data, dict):
+                raise ValueError("expected an object with designs and meta")
             rows, meta = data["designs"], data.get("meta", {})
+            if not isinstance(meta, dict):
+                raise ValueError("meta must be an object")
+            if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+                raise ValueError("designs must be a list of objects")
+            header = list(rows[0]) if rows else []
         else:
-            rows = list(csv.DictReader(text.splitlines()))
-            twin = path.with_suffix(".json")
-            if twin.exists():
-                try:
-                    meta = json.loads(twin.read_text(encoding="utf-8")).get("meta", {})
-                except (OSError, ValueError):
-                    meta = {}
+            reader = csv.DictReader(text.splitlines())
+            rows, header = list(reader), list(reader.fieldnames or [])
+            twice = sorted({c for c in header if header.count(c) > 1})
+            if twice:
+                raise ValueError(f"column {twice[0]} appears more than once")
+            meta = _twin_meta(path.with_suffix(".json"))
         if not rows:
             raise ValueError("no designs")
         n = 0
@@ -384,8 +432,7 @@ def read_sweep(path) -> SweepResult:
         if missing:
             raise ValueError(f"missing column(s) {', '.join(missing)}")
         designs = np.array([[_number(r[f"d{j}"]) for j in range(1, n + 1)] for r in rows])
-        # the areas of the failure sets of a tolerance of two or more: A and two or more joints
-        sets = tuple(c for c in rows[0] if re.fullmatch(r"A[1-9]{2,}", c))
+        sets = _set_columns_of(header, n, meta)
         areas = np.array(
             [[_number(r[c]) for c in ["A0", "AF", *[f"A{j}" for j in range(1, n + 1)], *sets]] for r in rows]
         )
@@ -397,12 +444,16 @@ def read_sweep(path) -> SweepResult:
         flags = {str(r.get("pareto", "false")).lower() for r in rows}
         if not flags <= {"true", "false"}:
             raise ValueError(f"pareto must be true or false, got {sorted(flags - {'true', 'false'})[0]!r}")
-    except (ValueError, KeyError, TypeError, AttributeError) as error:
-        raise FtwInputError(argument, f"not an ftw sweep file ({error})") from None
+    except KeyError as error:
+        raise FtwInputError(
+            argument, f"not an ftw sweep file (a design has no {error.args[0]})", path=True
+        ) from None
+    except (ValueError, TypeError, AttributeError) as error:
+        raise FtwInputError(argument, f"not an ftw sweep file ({error})", path=True) from None
     # NaN areas mark designs an exact sweep could not resolve; anything else must be finite.
     described = np.isfinite(designs).all() if limits is None else np.isfinite(limits).all()
     if not (described and np.isfinite(a0max) and not np.isinf(areas).any()):
-        raise FtwInputError(argument, "not an ftw sweep file (non-finite values)")
+        raise FtwInputError(argument, "not an ftw sweep file (non-finite values)", path=True)
     known = areas[np.isfinite(areas)]
     tolerance = 1e-9 * max(1.0, a0max)
     a0, af = areas[:, 0], areas[:, 1]
@@ -413,8 +464,18 @@ def read_sweep(path) -> SweepResult:
         or (af > a0 + tolerance).any()
     ):
         raise FtwInputError(
-            argument, "not an ftw sweep file (areas must satisfy 0 <= AF <= A0 <= A0max, with A0max > 0)"
+            argument,
+            "not an ftw sweep file (areas must satisfy 0 <= AF <= A0 <= A0max, with A0max > 0)",
+            path=True,
         )
+    after = areas[:, 2:]  # each W_i and W_S lies in W0max; WF lies in each W_S (all of F)
+    with np.errstate(invalid="ignore"):
+        if (after > a0max + tolerance).any() or (areas[:, 2 + n :] < af[:, None] - tolerance).any():
+            raise FtwInputError(
+                argument,
+                "not an ftw sweep file (areas must satisfy AF <= A_S and A_i, A_S <= A0max)",
+                path=True,
+            )
     return SweepResult(designs, areas, a0max, meta, limits, sets)
 
 
@@ -502,9 +563,13 @@ def _set_constraints(arm: Arm, points, axes_radians, failures, first):
     for joints in arm.failure_sets(failures):
         lead, rest = joints[0] - 1, [j - 1 for j in joints[1:]]
         count = ws_lattice_counts(arm, points, joints, axes_radians[lead], [axes_radians[r] for r in rest])
-        # Points in W_S at lead index i (and a combination of the rest): those with count > i.
-        index = np.arange(sizes[lead]).reshape([-1] + [1] * (count.ndim - 1))
-        inside = (count[:, None] > index[None]).sum(axis=0)  # (K_lead, K_rest...)
+        # Points in W_S at lead index i (and a combination of the rest): those with count > i,
+        # from a histogram of the counts per combination (no array of points x designs).
+        k, flat = sizes[lead], count.reshape(len(points), -1)
+        combos = flat.shape[1]
+        cells = np.minimum(flat, k) + (k + 1) * np.arange(combos)[None, :]
+        histogram = np.bincount(cells.ravel(), minlength=combos * (k + 1)).reshape(combos, k + 1)
+        inside = (len(points) - np.cumsum(histogram, axis=1)[:, :k]).T.reshape(k, *count.shape[1:])
         shape = [1] * n
         for axis, joint in zip(range(inside.ndim), [lead, *rest], strict=True):
             shape[joint] = inside.shape[axis]
@@ -744,8 +809,8 @@ class _Journal:
                 self.close()
                 raise FtwInputError(
                     argument,
-                    f"{shown} holds an interrupted sweep with other settings; rerun that sweep to "
-                    "finish it, or use --force to discard it",
+                    f"{shown} holds an interrupted sweep with other settings (or of an earlier version "
+                    "of ftw); rerun that sweep to finish it, or use --force to discard it",
                 )
             self._clear()
         if found != key:
