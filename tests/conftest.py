@@ -16,6 +16,18 @@ settings.register_profile(
 settings.load_profile("ftw")
 
 
+# Module and session fixtures that cost seconds: the tests using one share a process under
+# pytest-xdist (--dist loadgroup), so that each is computed once, not once per worker.
+_SHARED_FIXTURES = ("reproduced", "symmetric_optimum", "cluster")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        shared = [name for name in _SHARED_FIXTURES if name in getattr(item, "fixturenames", ())]
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(shared[0]))
+
+
 @pytest.fixture(autouse=True)
 def _fresh_kernel_choice(monkeypatch):
     """Each test starts as a new process would: the numpy kernel until the compiled one pays.
