@@ -84,6 +84,9 @@ def toml_row(id, name, **values):
     return row(argv, [name], files={"arm.toml": robot_toml(**values)}, id=id)
 
 
+TWO_JOINTS = 'name = "two"\nlinks = [0.5, 0.4]\nlower = [-150, -150]\nupper = [150, 150]\nnominal = [0, 30]\n'
+LIMITS_4R = "lower1,lower2,lower3,lower4,upper1,upper2,upper3,upper4\n-10,20,20,20,10,40,40,40\n"
+
 BAD_INVOCATIONS = [
     # --- wrong numbers, silently: robot files -------------------------------------------------------
     toml_row("toml-failures-fraction", "failures", failures="[1.5]"),
@@ -227,6 +230,26 @@ BAD_INVOCATIONS = [
     row(["sweep", "--step", "0"], ["--step"], not_names=["--from"], id="sweep-step-0"),
     row(["sweep", "--step", "-5"], ["--step"], not_names=["--from"], id="sweep-step-negative"),
     row(["sweep", "--to", "90", "nan", "60"], ["--to"], not_names=["--from"], id="sweep-to-nan"),
+    # a 2-joint arm has no failure-tolerant area: sweep and design say so as ftw area does
+    row(
+        ["sweep", "--robot-file", "two.toml", "--resolution", "20"],
+        ["--robot-file", "no redundancy"],
+        files={"two.toml": TWO_JOINTS},
+        id="sweep-2r",
+    ),
+    row(
+        ["design", "--robot-file", "two.toml", "--disc", "0.5", "0.3", "0.05"],
+        ["--robot-file", "no redundancy"],
+        files={"two.toml": TWO_JOINTS},
+        id="design-2r",
+    ),
+    # limits for 4 joints given to a 3-joint arm: both counts named
+    row(
+        ["sweep", "--limits", "l4.csv"],
+        ["--limits", "4 joints", "has 3"],
+        files={"l4.csv": LIMITS_4R},
+        id="l4-3r",
+    ),
     # --from alone, with a count that is not the arm's (once a traceback from the default --to)
     row(["sweep", "--robot", "planar4r", "--from", "10", "10", "10"], ["--from", "4"], id="sweep-4r-from-3"),
     row(["sweep", "--from", "10", "10", "10", "10"], ["--from", "3"], id="sweep-3r-from-4"),
@@ -414,6 +437,17 @@ def test_an_edited_json_sweep_is_refused(capsys, tmp_path, tolerance_two_sweep, 
     ):
         line = assert_user_error(run_inprocess(capsys, *command), "s.json")
         assert words in line
+
+
+def test_pareto_of_a_sweep_with_no_resolved_design_says_so(capsys, tmp_path, tolerance_two_sweep):
+    # an exact sweep whose every design is unresolved: AF is NaN everywhere, no front to list
+    text, meta = _edited_sweep(tolerance_two_sweep, lambda h, r: _set(h, r, "AF", "nan"), twin=True)
+    (tmp_path / "s.csv").write_text(text)
+    (tmp_path / "s.json").write_text(meta)
+    run = run_inprocess(capsys, "pareto", str(tmp_path / "s.csv"))
+    assert run.code == 0 and len(run.out.splitlines()) == 1  # the header alone
+    assert err_lines(run.err) == [err_lines(run.err)[0]] and "no Pareto front" in run.err
+    assert run.err.startswith(WARNING_PREFIX)
 
 
 def test_a_csv_beside_a_foreign_json_is_read_without_it(capsys, tmp_path, tolerance_two_sweep):

@@ -24,6 +24,7 @@ __all__ = [
     "check_finite_array",
     "check_integer",
     "check_joint",
+    "check_joint_count",
     "check_points",
     "check_resolution",
     "check_workers",
@@ -193,6 +194,16 @@ def check_workers(workers, *, work: int | None = None, argument: str = "workers"
     if work is not None:
         workers = max(1, min(workers, int(work)))
     return workers
+
+
+def check_joint_count(limits, joints: int, argument: str = "limits") -> None:
+    """Refuse (count, k, 2) limits for k joints other than the arm's ``joints``, saying both counts."""
+    try:
+        shape = np.shape(limits)
+    except ValueError:  # ragged: check_finite_array says what is wrong
+        return
+    if len(shape) == 3 and shape[2] == 2 and shape[1] != joints:
+        raise FtwInputError(argument, f"these are limits for {shape[1]} joints, and the arm has {joints}")
 
 
 def check_arm(arm, argument: str = "arm"):

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_arm, check_finite_array, check_points
+from ftw._validation import FtwInputError, check_arm, check_finite_array, check_joint_count, check_points
 from ftw.membership import failure_set, in_w0, membership
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm
@@ -229,7 +229,7 @@ def design_for_task(
     >>> result.recommended is not None and result.verified
     True
     """
-    check_arm(arm)
+    check_arm(arm).check_tolerate()  # a 2-joint arm: no failure leaves it an area
     task = check_points(task, "task")
     if len(task) == 0:
         raise FtwInputError("task", "no task points")
@@ -267,6 +267,7 @@ def design_for_task(
         half = np.radians(lattice.designs)
         candidates = np.degrees(np.stack([arm.nominal - half, arm.nominal + half], axis=2))
     else:
+        check_joint_count(limits, arm.n, "limits")
         candidates = check_finite_array(limits, "limits", shape=(-1, arm.n, 2))
         covers = np.array(
             [membership(arm, task, np.radians(c), failures=failures).wf.all() for c in candidates], dtype=bool

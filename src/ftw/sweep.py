@@ -33,6 +33,7 @@ from ftw._validation import (
     check_arm,
     check_choice,
     check_finite_array,
+    check_joint_count,
     check_points,
     check_workers,
 )
@@ -974,7 +975,7 @@ def sweep(
     -------
     SweepResult
     """
-    check_arm(arm)
+    check_arm(arm).check_tolerate()  # a 2-joint arm: no failure leaves it an area, as ftw area says
     method = check_choice(method, Method, "method")
     failures = failure_set(arm, failures)
     if workers is not None:
@@ -1086,6 +1087,7 @@ def _limits_radians(arm: Arm, limits) -> np.ndarray:
         limits = [limits]
     if isinstance(limits, (list, tuple)) and limits and all(isinstance(x, Limits) for x in limits):
         return np.array([x.array for x in limits])
+    check_joint_count(limits, arm.n, "limits")
     given = check_finite_array(limits, "limits", shape=(-1, arm.n, 2))
     if not len(given):
         raise FtwInputError("limits", "no designs")
