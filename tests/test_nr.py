@@ -1546,3 +1546,29 @@ def test_a_closed_set_boundary_missing_a_thin_strip_is_refused():
         patch.setattr(regions, "_square_lattice", lambda arm: np.zeros((0, 2)))
         with pytest.raises(ftw.BoundaryError, match="misses a part of the region"):
             ftw.region_boundary(arm, limits, "W13")
+
+
+def test_exact_set_columns_follow_the_failure_sets_whatever_order_the_areas_come_in(monkeypatch, tmp_path):
+    # The exact path of the set columns without the 20-60 s of a real tolerance-2 design: each
+    # area stands in as a number that names it, handed over in reverse order.
+    import types
+
+    from ftw.measure import exact
+
+    arm = ftw.preset("planar4r").with_tolerance(2).with_failures([1, 2, 4])
+
+    def fake(arm_, limits, **kwargs):
+        half = float(np.degrees(arm_.nominal[0] - limits[0, 0]))
+        sets = {"A24": half + 0.24, "A14": half + 0.14, "A12": half + 0.12}
+        return types.SimpleNamespace(
+            A0=half + 1, AF=half + 0.01, Ai=tuple(half + 0.1 * j for j in range(1, 5)), sets=sets
+        )
+
+    monkeypatch.setattr(exact, "exact_areas", fake)
+    monkeypatch.setattr(exact, "exact_a0max", lambda arm_: 100.0)
+    result = ftw.sweep(arm, [[10, 20], [10], [10], [10]], method="exact", workers=1, out=tmp_path / "s.csv")
+    assert result.sets == ("A12", "A14", "A24")
+    for k, half in enumerate((10, 20)):
+        np.testing.assert_allclose(result.areas[k, 6:], [half + 0.12, half + 0.14, half + 0.24])
+    again = ftw.read_sweep(tmp_path / "s.csv")
+    assert again.sets == result.sets and again.areas.tolist() == result.areas.tolist()
