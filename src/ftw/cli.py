@@ -19,7 +19,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ftw._validation import FtwInputError
+from ftw._validation import FtwInputError, warn
 
 __all__ = ["main"]
 
@@ -967,10 +967,9 @@ def pareto(sweep_file, as_json):
     result = read_sweep(sweep_file)
     rows = result.pareto_rows()
     if not rows:  # every design unresolved (NaN) or with A0 = 0: AF/A0 is defined for none
-        click.echo(
-            f"ftw: warning: {sweep_file}: no design has both A0 > 0 and AF (unresolved designs are NaN), "
-            "so there is no Pareto front",
-            err=True,
+        warn(
+            f"{sweep_file}: no design has both A0 > 0 and AF (unresolved designs are NaN), "
+            "so there is no Pareto front"
         )
     if as_json:
         click.echo(_json(rows, indent=2))

@@ -40,7 +40,7 @@ from ftw._validation import (
 from ftw.boundary import BoundaryError, region_boundary
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
-from ftw.measure.result import set_key
+from ftw.measure.result import set_keys
 from ftw.membership import (
     failure_set,
     in_w0,
@@ -81,11 +81,6 @@ def columns(joints: int, sets=()) -> list[str]:
     d = [f"d{j}" for j in range(1, joints + 1)]
     a = [f"A{j}" for j in range(1, joints + 1)]
     return [*d, "A0", "AF", *a, *sets, "A0max", "A0_over_A0max", "AF_over_A0", "pareto"]
-
-
-def set_columns(arm: Arm, failures) -> list[str]:
-    """The area keys a sweep adds for each failure set of the arm's tolerance (none for one lock)."""
-    return [set_key(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
 
 
 def limit_columns(joints: int) -> list[str]:
@@ -484,7 +479,7 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
     """Counts of member cells of W0, WF, W1 ... Wn for every design, and of W0max, over ``points``.
 
     With a tolerance of two or more, each design's row also counts the members of every W_S of
-    the tolerance (in the order of :func:`set_columns`).
+    the tolerance (in the order of :func:`~ftw.measure.result.set_keys`).
 
     Each point is in W0 for Δθ1 from its distance-table entry up, and in Wi for Δθi up to its
     half-width, so per point and (Δθ2 ... Δθn) the designs it belongs to are a run of Δθ1 values:
@@ -537,8 +532,7 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
     counts[..., 0] = w0
     counts[..., 1] = wf
     for j, axis in enumerate(axes_radians):
-        # Points in Wi at index k: those with last > k.
-        inside = len(points) - np.cumsum(np.bincount(last[j], minlength=len(axis) + 1))[: len(axis)]
+        inside = _members_by_index(last[j], len(axis))  # points in Wi at index k: last > k
         shape = [1] * n
         shape[j] = len(axis)
         counts[..., 2 + j] = np.broadcast_to(inside.reshape(shape), sizes)
@@ -546,6 +540,19 @@ def lattice_counts(arm: Arm, points, axes_radians, failures):
         counts[..., n + 2 + k] = np.broadcast_to(inside, sizes)
     full = int(in_w0(arm, points, arm.physical).sum())
     return counts.reshape(-1, counts.shape[-1]), full
+
+
+def _members_by_index(values, size: int) -> np.ndarray:
+    """(size, ...) how many of the N points have a value above each index 0 .. size - 1.
+
+    ``values``: (N, ...) integers from 0 to ``size``, the trailing axes counted apart (the
+    combinations of other joints' Δθ); a histogram per column, not a points x designs array.
+    """
+    flat = values.reshape(len(values), -1)
+    combos = flat.shape[1]
+    cells = np.minimum(flat, size) + (size + 1) * np.arange(combos)[None, :]
+    histogram = np.bincount(cells.ravel(), minlength=combos * (size + 1)).reshape(combos, size + 1)
+    return (len(values) - np.cumsum(histogram, axis=1)[:, :size]).T.reshape(size, *values.shape[1:])
 
 
 def _set_constraints(arm: Arm, points, axes_radians, failures, first):
@@ -564,13 +571,7 @@ def _set_constraints(arm: Arm, points, axes_radians, failures, first):
     for joints in arm.failure_sets(failures):
         lead, rest = joints[0] - 1, [j - 1 for j in joints[1:]]
         count = ws_lattice_counts(arm, points, joints, axes_radians[lead], [axes_radians[r] for r in rest])
-        # Points in W_S at lead index i (and a combination of the rest): those with count > i,
-        # from a histogram of the counts per combination (no array of points x designs).
-        k, flat = sizes[lead], count.reshape(len(points), -1)
-        combos = flat.shape[1]
-        cells = np.minimum(flat, k) + (k + 1) * np.arange(combos)[None, :]
-        histogram = np.bincount(cells.ravel(), minlength=combos * (k + 1)).reshape(combos, k + 1)
-        inside = (len(points) - np.cumsum(histogram, axis=1)[:, :k]).T.reshape(k, *count.shape[1:])
+        inside = _members_by_index(count, sizes[lead])  # in W_S at lead index i: count > i
         shape = [1] * n
         for axis, joint in zip(range(inside.ndim), [lead, *rest], strict=True):
             shape[joint] = inside.shape[axis]
@@ -1066,7 +1067,7 @@ def _configuration(arm, lattice, limits, method, resolution, failures):
         # number of workers), so that a resumed sweep reads each chunk as the same points.
         meta["chunks"] = max(8, -(-len(grid.points) // 8192))
     if arm.tolerate > 1:
-        meta["sets"] = set_columns(arm, failures)  # one more column per failure set
+        meta["sets"] = set_keys(arm, failures)  # one more column per failure set
         if method == "exact":
             meta["designs_per_chunk"] = 1
     meta["config_key"] = config_key(meta)

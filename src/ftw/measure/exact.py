@@ -16,7 +16,7 @@ import numpy as np
 
 from ftw._validation import FtwInputError, check_arm
 from ftw.boundary import Boundary, BoundaryError, region_boundary
-from ftw.measure.result import Areas, set_key
+from ftw.measure.result import Areas, set_keys
 from ftw.membership import failure_set, limits_array, region_name
 from ftw.robot import Arm
 
@@ -301,7 +301,7 @@ def exact_areas_many(arm: Arm, limits, *, failures=None) -> np.ndarray:
             f"expected an (m, {arm.n}, 2) array of [lower, upper] per joint, got shape {limits.shape}",
         )
     designs = [limits_array(one, arm) for one in limits]
-    sets = [set_key(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
+    sets = set_keys(arm, failures)
     out = np.full((len(designs), arm.n + 2 + len(sets)), np.nan)
     for k, one in enumerate(designs):
         # what resolves is kept: one W_i that does not close leaves A0 and the other A_j exact

@@ -8,7 +8,7 @@ import numpy as np
 
 from ftw.membership import region_name
 
-__all__ = ["Areas", "set_key"]
+__all__ = ["Areas", "set_key", "set_keys"]
 
 
 def _ratio(numerator: float, denominator: float) -> float:
@@ -18,6 +18,11 @@ def _ratio(numerator: float, denominator: float) -> float:
 def set_key(joints) -> str:
     """The area key of a failure set: ``"A"`` and its 1-based joints in increasing order (``"A13"``)."""
     return "A" + region_name(joints)[1:]
+
+
+def set_keys(arm, failures=None) -> list[str]:
+    """The area key of each failure set of the arm's tolerance (``arm.failure_sets`` order; none for one)."""
+    return [set_key(joints) for joints in arm.failure_sets(failures)] if arm.tolerate > 1 else []
 
 
 def _or_none(value: float):
