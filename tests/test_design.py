@@ -156,3 +156,6 @@ def test_design_of_a_4r_arm_among_listed_limits_and_by_default():
     assert in_wf(
         arm, task, ftw.Limits.from_degrees(arm, listed.recommended.lower, listed.recommended.upper)
     ).all()
+    default = design_for_task(arm, task, resolution=30, workers=1)  # the arm's own 9^4 lattice
+    assert default.designs == len(Lattice.for_arm(arm).designs) == 9**4
+    assert default.recommended is not None and default.verified
