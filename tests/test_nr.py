@@ -739,11 +739,110 @@ def test_frozen_everything_and_one_moving_joint():
         ftw.grid_areas(arm, limits, resolution=40)
 
 
-def test_arms_beyond_five_moving_joints_are_refused_before_running_out_of_memory():
-    arm = ftw.Arm.from_degrees("6r", [0.2] * 6, [-150] * 6, [150] * 6, [0, 30, 30, 30, 30, 30])
-    with pytest.raises(ftw.FtwInputError) as info:
-        ftw.in_w0(arm, [[0.5, 0.5]], ftw.symmetric_limits(arm, [10] * 6))
-    assert info.value.argument == "robot"
+def arm_n(n, dtheta=15.0):
+    """An n-joint arm curled like planar4r (equal links, 1.2 m of reach) and θ* ± dtheta."""
+    arm = ftw.Arm.from_degrees(f"{n}r", [1.2 / n] * n, [-150] * n, [150] * n, [0] + [25] * (n - 1))
+    return arm, ftw.symmetric_limits(arm, [dtheta] * n)
+
+
+@pytest.mark.parametrize("n", [6, 7, 8])
+def test_every_configuration_inside_the_box_reaches_a_point_of_w0(n):
+    # No false negative, up to eight joints: f(q) of any q in the box is in W0 by definition.
+    arm, limits = arm_n(n)
+    lower, upper = limits.array.T
+    q = np.random.default_rng(n).uniform(lower, upper, (400, n))
+    q[:50] = np.where(np.random.default_rng(0).random((50, n)) < 0.5, lower, upper)  # box corners
+    assert ftw.in_w0(arm, ftw.forward(arm, q), limits).all()
+
+
+def test_6r_membership_equals_brute_force():
+    # W0 and one W_i of a 6R arm against sampling of every joint but the last two.
+    arm, limits = arm_n(6, 20.0)
+    points = np.random.default_rng(6).uniform(-0.9, 1.2, (700, 2))
+    exact = ftw.in_w0(arm, points, limits)
+    brute = brute_reach(arm.links, points, limits.array, 14)
+    assert not (brute & ~exact).any()
+    keep = far_from_boundary(lambda p: ftw.in_w0(arm, p, limits), points, 0.1)
+    assert keep.sum() > 400 and exact[keep].sum() > 60
+    assert (exact[keep] == brute[keep]).all()
+    exact = ftw.in_wi(arm, points, limits, 2)
+    brute = brute_wi(arm, limits, 2, points, 5, 12)
+    keep = far_from_boundary(lambda p: ftw.in_wi(arm, p, limits, 2), points, 0.1)
+    assert keep.sum() > 300 and exact[keep].sum() > 60 and (~exact[keep]).sum() > 30
+    assert (exact[keep] == brute[keep]).all()
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    st.lists(st.floats(0.1, 0.5), min_size=4, max_size=5),
+    st.lists(st.floats(5.0, 170.0), min_size=10, max_size=10),
+    st.integers(0, 2**31),
+)
+def test_the_end_of_range_test_equals_one_test_per_piece(links, widths, seed):
+    # W0 from the first joint's lower limit and the strata configurations (_chain_reach) against
+    # one test inside every piece between the first joint's breakpoints (the test before it).
+    membership = importlib.import_module("ftw.membership")
+    n = len(links)
+    lower, upper = -np.radians(widths[:n]), np.radians(widths[5 : 5 + n])
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-sum(links), sum(links), (300, 2))
+    chain = np.broadcast_to(np.asarray(links, complex), (300, n)).copy()
+    box = np.stack([lower, upper], axis=1)
+    target = points[:, 0] + 1j * points[:, 1]
+    fast = membership._chain_reach(chain, target, box)
+    assert (fast == membership._chain_reach_by_pieces(chain, target, box)).all()
+
+
+def test_a_line_segment_of_zero_length_is_decided_by_the_pieces(monkeypatch):
+    # Joint 3 at its limit of 180° folds link 3 back onto link 2 (equal lengths): on the strata
+    # with joints 2 and 4 free, the segment from joint 2 to joint 4 has no length, so the line
+    # does not fix joint 2's angle.  Such rows go to the test by pieces, and agree with brute force.
+    membership = importlib.import_module("ftw.membership")
+    links, nominal = [0.5, 0.3, 0.3, 0.4], [0, 30, 160, 30]
+    arm = ftw.Arm.from_degrees("fold", links, [-150] * 4, [150, 150, 180, 150], nominal)
+    limits = ftw.symmetric_limits(arm, [30, 30, 20, 30])
+    calls = []
+    by_pieces = membership._chain_reach_by_pieces
+    monkeypatch.setattr(membership, "_chain_reach_by_pieces", lambda *a: calls.append(1) or by_pieces(*a))
+    points = np.random.default_rng(3).uniform([-0.15, -0.75], [0.85, 0.6], (500, 2))
+    exact = ftw.in_w0(arm, points, limits)
+    assert calls
+    brute = brute_reach(arm.links, points, limits.array, 200)
+    assert not (brute & ~exact).any()
+    keep = far_from_boundary(lambda p: ftw.in_w0(arm, p, limits), points, 0.02)
+    assert keep.sum() > 350 and exact[keep].sum() > 60
+    # Near the fold some points are reached only in a thin band of joint 1's angles, which the
+    # lattice steps over (2 of 500 here): a fine lattice must then agree.
+    differ = np.flatnonzero(keep & (exact != brute))
+    assert len(differ) <= 5
+    assert (brute_reach(arm.links, points[differ], limits.array, 1000) == exact[differ]).all()
+
+
+def test_exact_w0_of_a_6r_arm_against_a_fine_count():
+    from ftw.boundary import region_boundary
+
+    arm, limits = arm_n(6, 20.0)
+    boundary = region_boundary(arm, limits, "W0")
+    resolution = 240
+    cell = 2 * arm.reach / resolution
+    centres = -arm.reach + cell * (np.arange(resolution) + 0.5)
+    x, y = np.meshgrid(centres, centres)
+    counted = ftw.in_w0(arm, np.stack([x.ravel(), y.ravel()], axis=1), limits).sum() * cell**2
+    length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+    assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3)
+    assert all(arc.kind == "arc" for arc in boundary.arcs) and boundary.area > 0.5
+
+
+def test_post_failure_regions_past_five_joints_are_unresolved_not_attempted(capsys):
+    from ftw.measure.exact import resolved_boundaries
+
+    arm, limits = arm_n(6, 20.0)
+    parts, unresolved = resolved_boundaries(arm, limits)
+    assert set(parts) == {"W0"}
+    assert set(unresolved) == {*(f"W{j}" for j in range(1, 7)), "WF"}
+    assert "W1 of a 6-joint arm is not computed exactly" in unresolved["W1"]
+    areas = ftw.exact_areas(arm, limits, partial=True)
+    assert areas.A0 == pytest.approx(parts["W0"].area) and math.isnan(areas.AF)
 
 
 @pytest.mark.parametrize("n", [2, 4, 5, 8])

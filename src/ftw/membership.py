@@ -34,6 +34,7 @@ from ftw._validation import (
 from ftw.kinematics import (
     _REACH,
     _as_complex,
+    _chain_sum,
     _locked_branch_angles,
     _locked_joint_angles,
     _singular_angles_complex,
@@ -67,9 +68,7 @@ __all__ = [
 _TOL = 1e-10
 _CHUNK = 16384
 _PIECES_AT_ONCE = 200_000
-# The exact test branches at every joint: beyond five joints its cost (time and memory) grows past
-# what a grid of points can afford today, so such arms are refused rather than left to run for hours.
-MAX_MEMBERSHIP_JOINTS = 5
+MAX_MEMBERSHIP_JOINTS = 8
 
 
 def limits_array(limits, arm=None) -> np.ndarray:
@@ -250,9 +249,12 @@ def _feasible_chunk(links, z, joint, limits, window):
 def _chain_reach(links, target, box) -> np.ndarray:
     """(N,) bool: some q inside ``box`` puts the chain's end at ``target`` (one chain per row).
 
-    Two links: closed form.  More: the feasible set of the first joint's angle is cut at its
-    closed-form breakpoints (:func:`~ftw.kinematics.chain_strata`); one angle inside each piece
-    is held and the shorter chain left is tested the same way.  Exact: no sampling.
+    Two links: closed form.  More: the set of first-joint angles that reach is closed, so it is
+    empty, or it holds the first joint's lower limit, or it has an end inside its range.  At such
+    an end the target is on the edge of what the rest of the chain reaches, where every joint
+    reaching it is at a limit or one of a singular sub-chain (:func:`_stratum_reach`, closed form).
+    The lower limit is the shorter chain with that joint held, tested the same way.  Exact: no
+    sampling, and one shorter chain per level instead of one per piece.
     """
     count, m = links.shape
     if m == 0:
@@ -265,8 +267,107 @@ def _chain_reach(links, target, box) -> np.ndarray:
         for qa, qb in two_link_chain_angles(links[:, 0], links[:, 1], target):
             out |= np.isfinite(qb) & _inside(qa, *box[0]) & _inside(qb, *box[1])
         return out
+    out = np.zeros(count, dtype=bool)
+    rows = np.flatnonzero(_in_reach(links, target))
+    for block in _blocks(rows, _PIECES_AT_ONCE >> m):
+        chain, moved = held_chain(links[block], target[block], 0, np.full(len(block), box[0, 0]))
+        reached = _chain_reach(chain, moved, box[1:])
+        left = block[~reached]
+        found, unsure = _stratum_reach(links[left], target[left], box)
+        out[block[reached]] = True
+        out[left[found]] = True
+        doubt = left[unsure & ~found]
+        if len(doubt):
+            out[doubt] = _chain_reach_by_pieces(links[doubt], target[doubt], box)
+    return out
+
+
+def _chain_reach_by_pieces(links, target, box) -> np.ndarray:
+    """:func:`_chain_reach` by one test per piece between the first joint's breakpoints (slower)."""
     breaks, mids, known = _chain_breaks(links, target, box, 0, box[0])
     return _decide(links, target, box, 0, mids, known, any_piece=True)
+
+
+def _in_reach(links, target) -> np.ndarray:
+    """(N,) bool: ``target`` lies in the annulus the chain reaches without limits."""
+    lengths = np.abs(links)
+    outer = lengths.sum(axis=1)
+    inner = np.maximum(0.0, 2 * lengths.max(axis=1) - outer)
+    distance = np.abs(target)
+    slack = 1e-12 * (1.0 + outer)
+    return (distance <= outer + slack) & (distance >= inner - slack)
+
+
+_SHORT = 1e-9  # m: a segment this short gives its direction to no better than ~1e-7 rad
+
+
+def _sign_patterns(size: int) -> np.ndarray:
+    """(2^(size-1), size) signs of a line's segments relative to the first (+1)."""
+    rest = list(itertools.product((1.0, -1.0), repeat=size - 1))
+    return np.array([(1.0, *signs) for signs in rest])
+
+
+def _stratum_reach(links, target, box):
+    """Whether a configuration inside ``box`` on a critical stratum puts the chain's end at ``target``.
+
+    A stratum (as :func:`~ftw.kinematics.chain_strata` with the first joint held): a set F of
+    the other joints is free, F and the end effector lie on one line, the rest sit at limits.  For
+    each, the first joint's angles putting the target on it are closed form (two per sign pattern
+    of the line), and each gives one configuration: the line's direction is the target's from the
+    first free joint, which fixes every free joint's angle.  A row is found when one of those
+    configurations is inside ``box``.  Returns (found, unsure): unsure where a segment of a line
+    has (almost) no length, its joint's angle then not fixed by the line, or the first free joint
+    sits (almost) on the base; such a row needs :func:`_chain_reach_by_pieces`.
+    """
+    count, m = links.shape
+    found = np.zeros(count, dtype=bool)
+    unsure = np.zeros(count, dtype=bool)
+    others = range(1, m)
+    unlimited = [k for k in others if box[k, 1] - box[k, 0] >= TWO_PI]
+    distance = np.abs(target)
+    active = np.arange(count)
+    for size in range(1, m):
+        patterns = _sign_patterns(size)
+        for free in itertools.combinations(others, size):
+            if any(k not in free for k in unlimited):
+                continue
+            active = active[~found[active]]
+            if len(active) == 0:
+                return found, unsure
+            chain, d, heading = links[active], distance[active], np.angle(target[active])
+            fixed = [k for k in others if k not in free]
+            ends = [*free, m]
+            for values in itertools.product(*[box[k] for k in fixed]):
+                held = dict(zip(fixed, values, strict=True))
+                arm = _chain_sum(chain, held, 0, free[0])[0]
+                chords = np.stack([_chain_sum(chain, held, ends[a], ends[a + 1])[0] for a in range(size)], 1)
+                lengths, reach = np.abs(chords), np.abs(arm)  # (N, size), (N,)
+                # A line's direction fixes a joint only through a segment with a length, and the
+                # first joint's angles need the first free joint off the base: else, by pieces.
+                unsure[active] |= (reach < _SHORT) | ((lengths < _SHORT).any(axis=1) if size > 1 else False)
+                signed = lengths @ patterns.T  # (N, K): the line's length, signed along its first chord
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    cosine = ((d * d + reach * reach)[:, None] - signed * signed) / (2 * d * reach)[:, None]
+                # Each test below keeps only the candidates that pass it.
+                rows, k = np.nonzero(np.abs(cosine) <= _REACH)
+                spread = np.arccos(np.clip(cosine[rows, k], -1.0, 1.0))
+                rows, k, first = np.repeat(rows, 2), np.repeat(k, 2), np.repeat(spread, 2)
+                first *= np.tile([1.0, -1.0], len(spread))
+                first += (heading - np.angle(arm))[rows]
+                keep = _inside(first, *box[0])
+                rows, k, first = rows[keep], k[keep], first[keep]
+                line = target[active[rows]] - arm[rows] * np.exp(1j * first)
+                direction = np.angle(line * np.sign(signed[rows, k]))
+                previous, at = first, 0
+                turns = np.where(patterns < 0, np.pi, 0.0)  # (K, size)
+                for a, joint in enumerate(free):
+                    between = sum(held[t] for t in range(at + 1, joint))
+                    absolute = direction + turns[k, a] - np.angle(chords[:, a])[rows]
+                    keep = _inside(absolute - previous - between, *box[joint])
+                    rows, k, direction, previous = rows[keep], k[keep], direction[keep], absolute[keep]
+                    at = joint
+                found[active[rows]] = True
+    return found, unsure
 
 
 def _chain_breaks(links, target, box, joint, window):
@@ -452,7 +553,7 @@ def _projection(arm: Arm, points, joint, limits, window):
     _check_joints(links[1:] if window[1] - window[0] <= 0 else links)  # a held joint does not move
     # The 3R arm has its own kernels (the same breakpoints, written out for three joints).
     three = len(links) == 3 and np.isrealobj(links)
-    chunk = _CHUNK if three else max(256, _CHUNK >> (2 * max(0, len(links) - 3)))
+    chunk = _CHUNK if three else max(512, _CHUNK >> max(0, len(links) - 3))
     return links, z, limits, joint, np.asarray(window, dtype=float), three, chunk
 
 
@@ -678,10 +779,11 @@ def in_w0(arm: Arm, points, limits) -> np.ndarray:
     check_arm(arm)
     limits = limits_array(limits, arm)
     moving = np.flatnonzero(limits[:, 1] - limits[:, 0] > 0)
-    if len(moving) < arm.n or arm.n == 2:
-        # Frozen joints, or a 2R arm: test the chain of the moving ones directly (projecting on a
-        # joint with one moving joint left would leave isolated feasible angles, which no test
-        # inside a piece between breakpoints can find: a 2R arm's W0 came out empty).
+    if len(moving) < arm.n or arm.n != 3:
+        # Frozen joints, or not a 3R arm: test the chain of the moving ones directly (projecting on
+        # a joint with one moving joint left would leave isolated feasible angles, which no test
+        # inside a piece between breakpoints can find: a 2R arm's W0 came out empty).  The 3R arm
+        # keeps its own kernels.
         points = check_points(points)
         links, z, box, _ = _without_frozen_joints(arm.links, _as_complex(points), limits, -1)
         _check_joints(links)

@@ -355,6 +355,24 @@ def _ends_on_circles(circles: _Circles, member_group, member_start, member_span)
     return group, np.angle(offset[k, group])
 
 
+def _first_cover(member_group, member_start, member_span, cut_group, middle) -> np.ndarray:
+    """(C,) for each cut, the first member arc of its circle that covers the piece's middle, or -1.
+
+    ``member_group`` is sorted (members are listed circle by circle); only the members of a cut's
+    own circle are compared, so the work is the cuts times the arcs per circle, not all arcs.
+    """
+    groups = int(max(member_group.max(initial=-1), cut_group.max(initial=-1))) + 1
+    count = np.bincount(member_group, minlength=groups)
+    first = np.concatenate([[0], np.cumsum(count)[:-1]])
+    per_cut = count[cut_group]
+    cut = np.repeat(np.arange(len(cut_group)), per_cut)
+    member = np.repeat(first[cut_group] - np.cumsum(per_cut) + per_cut, per_cut) + np.arange(per_cut.sum())
+    covers = np.mod(middle[cut] - member_start[member], TWO_PI) <= member_span[member]
+    owner = np.full(len(cut_group), len(member_group))
+    np.minimum.at(owner, cut[covers], member[covers])
+    return np.where(owner < len(member_group), owner, -1)
+
+
 def _pieces(circles: _Circles, corners) -> _Pieces:
     """Split every candidate circle and corner curve at all its crossings.
 
@@ -390,17 +408,15 @@ def _pieces(circles: _Circles, corners) -> _Pieces:
         head = np.flatnonzero(first)[np.cumsum(first) - 1]
         upper = np.where(last, cut_angle[head] + TWO_PI, np.roll(cut_angle, -1))
         middle = 0.5 * (cut_angle + upper)
-        cover = (member_group[None, :] == cut_group[:, None]) & (
-            np.mod(middle[:, None] - member_start[None, :], TWO_PI) <= member_span[None, :]
-        )
-        useful = np.flatnonzero(cover.any(axis=1) & (upper - cut_angle > _MIN_PIECE))
+        owner = _first_cover(member_group, member_start, member_span, cut_group, middle)
+        useful = np.flatnonzero((owner >= 0) & (upper - cut_angle > _MIN_PIECE))
         parts.append(
             (
                 np.ones(len(useful), bool),
                 cut_group[useful],
                 cut_angle[useful],
                 upper[useful],
-                cover.argmax(axis=1)[useful],
+                owner[useful],
             )
         )
     for index, corner in enumerate(corners):

@@ -262,6 +262,10 @@ def _closed(arm: Arm, region: str, circles, pieces, sides, boundary, length, tol
     return Boundary(region, loops, area)
 
 
+# The post-failure regions' corner curves and their all-pairs meeting search grow with every
+# joint: a 6R arm's W2 asked for arrays of 800,000 pairs x 65 samples and ran out of 24 GiB.
+# Beyond this they are reported unresolved (W0 and W0max, arcs only, stay exact for any n).
+MAX_EXACT_FAILURE_JOINTS = 5
 _ARTIFICIAL = ("artificial lower", "artificial upper")
 _PHYSICAL = ("physical lower", "physical upper")
 
@@ -323,6 +327,12 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         except BoundaryError:
             pass  # rare (1 region of 60 random folded arms, review): the joints left in, as before
         parts = {k: b for k, b in (parts or {}).items() if getattr(b, "folded", None) is None}
+    if region not in ("W0", "W0max", "WF") and arm.n > MAX_EXACT_FAILURE_JOINTS:
+        raise BoundaryError(
+            f"{region} of a {arm.n}-joint arm is not computed exactly: past "
+            f"{MAX_EXACT_FAILURE_JOINTS} moving joints its candidate curves pair up beyond this "
+            "machine's memory; its grid area (--method grid) is exact per cell"
+        )
     if locked_set is not None:
         return _set_boundary(arm, limits, region, locked_set)
     if region in ("W0", "W0max"):
