@@ -3,7 +3,7 @@
 Run:  python benchmarks/bench.py            (all)
       python benchmarks/bench.py grid       (only the grid figures; also: exact, kernel, nr, nr-large,
                                              tolerate, gradient, explore, cluster,
-                                             sets, sets-small, sets-random)
+                                             sets, sets-small, sets-random, reach)
 """
 
 from __future__ import annotations
@@ -208,6 +208,56 @@ def nr_benchmarks(large=False):
         f"nR: exact A0 of one 4R design                         {t4 * 1000:8.1f} ms"
         f"  = {t4 / t3:5.2f} x the 3R design  (target <= 50 ms)"
     )
+
+
+@contextlib.contextmanager
+def reach_by_pieces():
+    """Whether a chain reaches, decided as before: one test per piece of its first joint, at every level."""
+    import importlib
+
+    membership = importlib.import_module("ftw.membership")
+    current = membership._chain_reach
+
+    def by_pieces(links, target, box):
+        if links.shape[1] <= 2:  # the closed forms, unchanged
+            return current(links, target, box)
+        return membership._chain_reach_by_pieces(links, target, box)
+
+    membership._chain_reach = by_pieces
+    try:
+        yield
+    finally:
+        membership._chain_reach = current
+
+
+def _curled(n):
+    """An n-joint arm curled like planar4r (equal links, 1.2 m) and θ* ± 20°."""
+    arm = ftw.Arm.from_degrees(f"{n}r", [1.2 / n] * n, [-150] * n, [150] * n, [0] + [25] * (n - 1))
+    return arm, ftw.symmetric_limits(arm, [20] * n)
+
+
+def reach_benchmarks():
+    """W0 and W2 per point: the end-of-range test beside the test by pieces it replaced, same process."""
+    for n, side in ((4, 80), (5, 50), (6, 24), (7, 24), (8, 24)):
+        arm, limits = _curled(n)
+        g = np.linspace(-arm.reach, arm.reach, side)
+        points = np.stack([c.ravel() for c in np.meshgrid(g, g)], axis=1)
+        for name, joint in (("W0", None), ("W2", 2)):
+            print(f"reach: {n}R {name}, {len(points)} points  {_reach_line(arm, points, limits, joint)}")
+
+
+def _reach_line(arm, points, limits, joint):
+    def test():
+        return ftw.in_w0(arm, points, limits) if joint is None else ftw.in_wi(arm, points, limits, joint)
+
+    new, inside = timed(test)
+    line = f"{new / len(points) * 1e3:7.3f} ms a point"
+    if arm.n > 6:
+        return line + "  (by pieces: minutes)"
+    with reach_by_pieces():
+        old, before = timed(test)
+    same = "same answers" if (before == inside).all() else "ANSWERS DIFFER"
+    return line + f"  {old / len(points) * 1e3:7.3f} ms by pieces = {old / new:5.1f} x, {same}"
 
 
 def tolerance_benchmarks():
@@ -439,6 +489,8 @@ def main(argv):
         sets_benchmarks((10.0, 40.0) if "sets-small" in which else (10.0, 25.0, 40.0))
     if "sets-random" in which:
         random_sets_benchmarks()
+    if "reach" in which:
+        reach_benchmarks()
     if "cluster" in which or not argv:
         cluster_benchmarks()
 
