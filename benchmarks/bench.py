@@ -238,7 +238,7 @@ def _curled(n):
 
 def reach_benchmarks():
     """W0 and W2 per point: the end-of-range test beside the test by pieces it replaced, same process."""
-    for n, side in ((4, 80), (5, 50), (6, 24), (7, 24), (8, 24)):
+    for n, side in ((4, 80), (5, 50), (6, 40), (7, 40), (8, 40)):
         arm, limits = _curled(n)
         g = np.linspace(-arm.reach, arm.reach, side)
         points = np.stack([c.ravel() for c in np.meshgrid(g, g)], axis=1)
@@ -253,7 +253,7 @@ def _reach_line(arm, points, limits, joint):
     new, inside = timed(test)
     line = f"{new / len(points) * 1e3:7.3f} ms a point"
     if arm.n > 6:
-        return line + "  (by pieces: minutes)"
+        return line + "  (by pieces: not run, 7R took over 2 min for 1,264 points)"
     with reach_by_pieces():
         old, before = timed(test)
     same = "same answers" if (before == inside).all() else "ANSWERS DIFFER"

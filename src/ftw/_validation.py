@@ -54,6 +54,11 @@ class FtwWarning(UserWarning):
     """Something ftw can compute but that is probably not what the user meant (units, say)."""
 
 
+def n_joint_arm(n: int) -> str:
+    """ "a 6-joint arm", "an 8-joint arm": the article as the number is spoken."""
+    return f"{'an' if n in (8, 11, 18) else 'a'} {n}-joint arm"
+
+
 def warn(message: str, *, stacklevel: int = 3) -> None:
     """Issue an :class:`FtwWarning` (the command line prints it as one ``ftw: warning:`` line)."""
     warnings.warn(message, FtwWarning, stacklevel=stacklevel)

@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_integer
+from ftw._validation import FtwInputError, check_integer, n_joint_arm
 from ftw.boundary import Boundary, BoundaryError, region_boundary
 from ftw.robot import Arm, Limits
 
@@ -360,7 +360,7 @@ def app(arm: Arm, limits=None, *, failures=None, pool=None, front=None, front_po
     failures = failure_set(arm, failures)
     start = default_limits(arm) if limits is None else limits
     if start.arm.n != arm.n:
-        raise FtwInputError("limits", f"limits for {start.arm.n} joints given for a {arm.n}-joint arm")
+        raise FtwInputError("limits", f"limits for {start.arm.n} joints given for {n_joint_arm(arm.n)}")
     background = _Background(arm, failures, pool, front, front_points)
     from ftw.measure.exact import exact_a0max
 

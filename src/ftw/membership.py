@@ -30,6 +30,7 @@ from ftw._validation import (
     check_finite_array,
     check_joint,
     check_points,
+    n_joint_arm,
 )
 from ftw.kinematics import (
     _REACH,
@@ -79,7 +80,7 @@ def limits_array(limits, arm=None) -> np.ndarray:
     """
     if isinstance(limits, Limits):
         if arm is not None and limits.arm.n != arm.n:
-            raise FtwInputError("limits", f"limits for {limits.arm.n} joints given for a {arm.n}-joint arm")
+            raise FtwInputError("limits", f"limits for {limits.arm.n} joints given for {n_joint_arm(arm.n)}")
         if arm is not None and limits.arm is not arm:
             Limits(arm, limits.lower, limits.upper)  # limits made for another arm: check them on this one
         return limits.array
@@ -992,7 +993,7 @@ def _lock_setup(arm: Arm, points, limits, joints):
     if len(joints) > arm.n - 2:
         raise FtwInputError(
             "joints",
-            f"a {arm.n}-joint arm with {len(joints)} joints locked has fewer than two left to move: "
+            f"{n_joint_arm(arm.n)} with {len(joints)} joints locked has fewer than two left to move: "
             "W_S has no area",
         )
     box = arm.physical.array.copy()

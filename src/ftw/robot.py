@@ -17,7 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._validation import FtwInputError, FtwWarning, check_failures, check_finite_array, check_integer, warn
+from ftw._validation import (
+    FtwInputError,
+    FtwWarning,
+    check_failures,
+    check_finite_array,
+    check_integer,
+    n_joint_arm,
+    warn,
+)
 
 __all__ = ["Arm", "Folded", "Limits", "fold_frozen", "load_arm", "preset", "preset_names", "symmetric_limits"]
 
@@ -176,7 +184,7 @@ class Arm:
         k = self.tolerate if tolerate is None else check_integer(tolerate, "tolerate", minimum=1)
         moving = self.moving
         arm = (
-            f"a {self.n}-joint arm"
+            n_joint_arm(self.n)
             if moving == self.n
             else f"an arm of {moving} moving joint{'' if moving == 1 else 's'} ({self.n} in all)"
         )
@@ -468,7 +476,7 @@ def symmetric_limits(arm: Arm, dtheta_degrees, *, argument: str = "dtheta") -> L
     dtheta = check_finite_array(dtheta_degrees, argument, shape=(-1,), nonnegative=True)
     if dtheta.shape != (arm.n,):
         raise FtwInputError(
-            argument, f"give {arm.n} half-widths (degrees) for a {arm.n}-joint arm, got {len(dtheta)}"
+            argument, f"give {arm.n} half-widths (degrees) for {n_joint_arm(arm.n)}, got {len(dtheta)}"
         )
     half = np.radians(dtheta)
     lower, upper = arm.nominal - half, arm.nominal + half

@@ -36,6 +36,7 @@ from ftw._validation import (
     check_joint_count,
     check_points,
     check_workers,
+    n_joint_arm,
 )
 from ftw.boundary import BoundaryError, region_boundary
 from ftw.measure import Method
@@ -212,7 +213,7 @@ class Lattice:
         """Refuse a lattice of the wrong size, or whose largest Δθ leaves the physical range."""
         if self.joints != arm.n:
             raise FtwInputError(
-                "lattice", f"a {arm.n}-joint arm needs {arm.n} lists of Δθ, got {self.joints}"
+                "lattice", f"{n_joint_arm(arm.n)} needs {arm.n} lists of Δθ, got {self.joints}"
             )
         symmetric_limits(arm, [max(v) for v in self._axes], argument="to")
 

@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 
+from ftw._validation import n_joint_arm
 from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in
 from ftw.boundary.candidates import (
     _Candidate,
@@ -329,7 +330,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         parts = {k: b for k, b in (parts or {}).items() if getattr(b, "folded", None) is None}
     if region not in ("W0", "W0max", "WF") and arm.n > MAX_EXACT_FAILURE_JOINTS:
         raise BoundaryError(
-            f"{region} of a {arm.n}-joint arm is not computed exactly: past "
+            f"{region} of {n_joint_arm(arm.n)} is not computed exactly: past "
             f"{MAX_EXACT_FAILURE_JOINTS} moving joints its candidate curves pair up beyond this "
             "machine's memory; its grid area (--method grid) is exact per cell"
         )
