@@ -793,20 +793,15 @@ def test_the_end_of_range_test_equals_one_test_per_piece(links, widths, seed):
     assert (fast == membership._chain_reach_by_pieces(chain, target, box)).all()
 
 
-def test_a_line_segment_of_zero_length_is_decided_by_the_pieces(monkeypatch):
+def test_a_link_folded_back_onto_an_equal_one_against_brute_force():
     # Joint 3 at its limit of 180° folds link 3 back onto link 2 (equal lengths): on the strata
     # with joints 2 and 4 free, the segment from joint 2 to joint 4 has no length, so the line
-    # does not fix joint 2's angle.  Such rows go to the test by pieces, and agree with brute force.
-    membership = importlib.import_module("ftw.membership")
+    # does not fix joint 2's angle.  A configuration with fewer free joints is found instead.
     links, nominal = [0.5, 0.3, 0.3, 0.4], [0, 30, 160, 30]
     arm = ftw.Arm.from_degrees("fold", links, [-150] * 4, [150, 150, 180, 150], nominal)
     limits = ftw.symmetric_limits(arm, [30, 30, 20, 30])
-    calls = []
-    by_pieces = membership._chain_reach_by_pieces
-    monkeypatch.setattr(membership, "_chain_reach_by_pieces", lambda *a: calls.append(1) or by_pieces(*a))
     points = np.random.default_rng(3).uniform([-0.15, -0.75], [0.85, 0.6], (500, 2))
     exact = ftw.in_w0(arm, points, limits)
-    assert calls
     brute = brute_reach(arm.links, points, limits.array, 200)
     assert not (brute & ~exact).any()
     keep = far_from_boundary(lambda p: ftw.in_w0(arm, p, limits), points, 0.02)
@@ -816,6 +811,40 @@ def test_a_line_segment_of_zero_length_is_decided_by_the_pieces(monkeypatch):
     differ = np.flatnonzero(keep & (exact != brute))
     assert len(differ) <= 5
     assert (brute_reach(arm.links, points[differ], limits.array, 1000) == exact[differ]).all()
+
+
+def test_a_point_reached_only_by_a_folded_line():
+    # Wide ranges: this point is reached only on strata whose line folds back (a sign pattern
+    # other than all +); found by an independent review (least-squares witness to 1e-11 m).
+    membership = importlib.import_module("ftw.membership")
+    links = np.array([0.726642266119196, 0.1738994204762855, 0.6181454494082015, 0.8575675153814495])
+    box = np.array(
+        [
+            [-1.4232820623146056, np.pi],
+            [-2.540422261427695, np.pi],
+            [-2.8035239924263666, np.pi],
+            [-0.4165991573546779, 1.3059204950419447],
+        ]
+    )
+    target = np.array([0.1447173554722242 - 0.26812644155883j])
+    assert membership._chain_reach(links.astype(complex)[None, :], target, box).all()
+    point = np.array([[target[0].real, target[0].imag]])
+    assert brute_reach(links, point, box, 3000).all()
+
+
+def test_a_point_on_no_stratum_is_found_at_the_lower_limit():
+    # Joints 2-4 turn freely, so the only strata are the rest's lines, straight or folded:
+    # circles of radius 0.75, 0.35, 0.25 and 0.15 m about joint 2.  These points stay 0.41 to
+    # 0.69 m from joint 2 whatever joint 1's angle (±10°): they lie on no stratum, and only the
+    # chain with joint 1 held at its lower limit finds them.
+    inf = math.inf
+    free = [-inf] * 3
+    arm = ftw.Arm.from_degrees("free", [0.5, 0.3, 0.25, 0.2], [-10, *free], [10, inf, inf, inf], [0] * 4)
+    limits = ftw.Limits.from_degrees(arm, [-10, -180, -180, -180], [10, 180, 180, 180])
+    rng = np.random.default_rng(1)
+    radius, angle = rng.uniform(0.5, 0.6, 300), rng.uniform(0, 2 * np.pi, 300)
+    points = np.stack([0.5 + radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+    assert ftw.in_w0(arm, points, limits).all()
 
 
 def test_exact_w0_of_a_6r_arm_against_a_fine_count():

@@ -55,7 +55,7 @@ class FtwWarning(UserWarning):
 
 
 def n_joint_arm(n: int) -> str:
-    """ "a 6-joint arm", "an 8-joint arm": the article as the number is spoken."""
+    """The words "a 6-joint arm" or "an 8-joint arm", with the article as the number is spoken."""
     return f"{'an' if n in (8, 11, 18) else 'a'} {n}-joint arm"
 
 

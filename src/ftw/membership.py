@@ -274,17 +274,17 @@ def _chain_reach(links, target, box) -> np.ndarray:
         chain, moved = held_chain(links[block], target[block], 0, np.full(len(block), box[0, 0]))
         reached = _chain_reach(chain, moved, box[1:])
         left = block[~reached]
-        found, unsure = _stratum_reach(links[left], target[left], box)
         out[block[reached]] = True
-        out[left[found]] = True
-        doubt = left[unsure & ~found]
-        if len(doubt):
-            out[doubt] = _chain_reach_by_pieces(links[doubt], target[doubt], box)
+        out[left[_stratum_reach(links[left], target[left], box)]] = True
     return out
 
 
 def _chain_reach_by_pieces(links, target, box) -> np.ndarray:
-    """:func:`_chain_reach` by one test per piece between the first joint's breakpoints (slower)."""
+    """:func:`_chain_reach` by one test per piece between the first joint's breakpoints.
+
+    The test it replaced (slower; the lower levels use :func:`_chain_reach`): kept as the
+    reference that tests and ``benchmarks/bench.py reach`` compare against.
+    """
     breaks, mids, known = _chain_breaks(links, target, box, 0, box[0])
     return _decide(links, target, box, 0, mids, known, any_piece=True)
 
@@ -299,30 +299,32 @@ def _in_reach(links, target) -> np.ndarray:
     return (distance <= outer + slack) & (distance >= inner - slack)
 
 
-_SHORT = 1e-9  # m: a segment this short gives its direction to no better than ~1e-7 rad
-
-
 def _sign_patterns(size: int) -> np.ndarray:
     """(2^(size-1), size) signs of a line's segments relative to the first (+1)."""
     rest = list(itertools.product((1.0, -1.0), repeat=size - 1))
     return np.array([(1.0, *signs) for signs in rest])
 
 
-def _stratum_reach(links, target, box):
-    """Whether a configuration inside ``box`` on a critical stratum puts the chain's end at ``target``.
+def _stratum_reach(links, target, box) -> np.ndarray:
+    """(N,) bool: a configuration inside ``box`` on a critical stratum puts the chain's end at ``target``.
 
     A stratum (as :func:`~ftw.kinematics.chain_strata` with the first joint held): a set F of
     the other joints is free, F and the end effector lie on one line, the rest sit at limits.  For
     each, the first joint's angles putting the target on it are closed form (two per sign pattern
     of the line), and each gives one configuration: the line's direction is the target's from the
     first free joint, which fixes every free joint's angle.  A row is found when one of those
-    configurations is inside ``box``.  Returns (found, unsure): unsure where a segment of a line
-    has (almost) no length, its joint's angle then not fixed by the line, or the first free joint
-    sits (almost) on the base; such a row needs :func:`_chain_reach_by_pieces`.
+    configurations is inside ``box`` (each such configuration reaches the target: a "yes" is
+    never wrong, up to the tolerance of :func:`_inside`).
+
+    At an end of the first joint's feasible set take, of the configurations reaching the target,
+    one with the fewest free joints.  No segment of its line has zero length: two free joints
+    joined by one (or the first free joint on the base, with the first joint) could turn together,
+    one against the other, until one of them reached a limit, leaving fewer free joints; a last
+    free joint on the end effector could turn alone.  Joints with a full turn never reach a limit,
+    but any angle passes their test.  So its line fixes its angles, and it is found.
     """
     count, m = links.shape
     found = np.zeros(count, dtype=bool)
-    unsure = np.zeros(count, dtype=bool)
     others = range(1, m)
     unlimited = [k for k in others if box[k, 1] - box[k, 0] >= TWO_PI]
     distance = np.abs(target)
@@ -334,7 +336,7 @@ def _stratum_reach(links, target, box):
                 continue
             active = active[~found[active]]
             if len(active) == 0:
-                return found, unsure
+                return found
             chain, d, heading = links[active], distance[active], np.angle(target[active])
             fixed = [k for k in others if k not in free]
             ends = [*free, m]
@@ -343,9 +345,6 @@ def _stratum_reach(links, target, box):
                 arm = _chain_sum(chain, held, 0, free[0])[0]
                 chords = np.stack([_chain_sum(chain, held, ends[a], ends[a + 1])[0] for a in range(size)], 1)
                 lengths, reach = np.abs(chords), np.abs(arm)  # (N, size), (N,)
-                # A line's direction fixes a joint only through a segment with a length, and the
-                # first joint's angles need the first free joint off the base: else, by pieces.
-                unsure[active] |= (reach < _SHORT) | ((lengths < _SHORT).any(axis=1) if size > 1 else False)
                 signed = lengths @ patterns.T  # (N, K): the line's length, signed along its first chord
                 with np.errstate(divide="ignore", invalid="ignore"):
                     cosine = ((d * d + reach * reach)[:, None] - signed * signed) / (2 * d * reach)[:, None]
@@ -368,7 +367,7 @@ def _stratum_reach(links, target, box):
                     rows, k, direction, previous = rows[keep], k[keep], direction[keep], absolute[keep]
                     at = joint
                 found[active[rows]] = True
-    return found, unsure
+    return found
 
 
 def _chain_breaks(links, target, box, joint, window):

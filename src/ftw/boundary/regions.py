@@ -331,7 +331,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
     if region not in ("W0", "W0max", "WF") and arm.n > MAX_EXACT_FAILURE_JOINTS:
         raise BoundaryError(
             f"{region} of {n_joint_arm(arm.n)} is not computed exactly: past "
-            f"{MAX_EXACT_FAILURE_JOINTS} moving joints its candidate curves pair up beyond this "
+            f"{MAX_EXACT_FAILURE_JOINTS} joints its candidate curves pair up beyond this "
             "machine's memory; its grid area (--method grid) is exact per cell"
         )
     if locked_set is not None:
