@@ -862,6 +862,24 @@ def test_exact_w0_of_a_6r_arm_against_a_fine_count():
     assert all(arc.kind == "arc" for arc in boundary.arcs) and boundary.area > 0.5
 
 
+def test_a_region_with_more_pieces_than_ftw_probes_is_unresolved(monkeypatch, capsys):
+    # W0max of a 7R arm with wide physical limits had 1.45 million candidate pieces and asked for
+    # 33 GiB (a hostile run): past MAX_PIECES such a region is unresolved, exit 3, one line.
+    regions = importlib.import_module("ftw.boundary.regions")
+    exact = importlib.import_module("ftw.measure.exact")
+    monkeypatch.setattr(regions, "MAX_PIECES", 20)
+    monkeypatch.setattr(exact, "_A0MAX_CACHE", {})
+    arm = ftw.preset("planar4r")
+    with pytest.raises(ftw.BoundaryError, match="W0max has .* candidate pieces, more than the 20 ftw probes"):
+        regions.region_boundary(arm, arm.physical, "W0max")
+    assert math.isnan(ftw.exact_areas(arm, ftw.symmetric_limits(arm, [20] * 4), partial=True).A0max)
+    from common import run_cli
+
+    argv = ["area", "--robot", "planar4r", "--dtheta", "20", "20", "20", "20", "--method", "exact"]
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 3 and err.count("\n") == 1 and "W0max" in err
+
+
 def test_post_failure_regions_past_five_joints_are_unresolved_not_attempted(capsys):
     from ftw.measure.exact import resolved_boundaries
 

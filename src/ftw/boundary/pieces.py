@@ -475,10 +475,13 @@ def _probe_steps(arm, circles, pieces, middle):
     """
     step = np.full(len(pieces), _PROBE * arm.reach)
     if len(circles.radius):
-        gap = np.abs(np.abs(middle[:, None] - circles.centre[None, :]) - circles.radius[None, :])
-        rows = np.flatnonzero(pieces.circle)
-        gap[rows, pieces.source[rows]] = np.inf
-        step = np.minimum(step, 0.25 * gap.min(axis=1))
+        # In blocks of pieces: a long arm has a million pieces and thousands of circles.
+        blocks = max(1, len(pieces) * len(circles.radius) // 4_000_000)
+        for block in np.array_split(np.arange(len(pieces)), blocks):
+            gap = np.abs(np.abs(middle[block, None] - circles.centre[None, :]) - circles.radius[None, :])
+            own = np.flatnonzero(pieces.circle[block])
+            gap[own, pieces.source[block[own]]] = np.inf
+            step[block] = np.minimum(step[block], 0.25 * gap.min(axis=1))
     if pieces.corners:
         own = np.where(pieces.circle, -1, pieces.source)
         step = np.minimum(step, 0.25 * _nearest_corner(pieces.corners, middle, 4 * step.max(), own))

@@ -192,6 +192,11 @@ def _boundary_from_candidates_once(
     pieces = _pieces(circles, corners)
     if not pieces:
         return Boundary(region, [], 0.0)
+    if len(pieces) > MAX_PIECES:
+        raise BoundaryError(
+            f"{region} has {len(pieces):,} candidate pieces, more than the {MAX_PIECES:,} ftw probes "
+            "(every piece costs two membership tests); use --method grid (areas with an error bound)"
+        )
     left, right, middles = _probes(arm, circles, pieces)
     n = len(pieces)
     ask = (
@@ -267,6 +272,9 @@ def _closed(arm: Arm, region: str, circles, pieces, sides, boundary, length, tol
 # joint: a 6R arm's W2 asked for arrays of 800,000 pairs x 65 samples and ran out of 24 GiB.
 # Beyond this they are reported unresolved (W0 and W0max, arcs only, stay exact for any n).
 MAX_EXACT_FAILURE_JOINTS = 5
+# Pieces of candidate curves probed at most: W0 of the curled 8R arm has about 600,000 (two
+# minutes); W0max of a 7R arm with ±150-170° limits had 1.45 million, and an 8R one far more.
+MAX_PIECES = 1_000_000
 _ARTIFICIAL = ("artificial lower", "artificial upper")
 _PHYSICAL = ("physical lower", "physical upper")
 
@@ -332,7 +340,7 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         raise BoundaryError(
             f"{region} of {n_joint_arm(arm.n)} is not computed exactly: past "
             f"{MAX_EXACT_FAILURE_JOINTS} joints its candidate curves pair up beyond this "
-            "machine's memory; its grid area (--method grid) is exact per cell"
+            "machine's memory; use --method grid (areas with an error bound)"
         )
     if locked_set is not None:
         return _set_boundary(arm, limits, region, locked_set)
