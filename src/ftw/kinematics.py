@@ -298,6 +298,27 @@ def _chain_sum(links, held: dict, start: int, stop: int):
     return vector, angle
 
 
+def strata_faces(box, joints):
+    """The faces of a box of joint values on which critical strata lie, one set of free joints at a time.
+
+    Yields ``(free, faces)``: the free joints (every one of ``joints`` with a full turn of range
+    among them), and an iterator over the faces, each a dict holding every other joint of
+    ``joints`` at one end of its range.  Shared by :func:`chain_strata` and the membership test's
+    strata configurations, so that both enumerate the same strata.
+    """
+    joints = list(joints)
+    unlimited = [k for k in joints if box[k, 1] - box[k, 0] >= 2 * np.pi]
+    for size in range(1, len(joints) + 1):
+        for free in itertools.combinations(joints, size):
+            if any(k not in free for k in unlimited):
+                continue
+            fixed = [k for k in joints if k not in free]
+            yield (
+                free,
+                (dict(zip(fixed, v, strict=True)) for v in itertools.product(*[box[k] for k in fixed])),
+            )
+
+
 def chain_strata(links, box, joint: int):
     """Critical strata of a chain with ``joint`` held, as the closed forms of their θ_joint.
 
@@ -310,48 +331,39 @@ def chain_strata(links, box, joint: int):
     always free.  Extra strata only add breakpoints, so limits are not checked here.
     """
     count, m = links.shape
-    others = [k for k in range(m) if k != joint]
-    unlimited = [k for k in others if box[k, 1] - box[k, 0] >= 2 * np.pi]
     out = []
-    for size in range(1, m):
-        for free in itertools.combinations(others, size):
-            if any(k not in free for k in unlimited):
-                continue
-            fixed = [k for k in others if k not in free]
-            ends = [*free, m]
-            for values in itertools.product(*[box[k] for k in fixed]):
-                held = dict(zip(fixed, values, strict=True))
-                first = free[0]
-                if joint < first:
-                    # Case A: the first free joint moves on a circle about joint `joint`.
-                    base, angle = _chain_sum(links, held, 0, joint)
-                    if joint > 0:
-                        angle = angle + held[0]
-                        base = base * np.exp(1j * held[0])
-                    arm, _ = _chain_sum(links, held, joint, first)
-                    segments = [np.abs(_chain_sum(links, held, ends[a], ends[a + 1])[0]) for a in range(size)]
-                    for signs in itertools.product((1.0, -1.0), repeat=size - 1):
-                        radius = np.abs(
-                            segments[0] + sum(s * r for s, r in zip(signs, segments[1:], strict=True))
-                        )
-                        out.append(("circle", base, angle, arm, radius))
-                else:
-                    # Case B: the held joint is inside one straight segment, whose length it sets.
-                    base, _ = _chain_sum(links, held, 0, first)
-                    if first > 0:
-                        base = base * np.exp(1j * held[0])
-                    a = max(k for k in range(size) if free[k] < joint)
-                    segments = [
-                        np.abs(_chain_sum(links, held, ends[b], ends[b + 1])[0])
-                        for b in range(size)
-                        if b != a
-                    ]
-                    near, turn = _chain_sum(links, held, free[a], joint)
-                    far, _ = _chain_sum(links, held, joint, ends[a + 1])
-                    far = far * np.exp(1j * turn)
-                    for signs in itertools.product((1.0, -1.0), repeat=size - 1):
-                        rest = sum((s * r for s, r in zip(signs, segments, strict=True)), np.zeros(count))
-                        out.append(("segment", base, near, far, rest))
+    for free, faces in strata_faces(box, [k for k in range(m) if k != joint]):
+        size, ends = len(free), [*free, m]
+        for held in faces:
+            first = free[0]
+            if joint < first:
+                # Case A: the first free joint moves on a circle about joint `joint`.
+                base, angle = _chain_sum(links, held, 0, joint)
+                if joint > 0:
+                    angle = angle + held[0]
+                    base = base * np.exp(1j * held[0])
+                arm, _ = _chain_sum(links, held, joint, first)
+                segments = [np.abs(_chain_sum(links, held, ends[a], ends[a + 1])[0]) for a in range(size)]
+                for signs in itertools.product((1.0, -1.0), repeat=size - 1):
+                    radius = np.abs(
+                        segments[0] + sum(s * r for s, r in zip(signs, segments[1:], strict=True))
+                    )
+                    out.append(("circle", base, angle, arm, radius))
+            else:
+                # Case B: the held joint is inside one straight segment, whose length it sets.
+                base, _ = _chain_sum(links, held, 0, first)
+                if first > 0:
+                    base = base * np.exp(1j * held[0])
+                a = max(k for k in range(size) if free[k] < joint)
+                segments = [
+                    np.abs(_chain_sum(links, held, ends[b], ends[b + 1])[0]) for b in range(size) if b != a
+                ]
+                near, turn = _chain_sum(links, held, free[a], joint)
+                far, _ = _chain_sum(links, held, joint, ends[a + 1])
+                far = far * np.exp(1j * turn)
+                for signs in itertools.product((1.0, -1.0), repeat=size - 1):
+                    rest = sum((s * r for s, r in zip(signs, segments, strict=True)), np.zeros(count))
+                    out.append(("segment", base, near, far, rest))
     return out
 
 

@@ -42,6 +42,7 @@ from ftw.kinematics import (
     chain_breakpoints,
     chain_strata,
     held_chain,
+    strata_faces,
     two_link_chain_angles,
 )
 from ftw.robot import TWO_PI, Arm, Limits
@@ -289,14 +290,17 @@ def _chain_reach_by_pieces(links, target, box) -> np.ndarray:
     return _decide(links, target, box, 0, mids, known, any_piece=True)
 
 
+def _in_ring(distance, outer, longest) -> np.ndarray:
+    """Whether ``distance`` is in the annulus of a chain ``outer`` long whose longest link is ``longest``."""
+    inner = np.maximum(0.0, 2 * longest - outer)
+    slack = 1e-12 * (1.0 + outer)
+    return (distance <= outer + slack) & (distance >= inner - slack)
+
+
 def _in_reach(links, target) -> np.ndarray:
     """(N,) bool: ``target`` lies in the annulus the chain reaches without limits."""
     lengths = np.abs(links)
-    outer = lengths.sum(axis=1)
-    inner = np.maximum(0.0, 2 * lengths.max(axis=1) - outer)
-    distance = np.abs(target)
-    slack = 1e-12 * (1.0 + outer)
-    return (distance <= outer + slack) & (distance >= inner - slack)
+    return _in_ring(np.abs(target), lengths.sum(axis=1), lengths.max(axis=1))
 
 
 def _sign_patterns(size: int) -> np.ndarray:
@@ -325,48 +329,41 @@ def _stratum_reach(links, target, box) -> np.ndarray:
     """
     count, m = links.shape
     found = np.zeros(count, dtype=bool)
-    others = range(1, m)
-    unlimited = [k for k in others if box[k, 1] - box[k, 0] >= TWO_PI]
     distance = np.abs(target)
     active = np.arange(count)
-    for size in range(1, m):
-        patterns = _sign_patterns(size)
-        for free in itertools.combinations(others, size):
-            if any(k not in free for k in unlimited):
-                continue
-            active = active[~found[active]]
-            if len(active) == 0:
-                return found
-            chain, d, heading = links[active], distance[active], np.angle(target[active])
-            fixed = [k for k in others if k not in free]
-            ends = [*free, m]
-            for values in itertools.product(*[box[k] for k in fixed]):
-                held = dict(zip(fixed, values, strict=True))
-                arm = _chain_sum(chain, held, 0, free[0])[0]
-                chords = np.stack([_chain_sum(chain, held, ends[a], ends[a + 1])[0] for a in range(size)], 1)
-                lengths, reach = np.abs(chords), np.abs(arm)  # (N, size), (N,)
-                signed = lengths @ patterns.T  # (N, K): the line's length, signed along its first chord
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    cosine = ((d * d + reach * reach)[:, None] - signed * signed) / (2 * d * reach)[:, None]
-                # Each test below keeps only the candidates that pass it.
-                rows, k = np.nonzero(np.abs(cosine) <= _REACH)
-                spread = np.arccos(np.clip(cosine[rows, k], -1.0, 1.0))
-                rows, k, first = np.repeat(rows, 2), np.repeat(k, 2), np.repeat(spread, 2)
-                first *= np.tile([1.0, -1.0], len(spread))
-                first += (heading - np.angle(arm))[rows]
-                keep = _inside(first, *box[0])
-                rows, k, first = rows[keep], k[keep], first[keep]
-                line = target[active[rows]] - arm[rows] * np.exp(1j * first)
-                direction = np.angle(line * np.sign(signed[rows, k]))
-                previous, at = first, 0
-                turns = np.where(patterns < 0, np.pi, 0.0)  # (K, size)
-                for a, joint in enumerate(free):
-                    between = sum(held[t] for t in range(at + 1, joint))
-                    absolute = direction + turns[k, a] - np.angle(chords[:, a])[rows]
-                    keep = _inside(absolute - previous - between, *box[joint])
-                    rows, k, direction, previous = rows[keep], k[keep], direction[keep], absolute[keep]
-                    at = joint
-                found[active[rows]] = True
+    for free, faces in strata_faces(box, range(1, m)):
+        active = active[~found[active]]
+        if len(active) == 0:
+            return found
+        chain, d, heading = links[active], distance[active], np.angle(target[active])
+        size, ends = len(free), [*free, m]
+        patterns = _sign_patterns(size)  # (K, size)
+        turns = np.where(patterns < 0, np.pi, 0.0)
+        for held in faces:
+            arm = _chain_sum(chain, held, 0, free[0])[0]
+            chords = np.stack([_chain_sum(chain, held, ends[a], ends[a + 1])[0] for a in range(size)], 1)
+            lengths, reach = np.abs(chords), np.abs(arm)  # (N, size), (N,)
+            signed = lengths @ patterns.T  # (N, K): the line's length, signed along its first chord
+            with np.errstate(divide="ignore", invalid="ignore"):
+                cosine = ((d * d + reach * reach)[:, None] - signed * signed) / (2 * d * reach)[:, None]
+            # Each test below keeps only the candidates that pass it.
+            rows, k = np.nonzero(np.abs(cosine) <= _REACH)
+            spread = np.arccos(np.clip(cosine[rows, k], -1.0, 1.0))
+            rows, k, first = np.repeat(rows, 2), np.repeat(k, 2), np.repeat(spread, 2)
+            first *= np.tile([1.0, -1.0], len(spread))
+            first += (heading - np.angle(arm))[rows]
+            keep = _inside(first, *box[0])
+            rows, k, first = rows[keep], k[keep], first[keep]
+            line = target[active[rows]] - arm[rows] * np.exp(1j * first)
+            direction = np.angle(line * np.sign(signed[rows, k]))
+            previous, at = first, 0
+            for a, joint in enumerate(free):
+                between = sum(held[t] for t in range(at + 1, joint))
+                absolute = direction + turns[k, a] - np.angle(chords[:, a])[rows]
+                keep = _inside(absolute - previous - between, *box[joint])
+                rows, k, direction, previous = rows[keep], k[keep], direction[keep], absolute[keep]
+                at = joint
+            found[active[rows]] = True
     return found
 
 
@@ -458,15 +455,14 @@ def _in_annulus(links, target, joint, rows, theta):
         distance = np.abs(target[rows] - links[rows, 0] * turn)
         others = lengths[:, 1:]
         outer = others.sum(axis=1)[rows]
-        inner = np.maximum(0.0, 2 * others.max(axis=1, initial=0.0)[rows] - outer)
+        longest = others.max(axis=1, initial=0.0)[rows]
     else:
         merged = np.abs(links[rows, joint - 1] + links[rows, joint] * turn)
         others = np.delete(lengths, [joint - 1, joint], axis=1)
         outer = others.sum(axis=1)[rows] + merged
-        inner = np.maximum(0.0, 2 * np.maximum(others.max(axis=1, initial=0.0)[rows], merged) - outer)
+        longest = np.maximum(others.max(axis=1, initial=0.0)[rows], merged)
         distance = np.abs(target[rows])
-    slack = 1e-12 * (1.0 + outer)
-    return (distance <= outer + slack) & (distance >= inner - slack)
+    return _in_ring(distance, outer, longest)
 
 
 def _without_frozen_joints(links, z, limits, joint):
