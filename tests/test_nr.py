@@ -249,8 +249,7 @@ def test_the_sweeps_reach_from_the_rests_boundary_equals_the_projection(links, l
     box = np.radians(np.stack([np.array(nominal) - half, np.array(nominal) + half], axis=1))
     region = sweep._rest_region(arm, box[1:])
     assert region is not None  # the boundary is what is tested, not the projection it falls back on
-    for arc in region[1].arcs:  # circles through the vertices, at random turns of joint 1
-        vertex = complex(*arc.points(2)[0]) + arm.links[0]
+    for vertex in region[1].vertices + arm.links[0]:  # circles through the vertices, turned at random
         turn = np.exp(1j * (arm.nominal[0] + rng.uniform(-np.pi, np.pi, 3)))
         points.append(np.stack([(vertex * turn).real, (vertex * turn).imag], axis=1))
     _same_turns(*_reach_and_projection(arm, half, np.concatenate(points)))
@@ -336,6 +335,64 @@ def test_a_4r_sweep_equals_its_designs_one_at_a_time():
     for k in (0, 3, 7):
         one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, result.designs[k]), resolution=50)
         assert result.areas[k].tolist() == [one.A0, one.AF, *one.Ai]
+
+
+def test_the_rests_boundaries_are_journalled_and_found_once(tmp_path, monkeypatch):
+    """An n > 3 sweep first finds the W0 boundary of joints 2 ... n for every (Δθ2 ... Δθn), in
+    journalled blocks: an interrupted sweep keeps the blocks that finished (and says so), and the
+    rerun finds only the others, with the areas of a sweep never interrupted."""
+    sweeps = importlib.import_module("ftw.sweep")
+    arm = ftw.preset("planar4r")
+    lattice = [[10, 30], [10, 20, 30, 40, 50], [10, 20, 30, 40, 50], [10, 20, 30, 40, 50]]
+    blocks = sweeps._rest_blocks(arm, [np.radians(v) for v in lattice])
+    assert [len(b) for b in blocks] == [63, 62]  # 125 combinations in blocks of at most 64
+    found = []
+    boundary = sweeps.region_boundary
+
+    def counted(sub, box, region):
+        found.append(box.tobytes())
+        return boundary(sub, box, region)
+
+    monkeypatch.setattr(sweeps, "region_boundary", counted)
+    monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
+    journal = tmp_path / "s.partial"
+    totals = []
+
+    def stop_after_one_block(done, total):
+        totals.append(total)
+        if done == 1:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt) as stopped:
+        ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal, progress=stop_after_one_block)
+    assert stopped.value.ftw_kept == 1 and [p.name for p in journal.glob("*.npz")] == ["rest-00000.npz"]
+    assert set(totals) == {2 + 8}  # the two blocks and the grid's eight chunks, one count
+    assert found == [box.tobytes() for box in blocks[0]]
+    found.clear()
+    monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
+    resumed = ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal)
+    assert found == [box.tobytes() for box in blocks[1]]  # the first block came from the journal
+    assert not journal.exists() and not sweeps._PRIMED
+    monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
+    fresh = ftw.sweep(arm, lattice, resolution=40, workers=2)
+    assert np.array_equal(resumed.areas, fresh.areas)
+    one = ftw.grid_areas(arm, ftw.symmetric_limits(arm, fresh.designs[77]), resolution=40)
+    assert fresh.areas[77].tolist() == [one.A0, one.AF, *one.Ai]
+
+
+def test_a_sweep_stopped_before_any_part_finished_says_nothing_was_kept(tmp_path, capsys, monkeypatch):
+    from hostile_helpers import run_inprocess
+
+    sweeps = importlib.import_module("ftw.sweep")
+
+    def stopped(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweeps, "_rest_tables", stopped)
+    run = run_inprocess(capsys, "sweep", "--robot", "planar4r", "--step", "20", "--out", tmp_path / "s.csv")
+    assert run.code == 130
+    assert run.err.strip() == "ftw: interrupted before any part of the sweep had finished; nothing was kept"
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_4r_sweep_with_two_zero_ranges_equals_its_designs():
@@ -935,7 +992,7 @@ def test_manifold_slices_of_an_nr_arm_reach_the_point(name, tmp_path, capsys):
         else ftw.Arm.from_degrees("five", [0.3] * 5, [-150] * 5, [150] * 5, [0, 20, 20, 20, 20])
     )
     point = [0.6, 0.5]
-    found = list(_manifold_slices(arm, point, None, 4))
+    found = [entry for entry in _manifold_slices(arm, point, None, 4) if entry[2] is not None]
     assert found
     for _, _, manifold, held in found:
         assert len(held) == arm.n - 3
@@ -945,6 +1002,39 @@ def test_manifold_slices_of_an_nr_arm_reach_the_point(name, tmp_path, capsys):
         capsys, "manifold", "--robot", "planar4r", "--point", "0.6", "0.5", "--plot", tmp_path / "m.png"
     )
     assert run.code == 0 and (tmp_path / "m.png").stat().st_size > 1000
+
+
+def test_a_slice_without_configurations_is_named_not_dropped(tmp_path, capsys):
+    """With joints 2 ... n - 3 held at θ*, some slices of θ1 reach no configuration: the plot's
+    title and the command say which, rather than drawing fewer slices than asked for."""
+    from ftw.figures import _manifold_slices, plot_manifolds
+    from hostile_helpers import run_inprocess
+
+    arm = ftw.Arm.from_degrees("r8", [0.15] * 8, [-150] * 8, [150] * 8, [0] + [25] * 7)
+    point = [0.3, 0.2]
+    entries = list(_manifold_slices(arm, point, None, 5))
+    empty = [np.degrees(held[0]) for _, _, manifold, held in entries if manifold is None]
+    assert 0 < len(empty) < 5
+    for _, _, manifold, held in entries:  # an empty slice really has no configuration
+        if manifold is None:
+            q = np.radians(np.linspace(-150, 150, 301))
+            mesh = np.stack(np.meshgrid(q, q, q, indexing="ij"), axis=-1).reshape(-1, 3)
+            z = ftw.forward(arm, np.concatenate([np.tile(held, (len(mesh), 1)), mesh], axis=1))
+            assert np.hypot(*(z - point).T).min() > 1e-3
+    artists = plot_manifolds(arm, point)
+    assert artists["empty"] == pytest.approx(empty)
+    assert "empty at θ1 = " in artists["axes"][1].get_title()
+    robot = tmp_path / "r8.toml"
+    robot.write_text(
+        "links = [0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15]\nlower = [-150, -150, -150, -150, "
+        "-150, -150, -150, -150]\nupper = [150, 150, 150, 150, 150, 150, 150, 150]\n"
+        "nominal = [0, 25, 25, 25, 25, 25, 25, 25]\n"
+    )
+    run = run_inprocess(
+        capsys, "manifold", "--robot-file", robot, "--point", "0.3", "0.2", "--plot", tmp_path / "m.png"
+    )
+    assert run.code == 0
+    assert f"{len(empty)} slice" in run.out and "reach no configuration with joints 2-5 at θ*" in run.out
 
 
 def test_a_2r_arm_has_its_workspace():

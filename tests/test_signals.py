@@ -11,7 +11,7 @@ import pytest
 from hostile_helpers import FTW, alive, as_from_a_terminal, descendants, ftw_env, kill_group, wait_for
 
 EXACT_SWEEP = ["sweep", "--method", "exact", "--workers", "2"]
-INTERRUPTED = "ftw: interrupted; rerun the same command to resume"
+INTERRUPTED = "ftw: interrupted; {kept} kept: rerun the same command to resume"
 
 
 class Sweep:
@@ -92,8 +92,10 @@ def test_sigint_exits_130_and_keeps_the_finished_chunks(tmp_path, start):
     assert "Traceback" not in err, err
     assert sweep.proc.returncode == 130, err
     assert seconds <= 2, f"took {seconds:.1f} s to stop"
-    assert err.strip().splitlines()[-1] == INTERRUPTED, err
-    assert chunks(partial), "the finished chunks were thrown away"
+    kept = len(chunks(partial))
+    assert kept, "the finished chunks were thrown away"
+    part = "finished part" if kept == 1 else "finished parts"
+    assert err.strip().splitlines()[-1] == INTERRUPTED.format(kept=f"{kept} {part}"), err
 
 
 def test_rerun_after_sigint_completes(tmp_path, start):

@@ -96,8 +96,7 @@ def check_finite_array(
         if array.ndim != len(shape) or any(
             want not in (-1, got) for want, got in zip(shape, array.shape, strict=True)
         ):
-            want = " x ".join("any" if s == -1 else str(s) for s in shape)
-            raise FtwInputError(argument, f"expected {want} numbers, got shape {array.shape}")
+            raise FtwInputError(argument, f"expected {_shape_text(shape)}, got {_got_text(array)}")
     if np.isnan(array).any():
         raise FtwInputError(argument, "NaN is not a number")
     if not allow_inf and np.isinf(array).any():
@@ -276,3 +275,19 @@ def check_resolution(resolution, *, bytes_per_cell: float, argument: str = "reso
             f"this machine allows at most about {largest}",
         )
     return resolution
+
+
+def _shape_text(shape) -> str:
+    """'a list of numbers', '3 numbers', 'N x 2 numbers': what a shape asks for, in words."""
+    if shape == (-1,):
+        return "a list of numbers"
+    return " x ".join("N" if s == -1 else str(s) for s in shape) + " numbers"
+
+
+def _got_text(array) -> str:
+    """'one number', '4 numbers' or 'an array of shape (2, 3)': what was given, in words."""
+    if array.ndim == 0:
+        return "one number"
+    if array.ndim == 1:
+        return f"{len(array)} number" + ("" if len(array) == 1 else "s")
+    return f"an array of shape {array.shape}"

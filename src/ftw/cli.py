@@ -858,6 +858,9 @@ def _lattice_options(function):
     return function
 
 
+_MANY_DESIGNS = 100_000  # a lattice larger than this is announced before it is swept
+
+
 def _lattice_or_limits(ctx, arm, start, stop, step, limits_file):
     """The lattice of --from/--to/--step, or the designs of --limits; refuse a mix of both."""
     from ftw.sweep import Lattice, read_limits
@@ -935,6 +938,15 @@ def sweep(
     arm = _load_robot(robot, tolerate)
     lattice, limits = _lattice_or_limits(ctx, arm, start, stop, step, limits_file)
     failures = _failures(arm, fail)
+    count = len(limits) if lattice is None else len(lattice.designs)
+    if lattice is not None and count > _MANY_DESIGNS:  # said before the work, not after it
+        values = sorted({len(axis) for axis in lattice.axes})
+        each = f"{values[0]} values" if len(values) == 1 else f"{values[0]}-{values[-1]} values"
+        click.echo(
+            f"ftw: warning: {count:,} designs ({each} of Δθ for each of {arm.n} joints) may take hours; "
+            "a larger --step or a narrower --from/--to makes fewer",
+            err=True,
+        )
     result = run(
         arm,
         lattice,
@@ -942,7 +954,7 @@ def sweep(
         method=method,
         resolution=resolution,
         workers=workers,
-        progress=_progress_bar("sweep"),
+        progress=_progress_bar(f"sweep of {count:,} designs"),
         failures=failures,
         scheduler=scheduler,
         out=out,
@@ -1216,6 +1228,13 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
         from ftw.figures import plot_manifolds
 
         artists = plot_manifolds(arm, point, limits)
+        if artists["empty"]:
+            held = f" with joints 2-{arm.n - 3} at θ*" if arm.n > 4 else ""
+            click.echo(
+                f"{_plural(len(artists['empty']), 'slice')} of the plot reach no configuration{held}: "
+                + ", ".join(f"θ1 = {a:.1f}°" for a in artists["empty"]),
+                err=as_json,
+            )
         figure = artists["axes"][0].figure
         with guard.write(plot, "wb") as file:
             figure.savefig(file, format=kind, dpi=150)
@@ -1828,10 +1847,16 @@ def _main(argv):
             terminated = isinstance(error, _Stopped) and error.signum == signal.SIGTERM
             word = "terminated" if terminated else "interrupted"
             resumable = any(a in ("sweep", "reproduce") for a in argv[:1])
+            # a sweep's finished parts on disk (click wraps a KeyboardInterrupt in an Abort)
+            kept = getattr(error, "ftw_kept", getattr(error.__cause__, "ftw_kept", None))
+            if kept == 0:
+                text = f"ftw: {word} before any part of the sweep had finished; nothing was kept"
+            elif kept is not None:
+                text = f"ftw: {word}; {_plural(kept, 'finished part')} kept: rerun the same command to resume"
+            else:
+                text = f"ftw: {word}" + ("; rerun the same command to resume" if resumable else "")
             with contextlib.suppress(OSError, ValueError):
-                click.echo(
-                    f"ftw: {word}" + ("; rerun the same command to resume" if resumable else ""), err=True
-                )
+                click.echo(text, err=True)
             sys.exit(143 if terminated else 130)
         except click.UsageError as error:
             if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`

@@ -435,7 +435,9 @@ def plot_manifolds(arm, point, limits=None, *, axes=None, slices: int = 5) -> di
     Returns
     -------
     dict
-        ``axes``, ``curves`` (per manifold, its three Line2D) and ``boxes``.
+        ``axes``, ``curves`` (per manifold, its three Line2D), ``boxes`` and ``empty`` (n > 3:
+        the θ1 of each slice, in degrees, in which no configuration reaches the point, so none is
+        drawn; also named in the title).
     """
     from matplotlib.patches import Rectangle
 
@@ -453,7 +455,11 @@ def plot_manifolds(arm, point, limits=None, *, axes=None, slices: int = 5) -> di
     pairs = [(first, first + 1), (first, first + 2), (first + 1, first + 2)]
     curves, boxes = [], []
     physical_window = physical[first:, 0] + 0.5 * (physical[first:, 1] - physical[first:, 0]) - np.pi
-    for label, colour, manifold, _ in _manifold_slices(arm, point, box, slices):
+    empty = []  # slices (n > 3) in which no configuration reaches the point
+    for label, colour, manifold, held in _manifold_slices(arm, point, box, slices):
+        if manifold is None:
+            empty.append(float(np.degrees(held[0])))
+            continue
         q = np.degrees(manifold.wrapped(np.where(np.isfinite(physical_window), physical_window, -np.pi)))
         lines = []
         for ax, (i, j) in zip(axes, pairs, strict=True):
@@ -487,8 +493,10 @@ def plot_manifolds(arm, point, limits=None, *, axes=None, slices: int = 5) -> di
         title = f"Slices of the {n - 2}-D self-motion manifold of x = ({x:g}, {y:g}) m at θ1 values" + (
             f" ({held})" if held else ""
         )
+        if empty:
+            title += "; empty at θ1 = " + ", ".join(f"{a:.1f}°" for a in empty)
     axes[1].set_title(title, fontsize=9)
-    return {"axes": list(axes), "curves": curves, "boxes": boxes}
+    return {"axes": list(axes), "curves": curves, "boxes": boxes, "empty": empty}
 
 
 def _manifold_slices(arm, point, box, slices):
@@ -509,5 +517,6 @@ def _manifold_slices(arm, point, box, slices):
         angles = np.cumsum(held)
         base = complex(np.sum(arm.links[: arm.n - 3] * np.exp(1j * angles)))
         local = (z - base) * np.exp(-1j * angles[-1])
-        for manifold in self_motion_manifolds(tail, [local.real, local.imag]):
+        found = self_motion_manifolds(tail, [local.real, local.imag])
+        for manifold in found or [None]:  # None: no configuration in this slice
             yield f"θ1 = {np.degrees(theta1):.1f}°", f"C{k}", manifold, held

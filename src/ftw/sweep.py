@@ -15,7 +15,6 @@ import concurrent.futures
 import contextlib
 import csv
 import dataclasses
-import functools
 import itertools
 import json
 import math
@@ -702,64 +701,105 @@ def _rest_box(arm: Arm, rest, index) -> np.ndarray:
     return np.stack([arm.nominal[1:] - half, arm.nominal[1:] + half], axis=1)
 
 
-def _found_rest_regions(arm: Arm, boxes) -> dict:
-    """:func:`_rest_region` of each box, as entries of the per-process cache (a worker's share)."""
-    return {_rest_key(arm, box): _rest_region(arm, box) for box in boxes}
-
-
-def _prime_rest_regions(arm: Arm, axes_radians, workers: int) -> None:
-    """Find the rest's W0 boundary for every combination of (Δθ2 ... Δθn) on ``workers`` processes.
-
-    Each worker of a sweep would otherwise find all of them itself (1,000 boundaries, ~3 s, for
-    a 10^4-design 4R lattice); found here, before the sweep's workers are forked, they are shared
-    (where processes fork, as on Linux; elsewhere each worker still finds its own).  Skipped when
-    they would not all fit in the cache.
-    """
+def _rest_boxes(arm: Arm, axes_radians) -> np.ndarray:
+    """(combinations, n - 1, 2): the box of joints 2 ... n of every (Δθ2 ... Δθn), in lattice order."""
     rest = axes_radians[1:]
-    boxes = [_rest_box(arm, rest, index) for index in itertools.product(*(range(len(v)) for v in rest))]
-    boxes = [box for box in boxes if _rest_key(arm, box) not in _REST_REGIONS]
-    if len(boxes) < 2 * workers or len(_REST_REGIONS) + len(boxes) > _KEEP_REST_REGIONS:
-        return
-    with worker_pool(workers) as pool:
-        for found in pool.map(_found_rest_regions, [arm] * workers, np.array_split(np.array(boxes), workers)):
-            _REST_REGIONS.update(found)
+    combos = itertools.product(*(range(len(v)) for v in rest))
+    return np.array([_rest_box(arm, rest, index) for index in combos]).reshape(-1, arm.n - 1, 2)
+
+
+def _rest_blocks(arm: Arm, axes_radians) -> list[np.ndarray]:
+    """The rest's boxes in the blocks a sweep finds (and journals) their boundaries in.
+
+    Fixed by the lattice alone (never by the number of workers), so that a resumed sweep reads
+    each journalled block as the same boxes.
+    """
+    boxes = _rest_boxes(arm, axes_radians)
+    return np.array_split(boxes, max(1, -(-len(boxes) // _REST_BLOCK)))
+
+
+def _rest_tables(arm: Arm, boxes) -> dict:
+    """A task: the rest's W0 boundary for each box, packed as arrays for the journal.
+
+    ``arcs[k]`` is box k's number of arcs (-1: no boundary, the projection answers), and the six
+    arrays of :class:`~ftw.boundary.loops.CircleTable` hold the arcs box after box.
+    """
+    found = [_rest_region(arm, box) for box in boxes]
+    tables = [entry[1] for entry in found if entry is not None]
+    packed = {"arcs": np.array([-1 if entry is None else len(entry[1].radius) for entry in found])}
+    for name in _TABLE_FIELDS:
+        parts = [getattr(table, name) for table in tables]
+        packed[name] = np.concatenate(parts) if parts else np.zeros(0)
+    return packed
+
+
+def _unpack_tables(arm: Arm, boxes, packed) -> dict:
+    """The cache entries (:func:`_rest_region`'s) of a block that :func:`_rest_tables` packed."""
+    from ftw.boundary.loops import CircleTable
+
+    arcs = np.asarray(packed["arcs"])
+    if len(arcs) != len(boxes):
+        raise ValueError("a journalled block of other boxes")
+    ends = np.cumsum(np.maximum(arcs, 0))
+    sub = _rest_arm(arm)
+    out = {}
+    for k, box in enumerate(boxes):
+        if arcs[k] < 0:
+            out[_rest_key(arm, box)] = None
+            continue
+        part = slice(ends[k] - arcs[k], ends[k])
+        table = CircleTable(*(np.asarray(packed[name])[part] for name in _TABLE_FIELDS))
+        out[_rest_key(arm, box)] = (sub, table)
+    return out
 
 
 def _rest_key(arm: Arm, box) -> tuple:
     return (*(tuple(map(float, v)) for v in (arm.links, arm.lower, arm.upper, arm.nominal)), box.tobytes())
 
 
+def _rest_arm(arm: Arm) -> Arm:
+    """The arm of joints 2 ... n (its W0 is what the rest reaches)."""
+    return Arm(f"{arm.name} joints 2-{arm.n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:])
+
+
 def _rest_region(arm: Arm, box):
-    """(arm of joints 2 ... n, exact boundary of its W0 for ``box``), or None; kept per process."""
+    """(arm of joints 2 ... n, :class:`~ftw.boundary.loops.CircleTable` of its W0 for ``box``), or None.
+
+    Kept per process: those a sweep found first (:data:`_PRIMED`, held while it runs), and up to
+    :data:`_KEEP_REST_REGIONS` others.
+    """
     if (box[:, 1] - box[:, 0] <= 0).any():
         return None
     key = _rest_key(arm, box)
-    found = _REST_REGIONS.get(key, _MISSING)
+    found = _PRIMED.get(key, _MISSING)
     if found is _MISSING:
-        sub = Arm(
-            f"{arm.name} joints 2-{arm.n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:]
-        )
+        found = _REST_REGIONS.get(key, _MISSING)
+    if found is _MISSING:
+        sub = _rest_arm(arm)
         try:
             boundary = region_boundary(sub, box, "W0")
         except BoundaryError:
             found = None
         else:  # only the arcs' circles and ends are used: not the candidates they came from
-            loops = [[dataclasses.replace(arc, source=None) for arc in loop] for loop in boundary.loops]
-            found = (sub, dataclasses.replace(boundary, loops=loops))
+            found = (sub, boundary.circles)
         if len(_REST_REGIONS) >= _KEEP_REST_REGIONS:
             _REST_REGIONS.clear()
         _REST_REGIONS[key] = found
     return found
 
 
+_TABLE_FIELDS = ("centre", "radius", "begin", "finish", "turn", "end")
 _REST_REGIONS: dict = {}
-_KEEP_REST_REGIONS = 20_000  # about 3 kB each (4R)
+_KEEP_REST_REGIONS = 20_000  # about 1 kB each
+_PRIMED: dict = {}  # the rest's boundaries a running sweep found for its whole lattice
+_REST_BLOCK = 64  # boundaries a journalled task finds
 _MISSING = object()
 _JOURNAL_MARK = "ftw-journal.json"
 _NOT_OURS = object()  # a journal stamp that ftw did not write
+_PART_FILE = re.compile(r"(chunk|rest)-\d{5}\.npz")  # a finished part of a sweep
 _JOURNAL_FILE = re.compile(
-    r"(chunk-\d{5}\.npz|lock|ftw-journal\.json"  # the journal's own files
-    r"|\.(chunk-\d{5}\.npz|ftw-journal\.json)\.[^/]*\.tmp)$"  # and atomic_write's leftovers
+    r"((chunk|rest)-\d{5}\.npz|lock|ftw-journal\.json"  # the journal's own files
+    r"|\.((chunk|rest)-\d{5}\.npz|ftw-journal\.json)\.[^/]*\.tmp)$"  # and atomic_write's leftovers
 )
 
 
@@ -878,32 +918,51 @@ class _Journal:
             if path.name != "lock" and _JOURNAL_FILE.fullmatch(path.name):
                 path.unlink(missing_ok=True)
 
-    def load(self, chunk: int):
+    def load(self, chunk: int, kind: str = "chunk"):
+        """A finished part: (counts, full) of a grid chunk, or the arrays of a ``"rest"`` block."""
         if self.folder is None:
             return None
-        path = self.folder / f"chunk-{chunk:05d}.npz"
+        path = self.folder / f"{kind}-{chunk:05d}.npz"
         if not path.exists():
             return None
         try:
             with np.load(path) as data:
                 if str(data["key"]) != self.key:
                     return None
+                if kind != "chunk":
+                    return {name: data[name] for name in data.files if name != "key"}
                 full = data["full"]
                 return data["counts"], int(full) if full.dtype.kind in "iu" else float(full)
         except Exception:  # noqa: BLE001 - a damaged chunk is simply computed again
             return None
 
-    def save(self, chunk: int, result) -> None:
+    def save(self, chunk: int, result, kind: str = "chunk") -> None:
         if self.folder is None:
             return
-        with atomic_write(self.folder / f"chunk-{chunk:05d}.npz", "wb", argument=self.argument) as file:
-            np.savez(file, counts=result[0], full=result[1], key=self.key)
+        arrays = {"counts": result[0], "full": result[1]} if kind == "chunk" else result
+        with atomic_write(self.folder / f"{kind}-{chunk:05d}.npz", "wb", argument=self.argument) as file:
+            np.savez(file, key=self.key, **arrays)
         self._saved += 1
+
+    def has_all(self, chunks: int) -> bool:
+        """Whether grid chunks 0 ... chunks - 1 are all journalled (as files: read when loaded)."""
+        if self.folder is None:
+            return False
+        return all((self.folder / f"chunk-{k:05d}.npz").exists() for k in range(chunks))
+
+    def kept(self) -> int:
+        """How many finished parts (grid chunks, blocks of boundaries) the folder holds."""
+        if self.folder is None:
+            return 0
+        try:
+            return sum(1 for p in self.folder.iterdir() if _PART_FILE.fullmatch(p.name))
+        except OSError:
+            return 0
 
     def close(self, *, failed: bool = False) -> None:
         """Let go of the lock (the journal stays for a later run to resume)."""
         if failed and self.folder is not None and self._lock is not None:
-            if not any(p.name.startswith("chunk-") for p in self.folder.iterdir()):
+            if not self.kept():
                 self.remove()  # nothing finished: leave no empty journal behind
                 return
         if self._lock is not None:
@@ -1011,15 +1070,14 @@ def sweep(
             result = SweepResult(designs, areas, exact_a0max(arm), meta, limits_deg, meta.get("sets", ()))
         else:
             chunks = np.array_split(np.arange(len(grid.points)), meta["chunks"])
-            prepare = None
             if limits is None:
                 axes = [np.radians(axis) for axis in lattice.axes]
                 tasks = [(lattice_counts, (arm, grid.points[c], axes, failures)) for c in chunks]
-                if arm.n > 3:
-                    prepare = functools.partial(_prime_rest_regions, arm, axes)
+                if arm.n > 3 and scheduler is None:
+                    progress = _prime_rest_regions(arm, axes, workers, book, progress, len(tasks))
             else:
                 tasks = [(_grid_limits_chunk, (arm, grid.points[c], limits_rad, failures)) for c in chunks]
-            results = _run(tasks, workers, book, progress, scheduler, prepare=prepare)
+            results = _run(tasks, workers, book, progress, scheduler)
             counts = sum(r[0] for r in results)
             full = sum(r[1] for r in results)
             result = SweepResult(
@@ -1034,10 +1092,14 @@ def sweep(
             result.paths = targets.write(result)
         book.remove()
         return result
-    except BaseException:
+    except BaseException as error:
+        if book.folder is not None:  # for the message of an interrupted sweep: what it may resume
+            with contextlib.suppress(AttributeError, TypeError):
+                error.ftw_kept = book.kept()
         book.close(failed=True)
         raise
     finally:
+        _PRIMED.clear()
         book.close()
 
 
@@ -1148,16 +1210,15 @@ def _exact_chunk(arm: Arm, limits_rad, failures):
     return exact_areas_many(arm, limits_rad, failures=failures), 0
 
 
-def _run(tasks, workers, book, progress, scheduler=None, *, prepare=None):
-    """Run (function, arguments) tasks, journalled; results in task order.
+def _run(tasks, workers, book, progress, scheduler=None, *, kind="chunk"):
+    """Run (function, arguments) tasks, journalled as parts ``kind``-NNNNN; results in task order.
 
     Locally on ``workers`` processes (never more than the tasks left), or on the
     ``dask.distributed`` cluster at ``scheduler``.  On Ctrl-C the workers are stopped at once;
-    what finished stays in the journal.  ``prepare(workers)``, if given, runs first when tasks are
-    left for more than one local worker (work the workers would each repeat, done once).
+    what finished stays in the journal.
     """
     n = len(tasks)
-    results = {k: book.load(k) for k in range(n)}
+    results = {k: book.load(k, kind) for k in range(n)}
     todo = [k for k, r in results.items() if r is None]
     done = n - len(todo)
     if progress:
@@ -1166,7 +1227,7 @@ def _run(tasks, workers, book, progress, scheduler=None, *, prepare=None):
     def finish(k, result):
         nonlocal done
         results[k] = result
-        book.save(k, result)
+        book.save(k, result, kind)
         done += 1
         if progress:
             progress(done, n)
@@ -1179,13 +1240,36 @@ def _run(tasks, workers, book, progress, scheduler=None, *, prepare=None):
             function, arguments = tasks[k]
             finish(k, function(*arguments))
     else:
-        if prepare is not None:
-            prepare(workers)
         with worker_pool(workers) as pool:
             futures = {pool.submit(tasks[k][0], *tasks[k][1]): k for k in todo}
             for future in concurrent.futures.as_completed(futures):
                 finish(futures[future], future.result())
     return [results[k] for k in range(n)]
+
+
+def _prime_rest_regions(arm: Arm, axes_radians, workers, book, progress, chunks: int):
+    """Find the rest's W0 boundary for every (Δθ2 ... Δθn) of the lattice, once, journalled.
+
+    The grid chunks of an n > 3 sweep all need every one of them (1,000 boundaries, ~3 s, for a
+    10^4-design 4R lattice; 59,049 boundaries of 5R arms for the default 6R lattice): found here
+    in blocks, on the sweep's processes, before its chunk workers are forked, they are shared
+    (where processes fork, as on Linux; elsewhere each worker still finds its own), and an
+    interrupted sweep keeps the blocks that finished.  Skipped when every chunk is already
+    journalled.  Returns the progress callable for the chunks (the two phases share one count).
+    """
+    blocks = _rest_blocks(arm, axes_radians)
+    parts = len(blocks) + chunks
+    shifted = (lambda offset: lambda done, _: progress(offset + done, parts)) if progress else None
+    if book.has_all(chunks):
+        return shifted(len(blocks)) if shifted else None
+    tasks = [(_rest_tables, (arm, block)) for block in blocks]
+    found = _run(tasks, workers, book, shifted(0) if shifted else None, kind="rest")
+    for block, packed in zip(blocks, found, strict=True):
+        try:
+            _PRIMED.update(_unpack_tables(arm, block, packed))
+        except (ValueError, KeyError, IndexError):  # a damaged part: found again, here
+            _PRIMED.update(_unpack_tables(arm, block, _rest_tables(arm, block)))
+    return shifted(len(blocks)) if shifted else None
 
 
 def _run_on_cluster(tasks, todo, scheduler, finish):

@@ -199,22 +199,67 @@ class Boundary:
         return np.r_[boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)]
 
     @functools.cached_property
-    def _circle_table(self) -> tuple[np.ndarray, ...]:
-        """(centre, radius, start and end directions, turn, end) of every arc, for :meth:`circle_gaps`.
-
-        ``end`` is the arc's sweep as a pseudo-angle (see :func:`_pseudo_angle`), above 4 for a
-        whole circle.
-        """
+    def circles(self) -> CircleTable:
+        """The arcs as a :class:`CircleTable` (for :meth:`circle_gaps`); W0-like regions only."""
         if any(arc.kind != "arc" for arc in self.arcs):
             raise ValueError(f"circle_gaps needs circular arcs, and {self.region} has a corner curve")
-        centre = np.array([arc.centre for arc in self.arcs], dtype=complex)
-        radius = np.array([arc.radius for arc in self.arcs], dtype=float)
-        first = np.array([complex(*arc.points(2)[0]) for arc in self.arcs], dtype=complex)
-        sweep = np.array([arc.end - arc.start for arc in self.arcs], dtype=float)
+        return CircleTable.of(self.arcs)
+
+    def circle_gaps(self, centre: complex, radius, angle) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`CircleTable.circle_gaps` of this boundary's arcs (it has no corner curves)."""
+        return self.circles.circle_gaps(centre, radius, angle)
+
+    def to_list(self) -> list[dict]:
+        """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
+        out = []
+        for number, loop in enumerate(self.loops):
+            for arc in loop:
+                row = arc.to_dict()
+                row["loop"] = number
+                out.append(row)
+        for index, row in enumerate(out):
+            row["curve"] = _curve_name(self.region, index)
+        return out
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CircleTable:
+    """A boundary of circular arcs as six arrays, one entry per arc, for :meth:`circle_gaps`.
+
+    ``centre`` (complex), ``radius``, ``begin`` and ``finish`` (unit directions from the centre
+    to the arc's two ends, complex), ``turn`` (+1 counter-clockwise, -1 clockwise) and ``end``
+    (the arc's sweep as a pseudo-angle, see :func:`_pseudo_angle`; above 4 for a whole circle).
+    Small and picklable: a sweep keeps thousands of them and journals them to disk.
+    """
+
+    centre: np.ndarray
+    radius: np.ndarray
+    begin: np.ndarray
+    finish: np.ndarray
+    turn: np.ndarray
+    end: np.ndarray
+
+    @classmethod
+    def of(cls, arcs) -> CircleTable:
+        """The table of circular arcs ``arcs`` (their circles, ends and directions)."""
+        centre = np.array([arc.centre for arc in arcs], dtype=complex)
+        radius = np.array([arc.radius for arc in arcs], dtype=float)
+        first = np.array([complex(*arc.points(2)[0]) for arc in arcs], dtype=complex)
+        sweep = np.array([arc.end - arc.start for arc in arcs], dtype=float)
         span = np.abs(sweep)
         end = np.where(span >= TWO_PI, 5.0, _pseudo_angle(np.cos(span), np.sin(span)))
         begin = (first - centre) / radius
-        return centre, radius, begin, begin * np.exp(1j * sweep), np.sign(sweep), end
+        return cls(centre, radius, begin, begin * np.exp(1j * sweep), np.sign(sweep), end)
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The six arrays, in field order."""
+        return self.centre, self.radius, self.begin, self.finish, self.turn, self.end
+
+    @property
+    def vertices(self) -> np.ndarray:
+        """(arcs,) complex: each arc's first end."""
+        return self.centre + self.radius * self.begin
 
     def circle_gaps(self, centre: complex, radius, angle) -> tuple[np.ndarray, np.ndarray]:
         """How far circles turn from ``angle`` to the boundary, and whether they start inside.
@@ -235,7 +280,7 @@ class Boundary:
         gap = np.full(len(angle), np.inf)
         inside = np.full(len(angle), -1, dtype=np.int8)
         # numpy's where and temporaries slow down several times beyond ~10^4 elements: chunks.
-        step = max(64, 12_000 // max(1, len(self.arcs)))
+        step = max(64, 12_000 // max(1, len(self.radius)))
         for s in range(0, len(angle), step):
             gap[s : s + step], inside[s : s + step] = self._circle_gaps(
                 centre, radius[s : s + step], angle[s : s + step]
@@ -246,7 +291,7 @@ class Boundary:
         """:meth:`circle_gaps` of one chunk of circles."""
         gap = np.full(len(angle), np.inf)
         inside = np.full(len(angle), -1, dtype=np.int8)
-        arcs, rho, begin, finish, turn, end = self._circle_table
+        arcs, rho, begin, finish, turn, end = self.arrays
         offset = arcs - centre
         apart = np.abs(offset) >= UNSURE  # concentric: they never cross, unless they coincide
         unsure = radius < UNSURE
@@ -294,18 +339,6 @@ class Boundary:
             ahead = np.where(nearer, order[k, columns], ahead)
             inside = np.where(nearer, leaving, inside).astype(np.int8)
         return gap, np.where(unsure, -2, inside).astype(np.int8)
-
-    def to_list(self) -> list[dict]:
-        """Curves as dicts with a ``loop`` index and a ``curve`` letter in loop order."""
-        out = []
-        for number, loop in enumerate(self.loops):
-            for arc in loop:
-                row = arc.to_dict()
-                row["loop"] = number
-                out.append(row)
-        for index, row in enumerate(out):
-            row["curve"] = _curve_name(self.region, index)
-        return out
 
 
 UNSURE = 1e-9  # m: crossings this near an arc's end, and circles this small, are decided another way
