@@ -550,7 +550,8 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
             f"--gradient needs single failures (--tolerate 1): exact gradients of {arm.tolerate} joints "
             "locking at once are not implemented",
         )
-    slow = resolution >= 1000 or (arm.tolerate > 1 and resolution >= 100)  # several locks: minutes
+    # seconds to hours: a fine grid, an arm of more joints (8R at 100²: minutes), several locks
+    slow = resolution >= 1000 or arm.moving > 3 or arm.tolerate > 1
     progress = _progress_bar("grid") if method == "grid" and slow else None
     if method == "exact":
         from ftw.measure.exact import exact_areas

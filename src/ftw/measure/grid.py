@@ -123,7 +123,11 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
     failures = failure_set(arm, failures)
     grid = make_grid(arm, resolution)
     load_kernel(arm, points=len(grid.points) * (arm.n + 2))  # W0, each Wi and A0max's W0 at once
-    blocks = np.array_split(np.arange(len(grid.points)), max(1, -(-len(grid.points) // 65536)))
+    # Blocks of points between progress calls: an arm of five or more joints, or several locks,
+    # costs 10-10^4 times more a point than the 3R kernels, so its blocks are smaller (for 4R
+    # arms smaller blocks cost more time than they show progress).
+    size = 65536 if arm.n <= 4 and arm.tolerate == 1 else 8192
+    blocks = np.array_split(np.arange(len(grid.points)), max(1, -(-len(grid.points) // size)))
     parts, full_parts = [], []
     for k, block in enumerate(blocks):
         if progress:
