@@ -919,6 +919,73 @@ def test_exact_w0_of_a_6r_arm_against_a_fine_count():
     assert all(arc.kind == "arc" for arc in boundary.arcs) and boundary.area > 0.5
 
 
+def random_chain(n, seed):
+    """A random n-joint arm (links 0.1-0.6 m, asymmetric limits, one joint in five free) and a
+    random box of artificial limits inside its physical ones."""
+    rng = np.random.default_rng(seed)
+    links = rng.uniform(0.1, 0.6, n)
+    lower, upper = -rng.uniform(60, 180, n), rng.uniform(60, 180, n)
+    free = rng.random(n) < 0.2
+    lower[free], upper[free] = -np.inf, np.inf
+    middle = (np.maximum(lower, -170) + np.minimum(upper, 170)) / 2
+    nominal = np.where(free, 0.0, middle * rng.uniform(0, 1, n))
+    arm = ftw.Arm.from_degrees("r", links, lower, upper, nominal)
+    room = np.minimum(nominal - np.maximum(lower, -400), np.minimum(upper, 400) - nominal)
+    half = rng.uniform(0.05, 1, n) * np.minimum(room, 179)
+    return arm, ftw.Limits.from_degrees(arm, nominal - half, nominal + half)
+
+
+@pytest.mark.parametrize("n, seed", [(4, 1), (4, 2), (5, 3), (5, 4)])
+def test_w0_swept_from_the_rests_boundary_equals_the_one_from_every_stratum(n, seed, monkeypatch):
+    """From six joints on, W0's candidate arcs are swept from the exact boundary of what joints
+    2 ... n reach (regions._swept_candidates) instead of taken from every stratum of the box.
+    Forced on for 4R and 5R arms, it gives the same regions."""
+    regions = importlib.import_module("ftw.boundary.regions")
+    arm, limits = random_chain(n, seed)
+    for region in ("W0", "W0max"):
+        monkeypatch.setattr(regions, "RECURSIVE_W0_JOINTS", 99)
+        strata = regions.region_boundary(arm, limits, region)
+        with monkeypatch.context() as patched:
+            patched.setattr(regions, "RECURSIVE_W0_JOINTS", 3)  # the 3-joint rest is swept too
+
+            def only_for_2r(original):  # the 2-joint rest at the bottom takes its strata
+                def candidates(arm, *args):
+                    assert arm.n == 2, "a stratum was asked for: the swept candidates did not close"
+                    return original(arm, *args)
+
+                return candidates
+
+            for name in ("chain_box_candidates", "box_candidates"):  # no falling back on them
+                patched.setattr(regions, name, only_for_2r(getattr(regions, name)))
+            swept = regions.region_boundary(arm, limits, region)
+        assert swept.area == pytest.approx(strata.area, abs=1e-10) and strata.area > 0.01
+        assert len(swept.arcs) == len(strata.arcs)
+
+
+def test_a0max_of_a_7r_arm_whose_strata_are_too_many_to_probe():
+    """W0max of this 7R arm (wide asymmetric physical limits) has more than a million candidate
+    pieces from its strata (unresolved before, after 8 s); swept from the rest's boundary it
+    resolves in about a second, and equals a count of in_w0 on a grid."""
+    from ftw.boundary import region_boundary
+
+    arm = ftw.Arm.from_degrees(
+        "r7",
+        [0.2115, 0.1670, 0.2646, 0.1481, 0.2829, 0.3301, 0.4595],
+        [-164.04, -66.22, -174.73, -146.41, -178.65, -74.25, -105.00],
+        [120.27, 149.67, 97.32, 113.99, 93.14, 113.90, 121.20],
+        [-15.41, 29.38, -25.59, -11.42, -27.06, 13.96, 5.70],
+    )
+    boundary = region_boundary(arm, arm.physical, "W0max")
+    resolution = 150
+    cell = 2 * arm.reach / resolution
+    centres = -arm.reach + cell * (np.arange(resolution) + 0.5)
+    x, y = np.meshgrid(centres, centres)
+    counted = ftw.in_w0(arm, np.stack([x.ravel(), y.ravel()], axis=1), arm.physical).sum() * cell**2
+    length = sum(np.abs(np.diff(arc.points(200) @ np.array([1, 1j]))).sum() for arc in boundary.arcs)
+    assert abs(boundary.area - counted) < 6 * 0.33 * math.sqrt(length * cell**3)
+    assert boundary.area > 10
+
+
 def test_a_region_with_more_pieces_than_ftw_probes_is_unresolved(monkeypatch, capsys):
     # W0max of a 7R arm with wide physical limits had 1.45 million candidate pieces and asked for
     # 33 GiB (a hostile run): past MAX_PIECES such a region is unresolved, exit 3, one line.

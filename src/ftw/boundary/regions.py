@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import cmath
+import contextlib
 import dataclasses
 import math
 import re
@@ -9,7 +11,7 @@ import re
 import numpy as np
 
 from ftw._validation import n_joint_arm
-from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in
+from ftw.boundary._shared import _JOIN_TOL, BoundaryError, _angle_in, _limit_name
 from ftw.boundary.candidates import (
     _Candidate,
     _candidate_at,
@@ -275,6 +277,10 @@ MAX_EXACT_FAILURE_JOINTS = 5
 # Pieces of candidate curves probed at most: W0 of the curled 8R arm has about 600,000 (two
 # minutes); W0max of a 7R arm with ±150-170° limits had 1.45 million, and an 8R one far more.
 MAX_PIECES = 1_000_000
+# From this many joints on, W0's candidates are swept from the rest's boundary (_swept_candidates).
+# The same regions to 1e-14 m² from four joints on (5R: 6 times faster); from six, where every
+# stratum is thousands of circles, so that the curves of 4R and 5R arms keep their names.
+RECURSIVE_W0_JOINTS = 6
 _ARTIFICIAL = ("artificial lower", "artificial upper")
 _PHYSICAL = ("physical lower", "physical upper")
 
@@ -346,6 +352,14 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         return _set_boundary(arm, limits, region, locked_set)
     if region in ("W0", "W0max"):
         box, kinds, member = _region_setup(arm, limits, region)
+        if arm.n >= RECURSIVE_W0_JOINTS:
+            try:
+                candidates = _swept_candidates(arm, box, kinds, region)
+            except BoundaryError:  # the rest's boundary did not close: every stratum instead
+                pass
+            else:
+                with contextlib.suppress(BoundaryError):
+                    return _boundary_from_candidates(arm, region, candidates, member)
         found = chain_box_candidates if arm.n != 3 else box_candidates
         return _boundary_from_candidates(arm, region, found(arm, box, kinds), member)
     if region != "WF":
@@ -410,6 +424,62 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
 
     # The corner curves handed over are already cut to where they bound a Wi: no pruning.
     return _boundary_from_candidates(arm, "WF", candidates, member, corners, prune=False)
+
+
+def _swept_candidates(arm: Arm, box, kinds, region: str) -> list[_Candidate]:
+    """Candidate arcs of W0 (or W0max) from the exact boundary of what joints 2 ... n reach.
+
+    W0 = ∪ e^{iθ1}(l1 + A) over θ1 in its range, A the W0 of the arm of joints 2 ... n in link
+    1's frame.  A point of its boundary lies on e^{iθ1}(l1 + ∂A) with θ1 at a limit, or is swept
+    by a point p of ∂A that turning θ1 cannot push inside: a vertex of ∂A, or a point of an arc
+    where |l1 + p| is stationary (there joint 1 and the arc's joint are on one line with the end
+    effector, a stratum of :func:`~ftw.boundary.candidates.chain_box_candidates`).  So the
+    candidates are: each arc of ∂A with θ1 at either limit, and the circle about the base of each
+    vertex and each stationary point: a few per arc of ∂A, against every stratum of the box
+    (thousands past six joints, cut into millions of pieces).  ∂A comes from
+    :func:`region_boundary` of the shorter arm (recursively, down to three joints).
+    """
+    n = arm.n
+    sub = Arm(f"{arm.name} joints 2-{n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:])
+    rest = region_boundary(sub, box[1:], region)
+    l1 = float(arm.links[0])
+    ends = []
+    if box[0, 1] - box[0, 0] < TWO_PI - 1e-12:  # θ1 at either limit (none for a full turn)
+        ends = [(float(box[0, k]), _limit_name(kinds[0][k], 0)) for k in (0, 1)]
+    out = []
+    for arc in rest.arcs:
+        j = arc.joint  # the arc's joint: j + 1 of this arm, index j
+        fixed = [math.nan] + [arc.fixed.get(k, math.nan) for k in range(1, n)]
+        named = [_renumbered(c) for c in arc.conditions]
+        low, high = sorted((arc.start, arc.end))
+        for angle, name in ends:
+            held = list(fixed)
+            held[0] = angle
+            out.append(_Candidate(j, tuple(held), (name, *named), low, high))
+        # the base's circles: p at the arc's first end, and where |l1 + p| is stationary
+        start = complex(*arc.points(2)[0])
+        offset = cmath.phase(start - arc.centre) - arc.start  # direction from the centre - angle
+        at = [f"q{j + 1} where two curves of W0 of joints 2-{n} meet"] + [
+            _limit_name(kinds[j][k], j) for k in (0, 1) if abs(arc.start - box[j, k]) <= 1e-12
+        ]
+        for angle, text in [(arc.start, at[-1])] + [
+            (cmath.phase(l1 + arc.centre) + k * math.pi - offset, f"q{j + 1} on the line of q1 (singular)")
+            for k in (0, 1)
+        ]:
+            inside = _angle_in(angle, (low - 1e-9, high + 1e-9))
+            if inside is None:
+                continue
+            held = list(fixed)
+            held[j] = inside
+            conditions = [_renumbered(c) for c in arc.conditions]
+            conditions.insert(j - 1, text)
+            out.append(_Candidate(0, tuple(held), tuple(conditions), *box[0]))
+    return out
+
+
+def _renumbered(text: str) -> str:
+    """A condition of the arm of joints 2 ... n in this arm's numbering (its q1 is q2)."""
+    return _JOINT_NUMBER.sub(lambda m: f"{m.group(1)}{int(m.group(2)) + 1}", text)
 
 
 def _failure_set_of(arm: Arm, region: str):
