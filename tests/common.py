@@ -85,3 +85,16 @@ def leave_unresolved(monkeypatch, joint: int, where: str = "(1.0, 2.0)"):
 
     monkeypatch.setattr(exact, "_wi_boundary", unresolved)
     exact._WI_CACHE.clear()
+
+
+def stop_after(parts: int, seen=None):
+    """A sweep's progress callback that presses Ctrl-C (raises KeyboardInterrupt) once ``parts``
+    are done; each (done, total) it is given is appended to ``seen``."""
+
+    def progress(done, total):
+        if seen is not None:
+            seen.append((done, total))
+        if done == parts:
+            raise KeyboardInterrupt
+
+    return progress

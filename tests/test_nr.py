@@ -355,18 +355,14 @@ def test_the_rests_boundaries_are_journalled_and_found_once(tmp_path, monkeypatc
 
     monkeypatch.setattr(sweeps, "region_boundary", counted)
     monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
+    from common import stop_after
+
     journal = tmp_path / "s.partial"
-    totals = []
-
-    def stop_after_one_block(done, total):
-        totals.append(total)
-        if done == 1:
-            raise KeyboardInterrupt
-
+    seen = []
     with pytest.raises(KeyboardInterrupt) as stopped:
-        ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal, progress=stop_after_one_block)
+        ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal, progress=stop_after(1, seen))
     assert stopped.value.ftw_kept == 1 and [p.name for p in journal.glob("*.npz")] == ["rest-00000.npz"]
-    assert set(totals) == {2 + 8}  # the two blocks and the grid's eight chunks, one count
+    assert {total for _, total in seen} == {2 + 8}  # the two blocks and the grid's eight chunks
     assert found == [box.tobytes() for box in blocks[0]]
     found.clear()
     monkeypatch.setattr(sweeps, "_REST_REGIONS", {})

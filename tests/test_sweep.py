@@ -28,16 +28,11 @@ def test_sweep_equals_designs_evaluated_one_at_a_time():
 
 
 def test_interrupted_sweep_resumes(tmp_path):
+    from common import stop_after
+
     journal = tmp_path / "s.partial"
-    calls = []
-
-    def stop_early(done, total):
-        calls.append(done)
-        if done == 3:
-            raise KeyboardInterrupt
-
     with pytest.raises(KeyboardInterrupt):
-        sweep(PA10, SMALL, resolution=60, workers=1, journal=journal, progress=stop_early)
+        sweep(PA10, SMALL, resolution=60, workers=1, journal=journal, progress=stop_after(3))
     assert len(list(journal.glob("chunk-*.npz"))) == 3
     seen = []
     resumed = sweep(
