@@ -368,6 +368,17 @@ def test_the_rests_boundaries_are_journalled_and_found_once(tmp_path, monkeypatc
     monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
     resumed = ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal)
     assert found == [box.tobytes() for box in blocks[1]]  # the first block came from the journal
+    with pytest.raises(KeyboardInterrupt):  # a journalled block damaged: found again, no crash
+        ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal, progress=stop_after(2))
+    part = journal / "rest-00001.npz"
+    with np.load(part) as data:
+        arrays = {name: data[name] for name in data.files}
+    arrays["radius"] = arrays["radius"][:-1]
+    np.savez(part, **arrays)
+    found.clear()
+    monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
+    again = ftw.sweep(arm, lattice, resolution=40, workers=1, journal=journal)
+    assert found == [box.tobytes() for box in blocks[1]] and np.array_equal(again.areas, resumed.areas)
     assert not journal.exists() and not sweeps._PRIMED
     monkeypatch.setattr(sweeps, "_REST_REGIONS", {})
     fresh = ftw.sweep(arm, lattice, resolution=40, workers=2)
@@ -956,6 +967,39 @@ def test_w0_swept_from_the_rests_boundary_equals_the_one_from_every_stratum(n, s
             swept = regions.region_boundary(arm, limits, region)
         assert swept.area == pytest.approx(strata.area, abs=1e-10) and strata.area > 0.01
         assert len(swept.arcs) == len(strata.arcs)
+        for arc in swept.arcs:  # each condition names its own joint, in joint order
+            others = [f"q{k}" for k in range(1, n + 1) if k != arc.joint]
+            assert [text.split()[0] for text in arc.conditions] == others, arc.conditions
+
+
+@pytest.mark.parametrize("width", [0.0, 1e-4, 0.2])
+def test_w0_of_a_6r_arm_whose_rest_has_held_or_thin_joints(width):
+    """Joints 3-6 held (or nearly): what joints 2-6 reach is a curve (or a band thinner than the
+    joins), whose boundary has no area; W0 came out empty (A0 = 0) or 3e-8 m² short until such
+    rests were sent to the strata (a review).  Against the strata and a grid count."""
+    from ftw.boundary import region_boundary
+
+    regions = importlib.import_module("ftw.boundary.regions")
+    arm = ftw.Arm.from_degrees(
+        "z6", [0.3, 0.25, 0.2, 0.2, 0.15, 0.1], [-170] * 6, [170] * 6, [0, 30, 20, 10, 20, 10]
+    )
+    low, high = np.array([-60, -30, 20, 10, 20, 10.0]), np.array([60, 90, 20, 10, 20, 10.0])
+    low[2:] -= width / 2
+    high[2:] += width / 2
+    limits = ftw.Limits.from_degrees(arm, low, high)
+    found = region_boundary(arm, limits, "W0")
+    strata = regions._boundary_from_candidates(
+        arm,
+        "W0",
+        regions.chain_box_candidates(arm, limits.array, [regions._ARTIFICIAL] * 6),
+        lambda p: ftw.in_w0(arm, p, limits),
+    )
+    assert found.area == pytest.approx(strata.area, abs=1e-12) and found.area > 0.7
+    if width == 0.2:  # the swept candidates: the same region
+        assert regions._swept_candidates(arm, limits.array, [regions._ARTIFICIAL] * 6, "W0")
+    else:
+        with pytest.raises(ftw.BoundaryError, match="no range"):
+            regions._swept_candidates(arm, limits.array, [regions._ARTIFICIAL] * 6, "W0")
 
 
 def test_a0max_of_a_7r_arm_whose_strata_are_too_many_to_probe():
@@ -1078,12 +1122,13 @@ def test_a_slice_without_configurations_is_named_not_dropped(tmp_path, capsys):
     entries = list(_manifold_slices(arm, point, None, 5))
     empty = [np.degrees(held[0]) for _, _, manifold, held in entries if manifold is None]
     assert 0 < len(empty) < 5
-    for _, _, manifold, held in entries:  # an empty slice really has no configuration
-        if manifold is None:
-            q = np.radians(np.linspace(-150, 150, 301))
-            mesh = np.stack(np.meshgrid(q, q, q, indexing="ij"), axis=-1).reshape(-1, 3)
-            z = ftw.forward(arm, np.concatenate([np.tile(held, (len(mesh), 1)), mesh], axis=1))
-            assert np.hypot(*(z - point).T).min() > 1e-3
+    tail = ftw.Arm.from_degrees("tail", [0.15] * 3, [-150] * 3, [150] * 3, [25] * 3)
+    for _, _, manifold, held in entries:  # an empty slice is one the last three joints cannot reach
+        angles = np.cumsum(held)
+        base = np.sum(0.15 * np.exp(1j * angles))
+        local = (complex(*point) - base) * np.exp(-1j * angles[-1])
+        reached = ftw.in_w0(tail, [[local.real, local.imag]], tail.physical)[0]
+        assert reached == (manifold is not None)
     artists = plot_manifolds(arm, point)
     assert artists["empty"] == pytest.approx(empty)
     assert "empty at θ1 = " in artists["axes"][1].get_title()

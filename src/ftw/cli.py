@@ -939,7 +939,7 @@ def sweep(
     arm = _load_robot(robot, tolerate)
     lattice, limits = _lattice_or_limits(ctx, arm, start, stop, step, limits_file)
     failures = _failures(arm, fail)
-    count = len(limits) if lattice is None else len(lattice.designs)
+    count = len(limits) if lattice is None else math.prod(len(axis) for axis in lattice.axes)
     if lattice is not None and count > _MANY_DESIGNS:  # said before the work, not after it
         values = sorted({len(axis) for axis in lattice.axes})
         each = f"{values[0]} values" if len(values) == 1 else f"{values[0]}-{values[-1]} values"
@@ -1230,7 +1230,7 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
 
         artists = plot_manifolds(arm, point, limits)
         if artists["empty"]:
-            held = f" with joints 2-{arm.n - 3} at θ*" if arm.n > 4 else ""
+            held = {4: "", 5: " with joint 2 at θ*"}.get(arm.n, f" with joints 2-{arm.n - 3} at θ*")
             click.echo(
                 f"{_plural(len(artists['empty']), 'slice')} of the plot reach no configuration{held}: "
                 + ", ".join(f"θ1 = {a:.1f}°" for a in artists["empty"]),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import re
 import tomllib
 import warnings
 from importlib import resources
@@ -459,6 +460,21 @@ def fold_frozen(arm: Arm) -> Folded | None:
         warnings.simplefilter("ignore", FtwWarning)
         shorter = Arm(arm.name, np.array(links), lower, upper, arm.nominal[list(kept)] + shift, failures)
     return Folded(shorter, kept, shift, angle, complex(offset))
+
+
+def rest_arm(arm: Arm) -> Arm:
+    """The arm of joints 2 ... n (what they reach is what the arm reaches with joint 1 held at 0).
+
+    Named after the original joints ("r joints 2-7", then "r joints 3-7"), and not warned about
+    again (the full arm was).
+    """
+    found = re.fullmatch(r"(.*) joints (\d+)-(\d+)", arm.name)
+    name, first = (found.group(1), int(found.group(2)) + 1) if found else (arm.name, 2)
+    last = first + arm.n - 2
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FtwWarning)
+        rest = (arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:])
+        return Arm(f"{name} joints {first}-{last}", *rest)
 
 
 def symmetric_limits(arm: Arm, dtheta_degrees, *, argument: str = "dtheta") -> Limits:

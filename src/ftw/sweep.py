@@ -38,6 +38,7 @@ from ftw._validation import (
     n_joint_arm,
 )
 from ftw.boundary import BoundaryError, region_boundary
+from ftw.boundary.loops import CircleTable
 from ftw.measure import Method
 from ftw.measure.grid import make_grid
 from ftw.measure.result import set_keys
@@ -52,7 +53,7 @@ from ftw.membership import (
     ws_lattice_counts,
 )
 from ftw.pareto import pareto_mask
-from ftw.robot import Arm, Limits, symmetric_limits
+from ftw.robot import Arm, Limits, rest_arm, symmetric_limits
 
 __all__ = [
     "COLUMNS",
@@ -733,33 +734,56 @@ def _rest_tables(arm: Arm, boxes) -> dict:
     return packed
 
 
-def _unpack_tables(arm: Arm, boxes, packed) -> dict:
-    """The cache entries (:func:`_rest_region`'s) of a block that :func:`_rest_tables` packed."""
-    from ftw.boundary.loops import CircleTable
+class _Primed:
+    """The rest's boundaries a running sweep found for its whole lattice, kept as packed blocks.
 
-    arcs = np.asarray(packed["arcs"])
-    if len(arcs) != len(boxes):
-        raise ValueError("a journalled block of other boxes")
-    ends = np.cumsum(np.maximum(arcs, 0))
-    sub = _rest_arm(arm)
-    out = {}
-    for k, box in enumerate(boxes):
-        if arcs[k] < 0:
-            out[_rest_key(arm, box)] = None
-            continue
-        part = slice(ends[k] - arcs[k], ends[k])
-        table = CircleTable(*(np.asarray(packed[name])[part] for name in _TABLE_FIELDS))
-        out[_rest_key(arm, box)] = (sub, table)
-    return out
+    Each box's :class:`~ftw.boundary.loops.CircleTable` is made on lookup from views of its
+    block's arrays, so a lattice's tens of thousands of boundaries cost their arrays' bytes, not
+    a Python object each (and forked workers share the arrays).
+    """
+
+    def __init__(self):
+        self.clear()
+
+    def clear(self) -> None:
+        self.arm, self.sub, self.index, self.blocks = None, None, {}, []
+
+    def __bool__(self) -> bool:
+        return bool(self.index)
+
+    def add(self, arm: Arm, boxes, packed) -> None:
+        """A block :func:`_rest_tables` packed; ValueError if its arrays do not fit its boxes."""
+        arcs = np.asarray(packed["arcs"]).astype(np.int64)
+        counts = np.maximum(arcs, 0)
+        sizes = {np.shape(packed[name]) for name in _TABLE_FIELDS}
+        if len(arcs) != len(boxes) or sizes != {(int(counts.sum()),)}:
+            raise ValueError("a journalled block of other boxes, or damaged")
+        if self.arm != _arm_key(arm):
+            self.clear()
+            self.arm, self.sub = _arm_key(arm), rest_arm(arm)
+        block = len(self.blocks)
+        self.blocks.append({name: np.asarray(packed[name]) for name in _TABLE_FIELDS})
+        for box, start, count in zip(boxes, np.cumsum(counts) - counts, arcs, strict=True):
+            self.index[box.tobytes()] = (block, int(start), int(count))
+
+    def get(self, arm: Arm, box):
+        """(rest arm, CircleTable) or None (no boundary) for a box it holds, else _MISSING."""
+        found = self.index.get(box.tobytes()) if self.arm == _arm_key(arm) else None
+        if found is None:
+            return _MISSING
+        block, start, count = found
+        if count < 0:
+            return None
+        arrays = self.blocks[block]
+        return self.sub, CircleTable(*(arrays[name][start : start + count] for name in _TABLE_FIELDS))
+
+
+def _arm_key(arm: Arm) -> tuple:
+    return tuple(tuple(map(float, v)) for v in (arm.links, arm.lower, arm.upper, arm.nominal))
 
 
 def _rest_key(arm: Arm, box) -> tuple:
-    return (*(tuple(map(float, v)) for v in (arm.links, arm.lower, arm.upper, arm.nominal)), box.tobytes())
-
-
-def _rest_arm(arm: Arm) -> Arm:
-    """The arm of joints 2 ... n (its W0 is what the rest reaches)."""
-    return Arm(f"{arm.name} joints 2-{arm.n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:])
+    return (*_arm_key(arm), box.tobytes())
 
 
 def _rest_region(arm: Arm, box):
@@ -771,11 +795,11 @@ def _rest_region(arm: Arm, box):
     if (box[:, 1] - box[:, 0] <= 0).any():
         return None
     key = _rest_key(arm, box)
-    found = _PRIMED.get(key, _MISSING)
+    found = _PRIMED.get(arm, box)
     if found is _MISSING:
         found = _REST_REGIONS.get(key, _MISSING)
     if found is _MISSING:
-        sub = _rest_arm(arm)
+        sub = rest_arm(arm)
         try:
             boundary = region_boundary(sub, box, "W0")
         except BoundaryError:
@@ -788,10 +812,10 @@ def _rest_region(arm: Arm, box):
     return found
 
 
-_TABLE_FIELDS = ("centre", "radius", "begin", "finish", "turn", "end")
+_TABLE_FIELDS = tuple(field.name for field in dataclasses.fields(CircleTable))
 _REST_REGIONS: dict = {}
-_KEEP_REST_REGIONS = 20_000  # about 1 kB each
-_PRIMED: dict = {}  # the rest's boundaries a running sweep found for its whole lattice
+_KEEP_REST_REGIONS = 20_000  # about 2 kB each
+_PRIMED = _Primed()  # the rest's boundaries a running sweep found for its whole lattice
 _REST_BLOCK = 64  # boundaries a journalled task finds
 _MISSING = object()
 _JOURNAL_MARK = "ftw-journal.json"
@@ -1264,11 +1288,13 @@ def _prime_rest_regions(arm: Arm, axes_radians, workers, book, progress, chunks:
         return shifted(len(blocks)) if shifted else None
     tasks = [(_rest_tables, (arm, block)) for block in blocks]
     found = _run(tasks, workers, book, shifted(0) if shifted else None, kind="rest")
-    for block, packed in zip(blocks, found, strict=True):
+    for k, (block, packed) in enumerate(zip(blocks, found, strict=True)):
         try:
-            _PRIMED.update(_unpack_tables(arm, block, packed))
-        except (ValueError, KeyError, IndexError):  # a damaged part: found again, here
-            _PRIMED.update(_unpack_tables(arm, block, _rest_tables(arm, block)))
+            _PRIMED.add(arm, block, packed)
+        except (ValueError, KeyError, TypeError):  # a damaged part: found again and journalled
+            packed = _rest_tables(arm, block)
+            book.save(k, packed, "rest")
+            _PRIMED.add(arm, block, packed)
     return shifted(len(blocks)) if shifted else None
 
 

@@ -43,7 +43,7 @@ from ftw.boundary.pieces import (
 )
 from ftw.kinematics import forward
 from ftw.membership import failure_set, in_slice, in_w0, in_wi, in_ws, limits_array, region_name
-from ftw.robot import TWO_PI, Arm, Folded, fold_frozen
+from ftw.robot import TWO_PI, Arm, Folded, fold_frozen, rest_arm
 
 REGIONS = ("W0", "W1", "W2", "W3", "WF", "W0max")  # of a 3R arm; W1 ... Wn for n joints
 
@@ -440,8 +440,15 @@ def _swept_candidates(arm: Arm, box, kinds, region: str) -> list[_Candidate]:
     :func:`region_boundary` of the shorter arm (recursively, down to three joints).
     """
     n = arm.n
-    sub = Arm(f"{arm.name} joints 2-{n}", arm.links[1:], arm.lower[1:], arm.upper[1:], arm.nominal[1:])
-    rest = region_boundary(sub, box[1:], region)
+    widths = box[1:, 1] - box[1:, 0]
+    if (widths < _THIN_REST).any():
+        # A rest with a held (or nearly held) joint reaches a curve, or a band so thin that its
+        # boundary loses pieces shorter than the joins (a review: W0 came out empty, or 3e-8 m²
+        # short): the strata instead.
+        raise BoundaryError("a joint of the rest has (almost) no range")
+    rest = region_boundary(rest_arm(arm), box[1:], region)
+    if not rest.arcs or rest.area <= 0:
+        raise BoundaryError("the rest reaches no area")
     l1 = float(arm.links[0])
     ends = []
     if box[0, 1] - box[0, 0] < TWO_PI - 1e-12:  # θ1 at either limit (none for a full turn)
@@ -472,14 +479,21 @@ def _swept_candidates(arm: Arm, box, kinds, region: str) -> list[_Candidate]:
             held = list(fixed)
             held[j] = inside
             conditions = [_renumbered(c) for c in arc.conditions]
-            conditions.insert(j - 1, text)
+            # in joint order, where the rest's arc names its other n - 2 joints (a rest with
+            # frozen joints names fewer: the text then comes last)
+            conditions.insert(j - 1 if len(conditions) == n - 2 else len(conditions), text)
             out.append(_Candidate(0, tuple(held), tuple(conditions), *box[0]))
     return out
 
 
 def _renumbered(text: str) -> str:
     """A condition of the arm of joints 2 ... n in this arm's numbering (its q1 is q2)."""
+    text = _JOINT_SPAN.sub(lambda m: f"joints {int(m.group(1)) + 1}-{int(m.group(2)) + 1}", text)
     return _JOINT_NUMBER.sub(lambda m: f"{m.group(1)}{int(m.group(2)) + 1}", text)
+
+
+_JOINT_SPAN = re.compile(r"joints (\d+)-(\d+)")  # "W0 of joints 2-6" in a condition
+_THIN_REST = 1e-3  # rad: a joint of the rest with less range sends W0 to the strata
 
 
 def _failure_set_of(arm: Arm, region: str):
