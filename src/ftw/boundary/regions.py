@@ -441,7 +441,8 @@ def _swept_candidates(arm: Arm, box, kinds, region: str) -> list[_Candidate]:
     """
     n = arm.n
     widths = box[1:, 1] - box[1:, 0]
-    if (widths < _THIN_REST).any():
+    sweeps = np.minimum(widths, TWO_PI) * np.cumsum(arm.links[::-1])[::-1][1:]  # m, at the tip
+    if (sweeps < _THIN_REST).any():
         # A rest with a held (or nearly held) joint reaches a curve, or a band so thin that its
         # boundary loses pieces shorter than the joins (a review: W0 came out empty, or 3e-8 m²
         # short): the strata instead.
@@ -493,7 +494,9 @@ def _renumbered(text: str) -> str:
 
 
 _JOINT_SPAN = re.compile(r"joints (\d+)-(\d+)")  # "W0 of joints 2-6" in a condition
-_THIN_REST = 1e-3  # rad: a joint of the rest with less range sends W0 to the strata
+# m: a joint of the rest whose range moves the tip less than this sends W0 to the strata (its
+# boundary's features are then too small for the joins, and sweeping them makes whole arcs)
+_THIN_REST = 1e-4
 
 
 def _failure_set_of(arm: Arm, region: str):
