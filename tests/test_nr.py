@@ -400,6 +400,8 @@ def test_a_sweep_stopped_before_any_part_finished_says_nothing_was_kept(tmp_path
     assert run.code == 130
     assert run.err.strip() == "ftw: interrupted before any part of the sweep had finished; nothing was kept"
     assert list(tmp_path.iterdir()) == []
+    run = run_inprocess(capsys, "sweep", "--robot", "planar4r", "--step", "20", "--out", "/dev/null")
+    assert run.code == 130 and run.err.strip().endswith("nothing was kept")  # a device: no journal
 
 
 def test_a_4r_sweep_with_two_zero_ranges_equals_its_designs():

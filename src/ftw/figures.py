@@ -481,6 +481,7 @@ def plot_manifolds(arm, point, limits=None, *, axes=None, slices: int = 5) -> di
                     )
                 )
             )
+        ax.autoscale_view()  # to the boxes too, when no slice has a curve
         ax.set(xlabel=f"θ{i + 1} (deg)", ylabel=f"θ{j + 1} (deg)")
         ax.grid(True, alpha=0.3)
     handles, names = axes[0].get_legend_handles_labels()

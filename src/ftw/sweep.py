@@ -171,7 +171,9 @@ class Lattice:
         total = math.prod(len(v) for v in values)
         if total > MAX_DESIGNS:
             raise FtwInputError(
-                "step", f"{total} designs (one per combination of the joints' values); at most {MAX_DESIGNS}"
+                "step",
+                f"{total:,} designs (one per combination of the joints' values); at most {MAX_DESIGNS:,}: "
+                "give a larger --step, or a narrower --from/--to",
             )
         return cls(*values)
 
@@ -1117,9 +1119,8 @@ def sweep(
         book.remove()
         return result
     except BaseException as error:
-        if book.folder is not None:  # for the message of an interrupted sweep: what it may resume
-            with contextlib.suppress(AttributeError, TypeError):
-                error.ftw_kept = book.kept()
+        with contextlib.suppress(AttributeError, TypeError):  # for the message: what a rerun resumes
+            error.ftw_kept = book.kept()  # 0 without a journal (an output that is a device)
         book.close(failed=True)
         raise
     finally:
