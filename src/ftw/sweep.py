@@ -796,10 +796,11 @@ def _rest_region(arm: Arm, box):
     """
     if (box[:, 1] - box[:, 0] <= 0).any():
         return None
-    key = _rest_key(arm, box)
     found = _PRIMED.get(arm, box)
-    if found is _MISSING:
-        found = _REST_REGIONS.get(key, _MISSING)
+    if found is not _MISSING:
+        return found
+    key = _rest_key(arm, box)
+    found = _REST_REGIONS.get(key, _MISSING)
     if found is _MISSING:
         sub = rest_arm(arm)
         try:
@@ -822,10 +823,11 @@ _REST_BLOCK = 64  # boundaries a journalled task finds
 _MISSING = object()
 _JOURNAL_MARK = "ftw-journal.json"
 _NOT_OURS = object()  # a journal stamp that ftw did not write
-_PART_FILE = re.compile(r"(chunk|rest)-\d{5}\.npz")  # a finished part of a sweep
+_PART = r"(chunk|rest)-\d{5}\.npz"  # a finished part of a sweep: a grid chunk, a block of boundaries
+_PART_FILE = re.compile(_PART)
 _JOURNAL_FILE = re.compile(
-    r"((chunk|rest)-\d{5}\.npz|lock|ftw-journal\.json"  # the journal's own files
-    r"|\.((chunk|rest)-\d{5}\.npz|ftw-journal\.json)\.[^/]*\.tmp)$"  # and atomic_write's leftovers
+    rf"({_PART}|lock|ftw-journal\.json"  # the journal's own files
+    rf"|\.({_PART}|ftw-journal\.json)\.[^/]*\.tmp)$"  # and atomic_write's leftovers
 )
 
 

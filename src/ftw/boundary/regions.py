@@ -479,7 +479,7 @@ def _swept_candidates(arm: Arm, box, kinds, region: str) -> list[_Candidate]:
                 continue
             held = list(fixed)
             held[j] = inside
-            conditions = [_renumbered(c) for c in arc.conditions]
+            conditions = list(named)
             # in joint order, where the rest's arc names its other n - 2 joints (a rest with
             # frozen joints names fewer: the text then comes last)
             conditions.insert(j - 1 if len(conditions) == n - 2 else len(conditions), text)
