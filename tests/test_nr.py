@@ -565,6 +565,54 @@ def test_a_witness_lock_for_a_point_left_out():
     assert not brute_ws(arm, point, type("L", (), {"array": lock})(), [1, 3], samples=1)[0]
 
 
+def _joint_position(arm, q, joint):
+    """Where joint ``joint`` (0-based) sits for angles q: Σ_{t<joint} l_t e^{i(q_0 + ... + q_t)}."""
+    return sum(arm.links[t] * np.exp(1j * np.sum(q[: t + 1])) for t in range(joint))
+
+
+def _circle_crossings(c1, r1, c2, r2):
+    """The two points where circles (c1, r1) and (c2, r2) cross (complex), or none."""
+    d = abs(c2 - c1)
+    along = (d * d + r1 * r1 - r2 * r2) / (2 * d)
+    if abs(along) > r1:
+        return []
+    across = math.sqrt(r1 * r1 - along * along)
+    unit = (c2 - c1) / d
+    return [c1 + unit * (along + 1j * sign * across) for sign in (1.0, -1.0)]
+
+
+@pytest.mark.parametrize("joints", list(itertools.combinations(range(1, 5), 2)))
+@pytest.mark.parametrize("make", [lambda: ftw.preset("planar4r"), arm4])
+def test_a_corner_of_the_bad_locks_is_found_where_two_strata_cross(make, joints):
+    # Lock S at (u, v) inside the box; with p free and q at its lower limit the end effector is on a
+    # circle about joint p, with q free and p at its upper limit on a circle about joint q.  A point
+    # where the two circles cross is on both strata at that lock: u must be among the corner angles.
+    membership = importlib.import_module("ftw.membership")
+    arm = make().with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [30, 40, 35, 45])
+    box = limits.array
+    p, q = [k for k in range(4) if k + 1 not in joints]
+    rng = np.random.default_rng(sum(joints))
+    found = 0
+    for _ in range(6):
+        q_a = rng.uniform(box[:, 0], box[:, 1])
+        q_a[q] = arm.lower[q]
+        q_b = q_a.copy()
+        q_b[p], q_b[q] = arm.upper[p], rng.uniform(box[q, 0], box[q, 1])
+        tip_a, tip_b = (_joint_position(arm, c, 4) for c in (q_a, q_b))
+        c_a, c_b = _joint_position(arm, q_a, p), _joint_position(arm, q_b, q)
+        for x in _circle_crossings(c_a, abs(tip_a - c_a), c_b, abs(tip_b - c_b)):
+            point = np.array([[x.real, x.imag]])
+            links, target, lock_box, locks, _ = membership._lock_setup(arm, point, box, joints)
+            corners, failed = membership._corner_angles(links, target, lock_box, locks)
+            assert not failed[0]
+            u = q_a[joints[0] - 1]
+            miss = np.abs(np.angle(np.exp(1j * (corners[0] - u))))
+            assert np.nanmin(miss) < 1e-8, (x, np.degrees(u))
+            found += 1
+    assert found >= 4
+
+
 @pytest.mark.slow
 def test_three_locked_joints_of_a_5r_arm_against_brute_force():
     arm = arm5().with_tolerance(3)
@@ -576,10 +624,10 @@ def test_three_locked_joints_of_a_5r_arm_against_brute_force():
     assert (brute & ~exact).sum() <= 0.05 * exact.sum()
 
 
-def test_the_closed_form_critical_angles_decide_where_no_corner_is(monkeypatch):
-    # planar4r, S = {2, 3}, 20 deg everywhere: a 0.01 deg scan of θ2 finds no corner of the bad
-    # locks, so the closed-form angles and the range ends decide (the step changes nothing);
-    # without the closed-form angles points are wrongly kept (8 of 2,828 here).
+def test_the_closed_form_angles_and_the_corners_decide_without_a_step(monkeypatch):
+    # planar4r, S = {2, 3}, 20 deg everywhere: the closed-form critical angles, the corners and the
+    # range ends decide (a step changes nothing); without the angles and the corners points are
+    # wrongly kept (8 of 2,828 here).
     membership = importlib.import_module("ftw.membership")
     arm = ftw.preset("planar4r")
     limits = ftw.symmetric_limits(arm, [20] * 4)
@@ -588,7 +636,32 @@ def test_the_closed_form_critical_angles_decide_where_no_corner_is(monkeypatch):
     monkeypatch.setattr(membership, "LOCK_STEP", 1e9)
     assert (ftw.in_ws(arm, points, limits, [2, 3]) == default).all()
     monkeypatch.setattr(membership, "_lock_critical_angles", lambda links, *a: np.empty((len(links), 0)))
+    monkeypatch.setattr(
+        membership,
+        "_corner_angles",
+        lambda links, *a: (np.empty((len(links), 0)), np.zeros(len(links), bool)),
+    )
     assert (ftw.in_ws(arm, points, limits, [2, 3]) & ~default).sum() >= 4
+
+
+def test_bad_locks_between_two_corners_are_found_without_a_step(monkeypatch):
+    # planar4r (30, 40, 35, 45 deg), S = {1, 3}: for this point the locks with θ1 between two corners
+    # (11.56 and 18.95 deg, no closed-form angle between them) and θ3 near 0 leave it unreachable.
+    membership = importlib.import_module("ftw.membership")
+    arm = ftw.preset("planar4r")
+    limits = ftw.symmetric_limits(arm, [30, 40, 35, 45])
+    point = np.array([[-0.2566666666666666, -0.07]])
+    lock = limits.array.copy()
+    lock[0], lock[2] = np.radians(15.2551), np.radians(-0.023)
+    assert not brute_ws(arm, point, type("L", (), {"array": lock})(), [1, 3], samples=1)[0]
+    monkeypatch.setattr(membership, "LOCK_STEP", 1e9)
+    assert not ftw.in_ws(arm, point, limits, [1, 3])[0]
+    monkeypatch.setattr(
+        membership,
+        "_corner_angles",
+        lambda links, *a: (np.empty((len(links), 0)), np.zeros(len(links), bool)),
+    )
+    assert ftw.in_ws(arm, point, limits, [1, 3])[0]  # the closed-form angles alone miss them
 
 
 def test_a_first_lock_of_zero_width_is_that_joint_frozen():
@@ -1883,11 +1956,17 @@ def test_a_closed_set_boundary_missing_a_thin_strip_is_refused():
     # pieces close, but miss a strip about the base 0.6 mm wide over 63° (a vertex of the other
     # lock's region, whose circle is not a candidate; about 1.8e-4 m²).  The square lattice alone
     # caught it only by one lucky point (review); the polar lattice of spokes catches it.
+    # Membership with the corners of the bad locks (exact for two locks) puts a few of the pieces'
+    # probes out (bad locks within 0.04 deg of corners, witnessed in closed form), and the pieces
+    # no longer close for this design; the test keeps the membership of the 0.25 deg step, under
+    # which they close, to hold the polar lattice to its job.
     from ftw.boundary import regions
 
+    membership = importlib.import_module("ftw.membership")
     arm = ftw.preset("planar4r").with_tolerance(2)
     limits = ftw.symmetric_limits(arm, [40, 20, 40, 20])
     with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(membership, "STEP_FREE_CORNERS", False)
         # the square lattice off: the polar one must refuse it on its own
         patch.setattr(regions, "_square_lattice", lambda arm: np.zeros((0, 2)))
         with pytest.raises(ftw.BoundaryError, match="misses a part of the region"):

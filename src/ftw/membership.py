@@ -23,6 +23,7 @@ import os
 
 import numpy as np
 
+from ftw import _trig
 from ftw._validation import (
     FtwInputError,
     check_arm,
@@ -71,6 +72,8 @@ _TOL = 1e-10
 _CHUNK = 16384
 _PIECES_AT_ONCE = 200_000
 MAX_MEMBERSHIP_JOINTS = 8
+# A resultant below this fraction of Hadamard's bound on it is taken to vanish identically.
+_VANISHING = 1e-10
 
 
 def limits_array(limits, arm=None) -> np.ndarray:
@@ -847,15 +850,17 @@ def in_slice(arm: Arm, points, joint: int, theta, limits=None) -> np.ndarray:
 # x ∈ W_S iff every lock θ_S in the box of artificial ranges leaves x reachable.  The first locked
 # joint i is projected on: the set H of its angles after which every lock of the others still
 # leaves x reachable is closed, and A_i ⊆ H is decided by testing both ends of A_i and one angle
-# inside each whole piece between the closed-form critical angles of i (the strata of
-# :func:`chain_strata` with each other locked joint either held at an end of its range or turning
-# freely), recursively on the chain left.  Where two strata cross inside the lock box (a corner of
-# the set of bad locks) the critical angle has no closed form; pieces are also cut every
-# LOCK_STEP, which makes a bad interval hidden inside one piece narrower than the step, but does
-# not rule it out (docs/planar-nr.md, "Several joints at once", says what can be missed).
+# inside each whole piece between the angles where H can change, recursively on the chain left:
+# the closed-form critical angles of i (the strata of :func:`chain_strata` with each other locked
+# joint either held at an end of its range or turning freely), and the corners of the set of bad
+# locks, where two strata hold at once.  With two locks the corners are the real roots of
+# resultants (:func:`_corner_angles`), so the test is exact; with more, the top level's pieces are
+# also cut every LOCK_STEP instead, which makes a bad interval hidden inside one piece narrower
+# than the step, but does not rule it out (docs/planar-nr.md, "Several joints at once").
 
 #: Largest piece of a locked joint's range tested by one angle when several joints lock at once.
 LOCK_STEP = np.radians(0.25)
+STEP_FREE_CORNERS = True
 
 
 def region_name(joints) -> str:
@@ -922,9 +927,129 @@ def _locks_covered(links, target, box, locks, anchors, step):
     angles = np.concatenate([np.tile([lo, hi], (count, 1)), coarse], axis=1)
     out = _held_angles_covered(links, target, box, locks, anchors, step, angles)
     rows = np.flatnonzero(out)
-    fine = _whole_pieces(_cuts([critical[rows], _step_cuts(anchors[0], lo, hi, step, len(rows))], lo, hi))[2]
+    fine = _whole_pieces(
+        _cuts([critical[rows], _fine_cuts(links[rows], target[rows], box, locks, anchors[0], step)], lo, hi)
+    )[2]
     out[rows] = _held_angles_covered(links[rows], target[rows], box, locks, anchors, step, fine)
     return out
+
+
+def _fine_cuts(links, target, box, locks, anchor, step):
+    """The first lock's angles, beyond the closed-form critical ones, where its range is also cut.
+
+    Two locks: the corners of the set of bad locks (:func:`_corner_angles`), and every ``step``
+    only on rows whose corners are not known.  More locks: every ``step``.
+    """
+    lo, hi = box[locks[0]]
+    steps = _step_cuts(anchor, lo, hi, step, links.shape[0])
+    if len(locks) != 2 or not STEP_FREE_CORNERS:
+        return steps
+    corners, failed = _corner_angles(links, target, box, locks)
+    return np.concatenate([corners, np.where(failed[:, None], steps, np.nan)], axis=1)
+
+
+def _free_strata(links, target, box):
+    """Every critical stratum of a chain whose joints all move, as (degree, G) with G (N,) real.
+
+    A stratum (:func:`~ftw.kinematics.strata_faces`): a set F of the joints free, on one line with
+    the end effector, the others at the ends of their ranges.  The end effector is then on a
+    circle about joint min F whose radius is |Σ ±r_a|, r_a the lengths of the line's segments; the
+    target is on one of its circles iff G = Π_σ (|x - c|² - (Σ σ_a r_a)²) = 0 (one factor per sign
+    pattern).  G is a polynomial in |x - c|² and the r_a², each of degree at most one in every
+    joint angle held to make the chain, so G has degree 2^(|F| - 1) in each: that degree is returned.
+    """
+    out = []
+    for free, faces in strata_faces(box, range(links.shape[1])):
+        size, ends = len(free), [*free, links.shape[1]]
+        patterns = _sign_patterns(size)
+        for held in faces:
+            centre = 0.0 if free[0] == 0 else _chain_sum(links, held, 0, free[0])[0] * np.exp(1j * held[0])
+            squared = np.abs(target - centre) ** 2
+            lengths = np.stack(
+                [np.abs(_chain_sum(links, held, ends[a], ends[a + 1])[0]) for a in range(size)], axis=1
+            )
+            out.append((len(patterns), np.prod(squared[:, None] - (lengths @ patterns.T) ** 2, axis=1)))
+    return out
+
+
+def _corner_angles(links, target, box, locks):
+    """(N, K) angles of the first of two locks where two strata hold at once; (N,) rows that failed.
+
+    With the two locks at (u, v), the target is on a stratum of the chain left iff G_k(u, v) = 0
+    (:func:`_free_strata`).  A corner of the set of bad locks is where two of these curves meet,
+    or where one is singular or turns back in u (G_k = ∂G_k/∂v = 0).  Eliminating v, each such u
+    is a real root of the resultant in e^{iv} of the two equations (of G_k and ∂G_k/∂v), a
+    trigonometric polynomial in u of known degree: found from its values at enough angles, and its
+    roots in closed form (eigenvalues, :mod:`ftw._trig`).  Every corner is found; some angles found
+    are not corners inside the box (cutting there only adds a piece).
+
+    A row is marked failed where a resultant vanishes identically (two curves share a part, or a
+    curve does not depend on v): its corners are not known, and the caller cuts it every step.
+    """
+    count = links.shape[0]
+    first, second = locks
+    lo, hi = box[first]
+    # How many strata, and their degrees: the same on every row (the faces depend on the box only).
+    free_box = np.delete(box, [first, second], axis=0)
+    sizes = [len(free) for free, faces in strata_faces(free_box, range(len(free_box))) for _ in faces]
+    degrees = [2 ** (size - 1) for size in sizes]
+    top = max(degrees)
+    nodes = _trig.samples(2 * top + 1)
+    grid = len(nodes)
+    u = np.tile(np.repeat(nodes, grid), count)
+    v = np.tile(nodes, grid * count)
+    chain, moved = np.repeat(links, grid * grid, axis=0), np.repeat(target, grid * grid)
+    chain, moved, smaller, left = _hold(chain, moved, box, locks, second, v)  # later lock first
+    chain, moved, smaller, left = _hold(chain, moved, smaller, left, first, u)
+    tables = []
+    for degree, values in _free_strata(chain, moved, smaller):
+        table = _trig.coefficients(_trig.coefficients(values.reshape(count, grid, grid), axis=2), axis=1)
+        middle = slice(top - degree, top + degree + 1)
+        tables.append((degree, table[:, middle, middle]))  # (N, u frequency, v frequency)
+    # Only curves that enter the box of the two locks can meet there.
+    enters = [~_trig.root_free_2d(table, box[[first, second]]) for _, table in tables]
+    found, failed = [], np.zeros(count, dtype=bool)
+    for k in range(len(tables)):
+        for m in range(k, len(tables)):
+            both = enters[k] & enters[m] & ~failed
+            if m != k and tables[k][0] == tables[m][0]:
+                # Two strata on one circle (mirror-image limits give equal radii): one curve, no corner.
+                (_, tk), (_, tm) = tables[k], tables[m]
+                both &= np.abs(tk - tm).max(axis=(1, 2)) > _VANISHING * np.abs(tk).max(axis=(1, 2))
+            rows = np.flatnonzero(both)
+            if len(rows):
+                roots, failed[rows] = _resultant_roots(tables[k], tables[m] if m != k else None, rows, lo, hi)
+                out = np.full((count, roots.shape[1]), np.nan)
+                out[rows] = roots
+                found.append(out)
+    if not found:
+        return np.full((count, 0), np.nan), failed
+    return np.concatenate(found, axis=1), failed
+
+
+def _resultant_roots(one, other, rows, lo, hi):
+    """Real roots u in [lo, hi] of the resultant in e^{iv} of two curves G(u, v) = 0, on ``rows``.
+
+    ``one`` and ``other`` are (degree, (N, 2d + 1, 2d + 1) coefficients); ``other`` None means
+    ∂/∂v of ``one``.  Returns the roots (len(rows), K) and whether each row's resultant vanishes
+    identically (then its roots are not known).
+    """
+    (dk, tk) = one
+    dm, tm = other if other is not None else one
+    # The resultant's degree in u: at most 4 dk dm for two curves, (4 dk - 1) dk for one and ∂/∂v.
+    span = 4 * dk * dm if other is not None else (4 * dk - 1) * dk
+    angles = _trig.samples(2 * span + 1)
+    gk = np.swapaxes(_trig.evaluate(np.swapaxes(tk[rows], 1, 2), angles), 1, 2)  # (rows, angles, v coefs)
+    gm = np.swapaxes(_trig.evaluate(np.swapaxes(tm[rows], 1, 2), angles), 1, 2) if other is not None else None
+    matrices = _trig.sylvester(gk, gm if other is not None else _trig.derivative(gk))
+    resultant = np.linalg.det(matrices)
+    failed = np.abs(resultant).max(axis=1) <= _VANISHING * _trig.hadamard(matrices).max(axis=1)
+    coefs = _trig.coefficients(resultant, axis=1)
+    roots = np.full((len(rows), coefs.shape[1] - 1), np.nan)
+    open_ = np.flatnonzero(~failed & ~_trig.root_free(coefs, lo, hi))
+    roots[open_], zero = _trig.unit_roots(coefs[open_])
+    failed[open_] |= zero
+    return roots, failed
 
 
 def _step_cuts(anchor, lo, hi, step, rows):
@@ -1126,7 +1251,9 @@ def _lattice_count(arm: Arm, points, limits, joints, values, single):
     for fine in (False, True):
         # Only rows in W_S at the smallest value can count any design (as in_ws tests only those).
         rows = np.flatnonzero(member[:, 0])
-        cand = [critical[rows]] + ([_step_cuts(centre, lo, hi, LOCK_STEP, len(rows))] if fine else [])
+        cand = [critical[rows]] + (
+            [_fine_cuts(links[rows], target[rows], box, locks, centre, LOCK_STEP)] if fine else []
+        )
         start, end, middle = _whole_pieces(_cuts(cand, lo, hi))
         passed = _held_angles_covered(
             links[rows], target[rows], box, locks, anchors, LOCK_STEP, middle, per_angle=True
