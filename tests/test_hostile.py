@@ -228,6 +228,9 @@ BAD_INVOCATIONS = [
     row(["sweep", "--step", "inf"], ["--step"], not_names=["--from"], id="sweep-step-inf"),
     row(["sweep", "--step", "nan"], ["--step"], not_names=["--from"], id="sweep-step-nan"),
     row(["sweep", "--step", "0"], ["--step"], not_names=["--from"], id="sweep-step-0"),
+    row(["sweep", "--step", "10", "10"], ["--step takes 1 value", "'10'"], id="sweep-step-two-values"),
+    row(["area", "--resolution", "50", "60"], ["--resolution takes 1 value"], id="area-resolution-two"),
+    row(["area", *P2, "--json", "3"], ["--json takes no value", "'3'"], id="area-flag-with-a-value"),
     row(["sweep", "--step", "-5"], ["--step"], not_names=["--from"], id="sweep-step-negative"),
     row(["sweep", "--to", "90", "nan", "60"], ["--to"], not_names=["--from"], id="sweep-to-nan"),
     # a 2-joint arm has no failure-tolerant area: sweep and design say so as ftw area does

@@ -12,6 +12,7 @@ import functools
 import json
 import math
 import os
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -1796,6 +1797,36 @@ def _install_signal_handlers():
     return previous
 
 
+def _extra_argument_text(error: click.UsageError, argv) -> str:
+    """The usage error's message, naming the option before an unexpected extra argument.
+
+    ``--step 10 10`` gives "--step takes 1 value: unexpected extra argument '10'" instead of
+    click's "Got unexpected extra argument (10)", which names no option.
+    """
+    message = error.format_message()
+    match = re.fullmatch(r"Got unexpected extra arguments? \((.*)\)", message)
+    command = error.ctx.command if error.ctx else None
+    if not match or command is None:
+        return message
+    extra = match.group(1).split(" ")[0]
+    options = {name: p for p in command.params if isinstance(p, click.Option) for name in p.opts}
+    # The extra argument's place: the last time it follows an option's values in argv.
+    for at in range(len(argv) - 1, 0, -1):
+        if argv[at] != extra:
+            continue
+        before = [k for k in range(at) if argv[k] in options]
+        if not before:
+            break
+        name = argv[before[-1]]
+        option = options[name]
+        takes = 0 if option.is_flag else option.nargs
+        if option.multiple or before[-1] + takes >= at:
+            continue
+        value = "no value" if takes == 0 else f"{takes} value" + ("s" if takes > 1 else "")
+        return f"{name} takes {value}: unexpected extra argument {extra!r}"
+    return f"unexpected extra argument {extra!r}"
+
+
 def main(argv=None):
     """Entry point of the ``ftw`` console script."""
     import signal
@@ -1868,7 +1899,7 @@ def _main(argv):
                 if error.ctx and error.ctx.command.name != "cli"
                 else ""
             )
-            _fail(error.format_message() + hint)
+            _fail(_extra_argument_text(error, argv) + hint)
         except click.ClickException as error:
             _fail(error.format_message())
         except BrokenPipeError:
