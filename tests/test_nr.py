@@ -624,6 +624,63 @@ def test_three_locked_joints_of_a_5r_arm_against_brute_force():
     assert (brute & ~exact).sum() <= 0.05 * exact.sum()
 
 
+@pytest.mark.parametrize("joints", [(1, 2), (1, 3), (2, 3)])
+@pytest.mark.parametrize("make", [lambda: ftw.preset("planar4r"), arm4])
+def test_a_corner_where_one_stratum_turns_back_is_found(make, joints):
+    # The last free joint q turns with p at its upper limit: the end effector is on a circle about
+    # joint q, whose centre moves with the second lock v.  A point on the envelope of those circles
+    # at (u, v) (|x - c| = r, (x - c)·c' = 0) is where the curve G = 0 turns back in v: u must be
+    # among the corner angles (the resultant of G and ∂G/∂v).
+    membership = importlib.import_module("ftw.membership")
+    arm = make().with_tolerance(2)
+    box = ftw.symmetric_limits(arm, [30, 40, 35, 45]).array
+    a, b = (j - 1 for j in joints)
+    p, q = [k for k in range(4) if k + 1 not in joints]
+    rng = np.random.default_rng(10 * a + b)
+    found = 0
+    for _ in range(4):
+        config = rng.uniform(box[:, 0], box[:, 1])
+        config[p] = arm.upper[p]
+        centre = _joint_position(arm, config, q)
+        # d(centre)/dv: the links from joint b up to joint q turn with v
+        turn = sum(1j * arm.links[t] * np.exp(1j * np.sum(config[: t + 1])) for t in range(b, q))
+        radius = abs(_joint_position(arm, config, 4) - centre)
+        for sign in (1.0, -1.0):
+            x = centre + radius * np.exp(1j * (np.angle(turn) + sign * np.pi / 2))
+            links, target, lock_box, locks, _ = membership._lock_setup(
+                arm, np.array([[x.real, x.imag]]), box, joints
+            )
+            corners, failed = membership._corner_angles(links, target, lock_box, locks)
+            assert not failed[0]
+            miss = np.abs(np.angle(np.exp(1j * (corners[0] - config[a]))))
+            assert np.nanmin(miss) < 1e-7, (x, np.degrees(config[a]))
+            found += 1
+    assert found == 8
+
+
+def test_corners_of_a_three_joint_free_chain_decide_as_a_fine_step(monkeypatch):
+    # Two locks of a 5R arm leave three joints free (strata of degree 1, 2 and 4): with the corners
+    # switched on for them, no row is left to the step, and the answers are those of cuts every
+    # 0.02 deg on points near W12's boundary (the free-chain limit keeps the step by default).
+    membership = importlib.import_module("ftw.membership")
+    arm = arm5().with_tolerance(2)
+    limits = ftw.symmetric_limits(arm, [20, 25, 20, 25, 20])
+    grid = ftw.measure.grid.make_grid(arm, 40).points
+    both = grid[in_wi(arm, grid, limits, 1) & in_wi(arm, grid, limits, 2)]  # the points the test runs on
+    member = ftw.in_ws(arm, both, limits, (1, 2))
+    inside, outside = both[member], both[~member]
+    gap = np.linalg.norm(inside[:, None] - outside[None, :], axis=2)  # the points nearest the edge
+    points = np.concatenate([inside[np.argsort(gap.min(1))[:30]], outside[np.argsort(gap.min(0))[:30]]])
+    monkeypatch.setattr(membership, "CORNER_FREE_JOINTS", 3)
+    links, target, box, locks, _ = membership._lock_setup(arm, points, limits.array, (1, 2))
+    assert not membership._corner_angles(links, target, box, locks)[1].any()
+    corners = ftw.in_ws(arm, points, limits, (1, 2))
+    monkeypatch.setattr(membership, "EXACT_CORNERS", False)
+    monkeypatch.setattr(membership, "LOCK_STEP", np.radians(0.02))
+    fine = ftw.in_ws(arm, points, limits, (1, 2))
+    assert 0 < corners.sum() < len(points) and (corners == fine).all()
+
+
 def test_the_closed_form_angles_and_the_corners_decide_without_a_step(monkeypatch):
     # planar4r, S = {2, 3}, 20 deg everywhere: the closed-form critical angles, the corners and the
     # range ends decide (a step changes nothing); without the angles and the corners points are
@@ -1966,7 +2023,7 @@ def test_a_closed_set_boundary_missing_a_thin_strip_is_refused():
     arm = ftw.preset("planar4r").with_tolerance(2)
     limits = ftw.symmetric_limits(arm, [40, 20, 40, 20])
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(membership, "STEP_FREE_CORNERS", False)
+        patch.setattr(membership, "EXACT_CORNERS", False)
         # the square lattice off: the polar one must refuse it on its own
         patch.setattr(regions, "_square_lattice", lambda arm: np.zeros((0, 2)))
         with pytest.raises(ftw.BoundaryError, match="misses a part of the region"):

@@ -68,7 +68,7 @@ def hadamard(matrices) -> np.ndarray:
 
 
 def root_free(coefs, lo, hi, count: int = 64) -> np.ndarray:
-    """(N,) bool: rows certainly without a root in [lo, hi] (a sufficient test, exact in its arithmetic).
+    """(N,) bool: rows certainly without a root in [lo, hi] (a sufficient test, up to rounding).
 
     |f| is sampled at ``count`` angles across [lo, hi]; f cannot vanish within h/2 of a sample
     where |f| > L h / 2, L = Σ |p c_p| bounding |f'|.  Rows it cannot clear may still have no root.
@@ -99,35 +99,58 @@ def root_free_2d(coefs, box, count: int = 24) -> np.ndarray:
     return least > (slopes[0] * steps[0] + slopes[1] * steps[1]) / 2 * (1 + 1e-9)
 
 
-def unit_roots(coefs):
-    """Real roots of trigonometric polynomials with coefficients (N, 2d + 1) (order -d..d).
+def polynomial_roots(coefs):
+    """Every root of polynomials with ascending coefficients (N, M): (N, M - 1) complex, NaN-padded.
 
-    Returns (N, 2d) angles in (-π, π] (NaN-padded) and (N,) whether the polynomial vanishes
-    identically (every coefficient negligible), where it has no roots to give.  A row's degree is
-    found from its coefficients (negligible ones at either end are dropped), so that a polynomial
-    of lower degree than its row has no spurious roots from rounding noise in its leading terms.
+    A row's degree is found from its coefficients (negligible ones, below 1e-11 of the row's
+    largest, dropped at either end: a root at 0 or at infinity is not returned), so that a
+    polynomial of lower degree than its row has no spurious roots from rounding noise.  Rows
+    that are all zero have none.
     """
     coefs = np.asarray(coefs, dtype=complex)
     count, width = coefs.shape
-    out = np.full((count, width - 1), np.nan)
+    out = np.full((count, width - 1), np.nan, dtype=complex)
     scale = np.abs(coefs).max(axis=1)
     big = np.abs(coefs) > _NEGLIGIBLE * scale[:, None]
-    zero = ~big.any(axis=1) | (scale == 0)
     low = np.argmax(big, axis=1)
     high = width - 1 - np.argmax(big[:, ::-1], axis=1)
-    degree = np.where(zero, 0, high - low)
+    degree = np.where(big.any(axis=1), high - low, 0)
     for deg in np.unique(degree):
         if deg == 0:
             continue
-        rows = np.flatnonzero((degree == deg) & ~zero)
+        rows = np.flatnonzero(degree == deg)
         # The coefficients low .. high of each row, made monic: a companion matrix per row.
-        index = low[rows, None] + np.arange(deg + 1)
-        poly = coefs[rows[:, None], index]
-        monic = poly[:, :-1] / poly[:, -1:]
+        poly = coefs[rows[:, None], low[rows, None] + np.arange(deg + 1)]
         companion = np.zeros((len(rows), deg, deg), dtype=complex)
         companion[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
-        companion[:, :, -1] = -monic
-        roots = np.linalg.eigvals(companion)
-        real = np.abs(np.abs(roots) - 1.0) < UNIT_SLACK
-        out[rows, :deg] = np.where(real, np.angle(roots), np.nan)
-    return out, zero
+        companion[:, :, -1] = -poly[:, :-1] / poly[:, -1:]
+        out[rows, :deg] = np.linalg.eigvals(companion)
+    return out
+
+
+def unit_roots(coefs):
+    """Real roots of trigonometric polynomials with coefficients (N, 2d + 1) (order -d..d).
+
+    Returns (N, 2d) angles in (-π, π] (NaN-padded) and (N,) whether every coefficient is zero
+    (the polynomial vanishes: no roots to give).  The roots of w^d f on the unit circle, within
+    UNIT_SLACK (:func:`polynomial_roots`).
+    """
+    coefs = np.asarray(coefs, dtype=complex)
+    roots = polynomial_roots(coefs)
+    real = np.abs(np.abs(roots) - 1.0) < UNIT_SLACK
+    return np.where(real, np.angle(roots), np.nan), ~(np.abs(coefs) > 0).any(axis=1)
+
+
+def share_a_root(a, b, *, tolerance=1e-6) -> np.ndarray:
+    """(N,) bool: polynomials with ascending coefficients a and b (one pair per row) have a common root.
+
+    Roots α, β are taken as common when |α - β| <= tolerance (1 + |α|).  With ``b`` None, whether
+    ``a`` has a repeated root.  Unlike the size of the resultant, this does not depend on how the
+    polynomials are scaled or how far apart their roots are.
+    """
+    ra = polynomial_roots(a)
+    rb = ra if b is None else polynomial_roots(b)
+    gap = np.abs(ra[:, :, None] - rb[:, None, :]) / (1 + np.abs(ra[:, :, None]))
+    if b is None:
+        gap[:, np.arange(ra.shape[1]), np.arange(ra.shape[1])] = np.inf
+    return (np.nan_to_num(gap, nan=np.inf) <= tolerance).any(axis=(1, 2))

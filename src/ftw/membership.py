@@ -853,14 +853,23 @@ def in_slice(arm: Arm, points, joint: int, theta, limits=None) -> np.ndarray:
 # inside each whole piece between the angles where H can change, recursively on the chain left:
 # the closed-form critical angles of i (the strata of :func:`chain_strata` with each other locked
 # joint either held at an end of its range or turning freely), and the corners of the set of bad
-# locks, where two strata hold at once.  With two locks the corners are the real roots of
-# resultants (:func:`_corner_angles`), so the test is exact; with more, the top level's pieces are
-# also cut every LOCK_STEP instead, which makes a bad interval hidden inside one piece narrower
-# than the step, but does not rule it out (docs/planar-nr.md, "Several joints at once").
+# locks, where two strata hold at once.  With two locks and two free joints the corners are the
+# real roots of resultants (:func:`_corner_angles`), so the test is exact; otherwise the pieces
+# are also cut every LOCK_STEP instead, which makes a bad interval hidden inside one piece
+# narrower than the step, but does not rule it out (docs/planar-nr.md, "Several joints at once").
 
 #: Largest piece of a locked joint's range tested by one angle when several joints lock at once.
 LOCK_STEP = np.radians(0.25)
-STEP_FREE_CORNERS = True
+#: Whether two locks are cut at the corners of their set of bad locks (else every LOCK_STEP).
+EXACT_CORNERS = True
+#: Longest chain left free by two locks whose corners are found (two joints: a 4R arm, or the
+#: inner level of three locks on a 5R arm).  Longer free chains keep the step: the resultants'
+#: degrees grow as 4^(m-1) for m free joints, and their corners cost more than the step does
+#: (5R, two locks, m = 3: 10-40 ms a point against 1-4 ms for cuts every 0.02°, with the same
+#: answers on 10 sets; a 7R arm's 200 points took 62 s and 7 GB, the 0.25° step 9 s).
+CORNER_FREE_JOINTS = 2
+# Rows of one corner computation (its Sylvester matrices take about 0.5 MB a row for 5R).
+_CORNER_ROWS = 256
 
 
 def region_name(joints) -> str:
@@ -937,14 +946,24 @@ def _locks_covered(links, target, box, locks, anchors, step):
 def _fine_cuts(links, target, box, locks, anchor, step):
     """The first lock's angles, beyond the closed-form critical ones, where its range is also cut.
 
-    Two locks: the corners of the set of bad locks (:func:`_corner_angles`), and every ``step``
-    only on rows whose corners are not known.  More locks: every ``step``.
+    Two locks that leave at most CORNER_FREE_JOINTS joints free: the corners of the set of bad
+    locks in the range (:func:`_corner_angles`), and every ``step`` only on rows whose corners are
+    not known.  Otherwise every ``step``.
     """
     lo, hi = box[locks[0]]
     steps = _step_cuts(anchor, lo, hi, step, links.shape[0])
-    if len(locks) != 2 or not STEP_FREE_CORNERS:
+    if len(locks) != 2 or not EXACT_CORNERS or links.shape[1] - 2 > CORNER_FREE_JOINTS:
         return steps
-    corners, failed = _corner_angles(links, target, box, locks)
+    parts = []
+    for block in _blocks(np.arange(links.shape[0]), _CORNER_ROWS):
+        corners, failed = _corner_angles(links[block], target[block], box, locks)
+        corners = _cuts([corners], lo, hi)  # only those in the range, NaN-padded at the end
+        parts.append((corners[:, np.isfinite(corners).any(axis=0)], failed))
+    width = max(c.shape[1] for c, _ in parts)
+    corners = np.concatenate(
+        [np.pad(c, ((0, 0), (0, width - c.shape[1])), constant_values=np.nan) for c, _ in parts]
+    )
+    failed = np.concatenate([f for _, f in parts])
     return np.concatenate([corners, np.where(failed[:, None], steps, np.nan)], axis=1)
 
 
@@ -955,8 +974,9 @@ def _free_strata(links, target, box):
     the end effector, the others at the ends of their ranges.  The end effector is then on a
     circle about joint min F whose radius is |Σ ±r_a|, r_a the lengths of the line's segments; the
     target is on one of its circles iff G = Π_σ (|x - c|² - (Σ σ_a r_a)²) = 0 (one factor per sign
-    pattern).  G is a polynomial in |x - c|² and the r_a², each of degree at most one in every
-    joint angle held to make the chain, so G has degree 2^(|F| - 1) in each: that degree is returned.
+    pattern).  G is a homogeneous polynomial of degree 2^(|F| - 1) in |x - c|² and the r_a² (it
+    is even in each r_a), each of degree at most one in every joint angle held to make the chain,
+    so G has degree at most 2^(|F| - 1) in each such angle: that degree is returned.
     """
     out = []
     for free, faces in strata_faces(box, range(links.shape[1])):
@@ -980,11 +1000,13 @@ def _corner_angles(links, target, box, locks):
     or where one is singular or turns back in u (G_k = ∂G_k/∂v = 0).  Eliminating v, each such u
     is a real root of the resultant in e^{iv} of the two equations (of G_k and ∂G_k/∂v), a
     trigonometric polynomial in u of known degree: found from its values at enough angles, and its
-    roots in closed form (eigenvalues, :mod:`ftw._trig`).  Every corner is found; some angles found
-    are not corners inside the box (cutting there only adds a piece).
+    roots as eigenvalues (:mod:`ftw._trig`), to about 1e-6 rad for roots of multiplicity up to 3.
+    Every corner inside the box is among the angles returned (NaN-padded, not only those in the
+    first lock's range); some are not corners (cutting there only adds a piece).
 
-    A row is marked failed where a resultant vanishes identically (two curves share a part, or a
-    curve does not depend on v): its corners are not known, and the caller cuts it every step.
+    A row is marked failed where a resultant vanishes identically: small against Hadamard's bound
+    and the two polynomials in e^{iv} sharing a root at two angles u (two curves that share a part,
+    or a curve that does not depend on v).  Its corners are not known: the caller cuts it every step.
     """
     count = links.shape[0]
     first, second = locks
@@ -1028,10 +1050,11 @@ def _corner_angles(links, target, box, locks):
 
 
 def _resultant_roots(one, other, rows, lo, hi):
-    """Real roots u in [lo, hi] of the resultant in e^{iv} of two curves G(u, v) = 0, on ``rows``.
+    """Real roots u of the resultant in e^{iv} of two curves G(u, v) = 0, on ``rows``.
 
     ``one`` and ``other`` are (degree, (N, 2d + 1, 2d + 1) coefficients); ``other`` None means
-    ∂/∂v of ``one``.  Returns the roots (len(rows), K) and whether each row's resultant vanishes
+    ∂/∂v of ``one``.  Returns the roots (len(rows), K; every real root where the resultant may
+    vanish in [lo, hi], none on rows it cannot) and whether each row's resultant vanishes
     identically (then its roots are not known).
     """
     (dk, tk) = one
@@ -1043,7 +1066,23 @@ def _resultant_roots(one, other, rows, lo, hi):
     gm = np.swapaxes(_trig.evaluate(np.swapaxes(tm[rows], 1, 2), angles), 1, 2) if other is not None else None
     matrices = _trig.sylvester(gk, gm if other is not None else _trig.derivative(gk))
     resultant = np.linalg.det(matrices)
-    failed = np.abs(resultant).max(axis=1) <= _VANISHING * _trig.hadamard(matrices).max(axis=1)
+    # A resultant far below Hadamard's bound may still be a true one (roots of very different
+    # sizes make it small): it vanishes identically only if the two polynomials share a root at
+    # every u.  Asked at two angles that are not samples.
+    suspect = np.flatnonzero(
+        np.abs(resultant).max(axis=1) <= _VANISHING * _trig.hadamard(matrices).max(axis=1)
+    )
+    failed = np.zeros(len(rows), dtype=bool)
+    if len(suspect):
+        failed[suspect] = True
+        for u in (1.1, 2.9):
+            a = _trig.evaluate(np.swapaxes(tk[rows[suspect]], 1, 2), np.array([u]))[..., 0]
+            b = (
+                _trig.evaluate(np.swapaxes(tm[rows[suspect]], 1, 2), np.array([u]))[..., 0]
+                if other is not None
+                else None
+            )
+            failed[suspect] &= _trig.share_a_root(a, b)
     coefs = _trig.coefficients(resultant, axis=1)
     roots = np.full((len(rows), coefs.shape[1] - 1), np.nan)
     open_ = np.flatnonzero(~failed & ~_trig.root_free(coefs, lo, hi))
