@@ -72,7 +72,8 @@ _TOL = 1e-10
 _CHUNK = 16384
 _PIECES_AT_ONCE = 200_000
 MAX_MEMBERSHIP_JOINTS = 8
-# A resultant below this fraction of Hadamard's bound on it is taken to vanish identically.
+# A resultant below this fraction of Hadamard's bound on it may vanish identically: a shared root
+# decides (_resultant_roots).
 _VANISHING = 1e-10
 
 
@@ -1011,11 +1012,8 @@ def _corner_angles(links, target, box, locks):
     count = links.shape[0]
     first, second = locks
     lo, hi = box[first]
-    # How many strata, and their degrees: the same on every row (the faces depend on the box only).
-    free_box = np.delete(box, [first, second], axis=0)
-    sizes = [len(free) for free, faces in strata_faces(free_box, range(len(free_box))) for _ in faces]
-    degrees = [2 ** (size - 1) for size in sizes]
-    top = max(degrees)
+    # The highest degree is that of the stratum with every free joint on the line.
+    top = 2 ** (len(box) - 3)
     nodes = _trig.samples(2 * top + 1)
     grid = len(nodes)
     u = np.tile(np.repeat(nodes, grid), count)
