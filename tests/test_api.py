@@ -28,13 +28,16 @@ def test_deprecated_module_path_gives_the_same_module_and_warns():
 
 @pytest.mark.parametrize(
     "given, expected",
-    [((2,), (2,)), (2, (2,)), ([3, 1, 3], (1, 3)), (np.array([1, 2]), (1, 2)), ((2.0,), (2,))],
+    [((2,), (2,)), (2, (2,)), ([3, 1], (1, 3)), (np.array([1, 2]), (1, 2)), ((2.0,), (2,))],
 )
 def test_failure_sets_accepted(given, expected):
     assert check_failures(given, 3) == expected
 
 
-@pytest.mark.parametrize("given", [(1.5,), (0,), (4,), [], [True], "2", None, 2.5, (-1,), (math.nan,)])
+# [3, 1, 3]: a set names each joint once; a joint given twice is most likely a typo, not a set
+@pytest.mark.parametrize(
+    "given", [(1.5,), (0,), (4,), [], [True], "2", None, 2.5, (-1,), (math.nan,), [3, 1, 3]]
+)
 def test_failure_sets_refused_naming_the_argument(given):
     with pytest.raises(ftw.FtwInputError) as info:
         check_failures(given, 3)

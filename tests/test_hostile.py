@@ -1170,3 +1170,63 @@ def test_an_unknown_kernel_in_the_environment_is_named(capsys, workdir, monkeypa
     run = cli(capsys, "area", "--robot", robot, *dtheta)
     assert_user_error(run, "FTW_KERNEL")
     assert "auto, numpy, numba" in run.err
+
+
+def test_a_joint_given_twice_in_a_failure_set_is_refused(capsys, workdir):
+    # Found by a hostile run: `--fail 1 1` was taken as F = {1} without a word.
+    line = assert_user_error(cli(capsys, "area", "--robot", "pa10", *P2, "--fail", "1", "1"), "--fail")
+    assert "joint 1 is given twice" in line
+    run = cli(capsys, "optimize", "--robot", "pa10", "--fail", "2", "--fail", "2")
+    assert "given twice" in assert_user_error(run, "--fail")
+    with pytest.raises(ftw.FtwInputError, match="given twice") as info:
+        ftw.in_wf(
+            ftw.preset("pa10"),
+            [[0.5, 0.5]],
+            ftw.symmetric_limits(ftw.preset("pa10"), [20] * 3),
+            failures=[2, 2],
+        )
+    assert info.value.argument == "failures"
+
+
+def test_lattice_ends_name_the_joint_that_is_wrong(capsys, workdir):
+    # Found by a hostile run: the messages printed the whole list and left the joint to be found.
+    sweep = ["sweep", "--robot", "planar4r", "--step", "10", "--resolution", "20"]
+    line = assert_user_error(
+        cli(capsys, *sweep, "--from", "10", "10", "-5", "10", "--to", *["20"] * 4), "--from"
+    )
+    assert "joint 3" in line and "-5" in line
+    line = assert_user_error(
+        cli(capsys, *sweep, "--from", "10", "10", "30", "10", "--to", *["20"] * 4), "--to"
+    )
+    assert "joint 3 ends at 20" in line and "(30)" in line
+    line = assert_user_error(
+        cli(capsys, *sweep, "--from", *["10"] * 4, "--to", "20", "-1", "20", "20"), "--to"
+    )
+    assert "joint 2" in line
+
+
+def test_the_resolution_cap_says_its_unit(capsys, workdir):
+    line = assert_user_error(
+        cli(capsys, "area", "--robot", "pa10", *P2, "--resolution", "10000000"), "--resolution"
+    )
+    assert re.search(r"at most about \d+ cells a side$", line)
+
+
+def test_optimize_takes_the_tolerance_of_the_other_commands(capsys, workdir):
+    # Found by a hostile run: ftw optimize obeyed a robot file's `tolerate = 2` but had no --tolerate.
+    run = cli(capsys, "optimize", "--robot", "pa10", "--tolerate", "2")
+    assert "at most 1 locked joint " in assert_user_error(run, "--tolerate")
+    argv = ["optimize", "--robot", "planar4r", "--method", "grid", "--resolution", "16", "--population", "4"]
+    run = cli(
+        capsys, *argv, "--generations", "1", "--workers", "1", "--tolerate", "2", "--fail", "1", "2", "3"
+    )
+    assert run.code == 0, run.err
+    assert "F = {1, 2, 3}, tolerating 2 locked at once" in run.out
+
+
+def test_a_far_point_prints_in_a_few_characters(capsys, workdir):
+    # Found by a hostile run: a 1e308 m coordinate printed as 309 digits.
+    (workdir / "far.csv").write_text("x,y\n1e308,0\n0.5,0.5\n")
+    run = cli(capsys, "check", "--robot", "pa10", *P2, "--points", "far.csv")
+    assert run.code == 0, run.err
+    assert "1.0000e+308" in run.out and max(len(line) for line in run.out.splitlines()) < 120

@@ -12,7 +12,15 @@ from hypothesis import strategies as st
 import ftw
 from common import PA10
 from ftw.kinematics import two_link_chain_angles
-from ftw.membership import _inside, feasible_intervals, in_slice, in_wi, limits_array, wi_half_widths
+from ftw.membership import (
+    _degrees_text,
+    _inside,
+    feasible_intervals,
+    in_slice,
+    in_wi,
+    limits_array,
+    wi_half_widths,
+)
 
 
 def arm4(links=(0.4, 0.35, 0.3, 0.25)):
@@ -563,6 +571,50 @@ def test_a_witness_lock_for_a_point_left_out():
     lock[0] = np.radians(29.775)
     lock[2] = np.radians(3.9989)
     assert not brute_ws(arm, point, type("L", (), {"array": lock})(), [1, 3], samples=1)[0]
+
+
+class _Held:
+    """Artificial limits of zero width at given lock angles (radians): a one-lock brute force."""
+
+    def __init__(self, arm, joints, angles):
+        self.array = arm.physical.array.copy()
+        for j, a in zip(joints, angles, strict=True):
+            self.array[j - 1] = a
+
+
+@pytest.mark.parametrize(
+    "name, dtheta, joints",
+    [
+        ("planar4r", [30, 40, 30, 50], (1, 3)),
+        ("planar4r", [20, 20, 20, 20], (2, 4)),
+        ("5r", [15] * 5, (1, 3, 4)),
+    ],
+)
+def test_a_point_left_out_of_w_s_gets_a_lock_that_leaves_it_out_of_reach(name, dtheta, joints):
+    arm = (
+        ftw.Arm.from_degrees("5r", [0.35, 0.3, 0.25, 0.2, 0.15], [-170] * 5, [170] * 5, [0, 30, 30, 30, 30])
+        if name == "5r"
+        else ftw.preset(name)
+    )
+    limits = ftw.symmetric_limits(arm, dtheta)
+    points = ftw.measure.grid.make_grid(arm, 14 if name == "5r" else 24).points[:: 2 if name == "5r" else 1]
+    member = ftw.in_ws(arm, points, limits, joints)
+    assert 5 < member.sum() < len(points) - 20
+    box = limits.array
+    for point, inside in zip(points, member, strict=True):
+        lock = ftw.ws_witness(arm, point, limits, joints)
+        assert (lock is None) == inside
+        if lock is not None:
+            assert all(box[j - 1, 0] <= a <= box[j - 1, 1] for j, a in zip(joints, lock, strict=True))
+            assert not brute_ws(arm, point[None], _Held(arm, joints, lock), joints, samples=1)[0]
+    out = np.flatnonzero(~member & ftw.in_w0(arm, points, limits))[0]
+    entry = ftw.explain_point(arm.with_tolerance(len(joints)), points[out], limits, failures=joints)
+    region = "W" + "".join(str(j) for j in joints)
+    assert not entry[region]["member"] and len(entry[region]["lock"]) == len(joints)
+    shown = entry[region]["why"].split(" lock at ")[1].split(" deg")[0]
+    assert shown == ", ".join(
+        f"θ{j} = {_degrees_text(np.radians(a))}" for j, a in zip(joints, entry[region]["lock"], strict=True)
+    )
 
 
 def _joint_position(arm, q, joint):

@@ -18,7 +18,7 @@ from ftw.manifolds import Manifold, self_motion_manifolds
 from ftw.measure import Areas, areas, grid_areas
 from ftw.measure.exact import exact_areas, exact_areas_many, exact_boundaries
 from ftw.measure.gradient import Gradients, area_gradients
-from ftw.membership import explain_point, in_w0, in_wf, in_wi, in_ws, membership
+from ftw.membership import explain_point, in_w0, in_wf, in_wi, in_ws, membership, ws_witness
 from ftw.pareto import pareto_mask
 from ftw.report import reproduce
 from ftw.robot import Arm, Limits, load_arm, preset, preset_names, symmetric_limits
@@ -60,6 +60,7 @@ __all__ = [
     "in_wf",
     "in_wi",
     "in_ws",
+    "ws_witness",
     "jacobian",
     "load_arm",
     "membership",

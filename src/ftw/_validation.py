@@ -155,13 +155,11 @@ def _numbering(joints: int) -> str:
     return ", ".join(str(j) for j in range(1, joints + 1))
 
 
-def check_failures(
-    failures, joints: int, argument: str = "failures", *, distinct: bool = False
-) -> tuple[int, ...]:
+def check_failures(failures, joints: int, argument: str = "failures") -> tuple[int, ...]:
     """The failure index set F as a sorted tuple of distinct 1-based joints (paper Eq. 7).
 
-    A single joint number is taken as the set of that one joint; an empty set is refused, and with
-    ``distinct`` a joint given twice (a set of joints that lock at once names each joint once).
+    A single joint number is taken as the set of that one joint; an empty set is refused, and so
+    is a joint given twice (a set names each joint once: ``--fail 1 1`` is most likely a typo).
     """
     if isinstance(failures, numbers.Real) and not isinstance(failures, (bool, np.bool_)):
         failures = (failures,)
@@ -174,12 +172,16 @@ def check_failures(
     given = list(failures)
     if not given:
         raise FtwInputError(argument, f"give at least one joint (numbered {_numbering(joints)})")
-    if distinct and len(set(given)) != len(given):
-        raise FtwInputError(argument, f"a joint can lock only once; got {given!r}")
     try:
-        return tuple(sorted({check_joint(f, joints, argument) for f in given}))
+        checked = [check_joint(f, joints, argument) for f in given]
     except FtwInputError:
         raise FtwInputError(argument, f"joints are numbered {_numbering(joints)}; got {given!r}") from None
+    twice = sorted({j for j in checked if checked.count(j) > 1})
+    if twice:
+        raise FtwInputError(
+            argument, f"joint {twice[0]} is given twice; a set names each joint once, got {checked!r}"
+        )
+    return tuple(sorted(checked))
 
 
 def check_workers(workers, *, work: int | None = None, argument: str = "workers") -> int:
@@ -272,7 +274,7 @@ def check_resolution(resolution, *, bytes_per_cell: float, argument: str = "reso
         raise FtwInputError(
             argument,
             f"{resolution} x {resolution} cells need about {need / 1024**3:.1f} GiB; "
-            f"this machine allows at most about {largest}",
+            f"this machine allows at most about {largest} cells a side",
         )
     return resolution
 

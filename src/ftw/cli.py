@@ -469,6 +469,8 @@ def _number(value, width: int, decimals: int = 6) -> str:
     """``value`` right-aligned in ``width``, wider if needed, always with a space before it."""
     if value is None or not np.isfinite(value):
         text = "undefined"
+    elif abs(value) >= 1e9:  # a point far off (1e308 m): not 300 digits
+        text = f"{value:.{decimals}e}"
     else:
         text = f"{value + 0.0:.{decimals}f}"
         if text.lstrip("-").strip("0.") == "":
@@ -1517,9 +1519,12 @@ def reproduce(out, resolution, front_points, force):
     help="A sweep file of the same problem: print hypervolume and best min ratio beside it.",
 )
 @click.option("--workers", type=int, default=None, help="Processes (default: every core).")
+@_failure_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with the front.")
 def optimize(
     robot,
+    fail,
+    tolerate,
     algorithm,
     objective,
     points,
@@ -1544,7 +1549,9 @@ def optimize(
     from ftw.optimize import compare_fronts, optimise_limits
     from ftw.sweep import read_sweep
 
-    arm = _load_robot(robot)
+    arm = _load_robot(robot, tolerate)
+    if fail:
+        arm = arm.with_failures(_failures(arm, fail))
     context = click.get_current_context()
 
     def given(name):

@@ -66,6 +66,7 @@ __all__ = [
     "nearest_feasible",
     "explain_point",
     "failure_set",
+    "ws_witness",
 ]
 
 _TOL = 1e-10
@@ -1140,6 +1141,64 @@ def _held_angles_covered(links, target, box, locks, anchors, step, angles, *, pe
     return out
 
 
+def _bad_lock(links, target, box, locks, anchors, step):
+    """One lock of chain joints ``locks`` that leaves ``target`` out of reach (one row), or None.
+
+    The angles tried are those :func:`_locks_covered` tries (the range's ends, one angle inside
+    each piece between its cuts, level by level); the last lock is found where, with every lock
+    held, the free joints cannot reach the point (:func:`_chain_reach`), so a lock returned is
+    checked in closed form.  Angles in radians, in the order of ``locks``.
+    """
+    first = locks[0]
+    lo, hi = float(box[first, 0]), float(box[first, 1])
+    if len(locks) == 1:
+        breaks, mids, known = _chain_breaks(links, target, box, first, np.array([lo, hi]))
+        angles = np.concatenate([[lo, hi], mids[known]])
+    else:
+        critical = _lock_critical_angles(links, target, box, locks)
+        cuts = [critical, _fine_cuts(links, target, box, locks, anchors[0], step)]
+        angles = np.concatenate([[lo, hi], _whole_pieces(_cuts(cuts, lo, hi))[2][0]])
+    for angle in angles[np.isfinite(angles) & (angles >= lo) & (angles <= hi)]:
+        chain, moved, smaller, left = _hold(links, target, box, locks, first, angle)
+        if len(left) == 0:
+            if not _chain_reach(chain, moved, smaller)[0]:
+                return [float(angle)]
+            continue
+        rest = _bad_lock(chain, moved, smaller, left, anchors[1:], step)
+        if rest is not None:
+            return [float(angle), *rest]
+    return None
+
+
+def ws_witness(arm: Arm, point, limits, joints):
+    """A lock of the joints of S, within their ranges, that leaves ``point`` out of reach, or None.
+
+    Parameters
+    ----------
+    arm : Arm
+    point : (2,) array
+        A workspace point, metres.
+    limits : Limits or (n, 2) array
+        Artificial limits (a bare array is in radians).
+    joints : sequence of int
+        The set S of joints that lock together, 1-based.
+
+    Returns
+    -------
+    (|S|,) array or None
+        Lock angles (radians, one per joint of S in increasing order) after which no configuration
+        of the other joints within their physical limits reaches the point (checked in closed
+        form); None where the point is in W_S.
+    """
+    check_arm(arm)
+    limits = limits_array(limits, arm)
+    joints = check_failures(joints, arm.n, "joints")
+    point = check_finite_array(point, "point", shape=(2,)).reshape(1, 2)
+    links, target, box, locks, anchors = _lock_setup(arm, point, limits, joints)
+    found = _bad_lock(links, target, box, locks, anchors, LOCK_STEP)
+    return None if found is None else np.array(found)
+
+
 def _lock_setup(arm: Arm, points, limits, joints):
     """The chains (one per point) of W_S: links, targets, box, the locked joints' chain indices, θ*.
 
@@ -1198,7 +1257,7 @@ def in_ws(arm: Arm, points, limits, joints, *, within=None) -> np.ndarray:
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
-    joints = check_failures(joints, arm.n, "joints", distinct=True)
+    joints = check_failures(joints, arm.n, "joints")
     if len(joints) == 1:
         return in_wi(arm, points, limits, joints[0])
     points = check_points(points)
@@ -1471,9 +1530,11 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
     Returns
     -------
     dict
-        ``W0``, ``W1``, ``W2``, ``W3``, ``WF``: each ``{"member": bool, "why": str}``; the Wi entries
-        also list ``uncovered``, the locked angles of [a_i, ā_i] (degrees) after which the point
-        cannot be reached with the other joints inside their physical limits.
+        ``W0``, ``W1`` ... ``Wn``, each W_S of the arm's tolerance, ``WF``: each
+        ``{"member": bool, "why": str}``; the Wi entries also list ``uncovered``, the locked angles
+        of [a_i, ā_i] (degrees) after which the point cannot be reached with the other joints inside
+        their physical limits; a W_S the point is not in gives ``lock``, one lock of S (degrees, a
+        witness from :func:`ws_witness`) after which it cannot.
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
@@ -1499,11 +1560,11 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
         ]
         if member:
             why = (
-                f"for every lock angle θ{j + 1} in [{np.degrees(lo):g}, {np.degrees(hi):g}] deg the other "
+                f"for every lock angle θ{j + 1} in {_span_text(lo, hi)} deg the other "
                 "joints reach it within their physical limits"
             )
         else:
-            spans = ", ".join(f"[{a:.3f}, {b:.3f}]" for a, b in uncovered)
+            spans = ", ".join(_span_text(a, b, degrees=True) for a, b in uncovered)
             why = (
                 f"if joint {j + 1} locks at θ{j + 1} in {spans} deg, no configuration within the physical "
                 "limits reaches it"
@@ -1516,19 +1577,40 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
             name = region_name(joints)
             within = np.array([all(out[f"W{j}"]["member"] for j in joints)])
             member = bool(in_ws(arm, point, limits, joints, within=within)[0])
-            locks = ", ".join(
-                f"θ{j} in [{np.degrees(limits[j - 1, 0]):g}, {np.degrees(limits[j - 1, 1]):g}]"
-                for j in joints
-            )
+            locks = ", ".join(f"θ{j} in {_span_text(*limits[j - 1])}" for j in joints)
             out[name] = {
                 "member": member,
-                "why": f"for every lock {locks} deg the other joints reach it within their physical limits"
-                if member
-                else f"some lock {locks} deg leaves it out of reach of the other joints",
+                "why": f"for every lock {locks} deg the other joints reach it within their physical limits",
             }
+            if not member:
+                out[name].update(_bad_lock_entry(arm, point[0], limits, joints, locks))
             needed.append(name)
     wf = w0 and all(out[name]["member"] for name in needed)
     missing = [name for name in ["W0", *needed] if not out[name]["member"]]
     every = "every Wi of F" if arm.tolerate == 1 else f"every W_S (S ⊆ F, |S| = {arm.tolerate})"
     out["WF"] = {"member": wf, "why": f"in W0 and in {every}" if wf else f"not in {', '.join(missing)}"}
     return out
+
+
+def _degrees_text(value: float, *, degrees: bool = False) -> str:
+    """An angle in degrees to three decimals, trailing zeros left out (-24.4, 20, -6.193)."""
+    text = f"{value if degrees else np.degrees(value):.3f}".rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
+
+
+def _span_text(lo: float, hi: float, *, degrees: bool = False) -> str:
+    return f"[{_degrees_text(lo, degrees=degrees)}, {_degrees_text(hi, degrees=degrees)}]"
+
+
+def _bad_lock_entry(arm: Arm, point, limits, joints, locks: str) -> dict:
+    """``why`` and ``lock`` (degrees) of a point out of W_S: a lock of S that leaves it out of reach."""
+    found = ws_witness(arm, point, limits, joints)
+    if found is None:  # in_ws said no; the same angles give a witness, so this is a guard only
+        return {"why": f"some lock {locks} deg leaves it out of reach of the other joints"}
+    angles = ", ".join(f"θ{j} = {_degrees_text(a)}" for j, a in zip(joints, found, strict=True))
+    named = " and ".join([", ".join(str(j) for j in joints[:-1]), str(joints[-1])])
+    return {
+        "why": f"if joints {named} lock at {angles} deg, no configuration within the physical limits "
+        "reaches it",
+        "lock": [float(np.degrees(a)) for a in found],
+    }

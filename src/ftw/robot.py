@@ -197,7 +197,7 @@ class Arm:
             most = moving - 2
             raise FtwInputError(
                 "tolerate",
-                f"{arm} can tolerate at most {most} locked joint(s) (n - 2: the other "
+                f"{arm} can tolerate at most {most} locked joint{'s' if most > 1 else ''} (n - 2: the other "
                 f"joints must still reach points of the plane); got {k}"
                 if most >= 1
                 else f"{arm} has no redundancy: no failure leaves it a workspace with area",

@@ -153,13 +153,24 @@ class Lattice:
         >>> len(Lattice.from_range().designs)
         2160
         """
-        start = check_finite_array(start, "from", shape=(-1,), nonnegative=True)
-        stop = check_finite_array(stop, "to", shape=(-1,), nonnegative=True)
+        start = check_finite_array(start, "from", shape=(-1,))
+        stop = check_finite_array(stop, "to", shape=(-1,))
+        for name, ends in (("from", start), ("to", stop)):
+            if (ends < 0).any():
+                joint = int(np.flatnonzero(ends < 0)[0])
+                raise FtwInputError(
+                    name, f"joint {joint + 1}'s Δθ must be >= 0 (degrees), got {ends[joint]:g}"
+                )
         if len(start) != len(stop):
             raise FtwInputError("to", f"give as many values as --from ({len(start)}), got {len(stop)}")
         step = np.broadcast_to(check_finite_array(step, "step", positive=True), start.shape)
         if (stop < start).any():
-            raise FtwInputError("to", f"each upper end must be >= the lower end {start.tolist()}")
+            joint = int(np.flatnonzero(stop < start)[0])
+            raise FtwInputError(
+                "to",
+                f"joint {joint + 1} ends at {stop[joint]:g}, below where --from starts it "
+                f"({start[joint]:g}); each upper end must be >= the lower end",
+            )
         values = []
         for a, b, s in zip(start, stop, step, strict=True):
             count = int(np.floor((b - a) / s + 1e-9)) + 1
