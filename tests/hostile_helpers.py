@@ -134,7 +134,7 @@ def as_from_a_terminal() -> None:
     process inherits an ignored SIGINT, and so would ftw: ftw keeps an ignored SIGINT ignored on
     purpose, which is not what these tests are about.
     """
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, signal.SIG_DFL)
 
 

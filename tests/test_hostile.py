@@ -1230,3 +1230,55 @@ def test_a_far_point_prints_in_a_few_characters(capsys, workdir):
     run = cli(capsys, "check", "--robot", "pa10", *P2, "--points", "far.csv")
     assert run.code == 0, run.err
     assert "1.0000e+308" in run.out and max(len(line) for line in run.out.splitlines()) < 120
+
+
+EIGHT_DESIGNS = ["sweep", "--robot", "pa10", "--from", "5", "5", "5", "--to", "10", "10", "10", "--step", "5"]
+
+
+def test_a_sweep_to_standard_output_goes_down_a_pipe(tmp_path):
+    # Found by a hostile run: `--out /dev/stdout | ...` said "No such file or directory" (the name
+    # of a pipe does not resolve to a path), and `> file` refused the file the shell had made.
+    proc = subprocess.run(
+        [*FTW, *EIGHT_DESIGNS, "--resolution", "20", "--out", "/dev/stdout"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=ftw_env(),
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("d1,d2,d3,A0,AF") and len(lines) == 1 + 8  # only the CSV
+    assert "8 designs" in proc.stderr and "wrote /dev/stdout" in proc.stderr
+    assert not list(tmp_path.iterdir())  # no twin, no journal, no manifest
+
+
+def test_a_sweep_appended_to_a_file_keeps_what_was_there(tmp_path):
+    kept = tmp_path / "log.txt"
+    kept.write_text("the user's line\n")
+    with open(kept, "a") as appended:
+        run = run_ftw(
+            *EIGHT_DESIGNS, "--resolution", "20", "--out", "/dev/stdout", stdout=appended, cwd=tmp_path
+        )
+    assert run.code == 0, run.err
+    text = kept.read_text()
+    assert text.startswith("the user's line\nd1,d2,d3,") and len(text.splitlines()) == 1 + 1 + 8
+
+
+def test_a_descriptor_not_open_for_writing_is_refused(tmp_path):
+    run = run_ftw(*EIGHT_DESIGNS, "--resolution", "20", "--out", "/dev/fd/9", cwd=tmp_path)
+    assert "/dev/fd/9: that descriptor is not open" in assert_user_error(run, "--out")
+    (tmp_path / "in.txt").write_text("x\n")
+    with open(tmp_path / "in.txt") as stdin:
+        proc = subprocess.run(
+            [*FTW, *EIGHT_DESIGNS, "--resolution", "20", "--out", "/dev/stdin"],
+            stdin=stdin,
+            capture_output=True,
+            text=True,
+            cwd=tmp_path,
+            env=ftw_env(),
+            timeout=120,
+        )
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "--out: cannot write /dev/stdin: that descriptor is open for reading only" in proc.stderr
+    assert (tmp_path / "in.txt").read_text() == "x\n"

@@ -98,6 +98,24 @@ def test_sigint_exits_130_and_keeps_the_finished_chunks(tmp_path, start):
     assert err.strip().splitlines()[-1] == INTERRUPTED.format(kept=f"{kept} {part}"), err
 
 
+def test_the_terminal_closing_stops_a_sweep_with_one_line_and_keeps_its_parts(tmp_path, start):
+    # Found by a hostile run: SIGHUP (the terminal closed) ended a sweep with no message.  The
+    # terminal sends it to the whole foreground group, workers included.
+    partial = tmp_path / "h.csv.partial"
+    sweep = start(*EXACT_SWEEP, "--out", "h.csv")
+    wait_for_chunk(sweep, partial)
+    os.killpg(sweep.pid, signal.SIGHUP)
+    try:
+        sweep.proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        pytest.fail("ftw still running 30 s after SIGHUP")
+    err = sweep.stderr()
+    assert "Traceback" not in err and sweep.proc.returncode == 129, err
+    kept = len(chunks(partial))
+    assert kept and err.strip().splitlines()[-1].startswith("ftw: hung up (the terminal closed); "), err
+    assert f"{kept} finished part" in err
+
+
 def test_rerun_after_sigint_completes(tmp_path, start):
     argv = [*EXACT_SWEEP, "--to", "90", "50", "30", "--out", "y.csv"]  # 1,080 designs
     partial = tmp_path / "y.csv.partial"
@@ -131,7 +149,12 @@ def test_killed_parent_takes_its_workers_along(tmp_path, start, signum):
 
 
 @pytest.mark.parametrize(
-    ("signum", "code", "word"), [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")]
+    ("signum", "code", "word"),
+    [
+        (signal.SIGINT, 130, "interrupted"),
+        (signal.SIGTERM, 143, "terminated"),
+        (signal.SIGHUP, 129, "hung up (the terminal closed)"),
+    ],
 )
 def test_a_signal_while_ftw_is_still_importing_is_one_line(signum, code, word):
     # The first tenths of a second go to importing numpy, matplotlib and ftw itself.  Before

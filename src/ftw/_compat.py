@@ -62,7 +62,7 @@ def install() -> None:
 
 @contextlib.contextmanager
 def signals_held():
-    """SIGINT and SIGTERM held back inside: remembered, and handed on once the block is done.
+    """SIGINT, SIGTERM and SIGHUP held back inside: remembered, and handed on once the block is done.
 
     Some third-party code catches BaseException (trimesh's imports, under yourdfpy, while they
     probe optional dependencies; llvmlite's callbacks while numba compiles), which would swallow
@@ -73,10 +73,12 @@ def signals_held():
     import os
     import signal
 
+    from ftw_entry import STOP_WORDS
+
     got: list[int] = []
     previous = {}
     try:
-        for signum in (signal.SIGINT, signal.SIGTERM):
+        for signum in STOP_WORDS:
             handler = signal.getsignal(signum)
             if handler is not signal.SIG_IGN:
                 previous[signum] = signal.signal(signum, lambda number, frame: got.append(number))

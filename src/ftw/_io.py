@@ -22,6 +22,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import stat
 import tempfile
 from pathlib import Path
@@ -34,6 +35,7 @@ __all__ = [
     "atomic_write",
     "config_key",
     "is_special",
+    "stream_fd",
     "json_ready",
     "check_output_folder",
     "check_output_path",
@@ -73,8 +75,28 @@ def umask_mode() -> int:
     return 0o666 & ~mask
 
 
+def stream_fd(path) -> int | None:
+    """The descriptor that ``path`` names if it is /dev/stdout, /dev/stderr, /dev/fd/N or /proc/self/fd/N.
+
+    Such a path is written through the descriptor ftw inherited, as the shell opened it (``>``,
+    ``>>`` or a pipe): opening the name again would truncate a file redirected with ``>>``, and
+    the name of a pipe does not resolve to a path.
+    """
+    text = os.fspath(path) if path is not None else ""
+    named = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}.get(text)
+    if named is not None:
+        return named
+    match = re.fullmatch(r"/(?:dev/fd|proc/self/fd)/(\d+)", text)
+    return int(match.group(1)) if match else None
+
+
 def is_special(path) -> bool:
-    """Whether ``path`` (after symlinks) exists and is neither a regular file nor a folder."""
+    """Whether ``path`` (after symlinks) exists and is neither a regular file nor a folder.
+
+    A name of an inherited descriptor (:func:`stream_fd`) is special whatever it is open on.
+    """
+    if stream_fd(path) is not None:
+        return True
     try:
         mode = os.stat(path).st_mode
     except OSError:
@@ -110,6 +132,9 @@ def check_output_path(path, argument: str) -> Path:
     text = os.fspath(path) if path is not None else ""
     if not text.strip():
         raise FtwInputError(argument, "expected a file name, got an empty path")
+    if stream_fd(text) is not None:
+        _check_stream(text, argument)
+        return Path(text)
     refuse_folder_name(text, argument)
     path = Path(os.path.realpath(text))
     # room for the ".partial" journal folder and the ".json" twin beside a sweep's CSV
@@ -130,6 +155,20 @@ def check_output_path(path, argument: str) -> Path:
                 _probe_folder(parent, text, argument)
             break
     return path
+
+
+def _check_stream(text: str, argument: str) -> None:
+    """Refuse a descriptor name (/dev/stdout, /dev/fd/3) that is not open for writing."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: the write itself will tell
+        return
+    try:
+        flags = fcntl.fcntl(stream_fd(text), fcntl.F_GETFL)
+    except OSError:
+        raise FtwInputError(argument, f"cannot write {text}: that descriptor is not open") from None
+    if flags & os.O_ACCMODE == os.O_RDONLY:
+        raise FtwInputError(argument, f"cannot write {text}: that descriptor is open for reading only")
 
 
 def _probe_folder(folder: Path, text: str, argument: str) -> None:
@@ -174,9 +213,17 @@ def check_output_folder(folder, argument: str) -> Path:
 def atomic_write(path, mode: str = "w", *, argument: str = "out", **kwargs):
     """Open ``path`` for writing so that it appears whole or not at all (see the module rules)."""
     shown = os.fspath(path)
-    target = Path(os.path.realpath(shown)) if shown else Path(shown)
     if not shown:
         raise FtwInputError(argument, "expected a file name, got an empty path")
+    fd = stream_fd(shown)
+    if fd is not None:  # the descriptor as inherited: a pipe, a terminal, a file opened with >>
+        try:
+            with open(os.dup(fd), mode, **kwargs) as file:
+                yield file
+        except OSError as error:
+            raise FtwInputError(argument, f"cannot write {shown} ({_reason(error)})") from None
+        return
+    target = Path(os.path.realpath(shown))
     if is_special(target):
         try:
             with open(target, mode, **kwargs) as file:
@@ -305,6 +352,8 @@ class OutputGuard:
         """Refuse now if writing any of ``paths`` would replace a file ftw may not replace."""
         for path in paths:
             shown = os.fspath(path)
+            if stream_fd(shown) is not None:
+                continue
             real = Path(os.path.realpath(shown))
             if is_special(real):
                 continue
@@ -331,6 +380,8 @@ class OutputGuard:
 
     def record(self, path) -> None:
         """Note in the folder's manifest that ftw wrote ``path`` for this configuration."""
+        if stream_fd(path) is not None:
+            return
         real = Path(os.path.realpath(path))
         if is_special(real):
             return

@@ -31,6 +31,8 @@ def _watch_parent(parent: int) -> None:
 
 def _initialise(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "SIGHUP"):  # the terminal closing reaches the parent too, which stops us
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, inherited by fork
     if sys.platform.startswith("linux"):
         with contextlib.suppress(Exception):

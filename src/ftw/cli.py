@@ -515,6 +515,12 @@ def _area_table(result: dict) -> str:
         lines.append(f"{'AF/A0':<10}{' unresolved'.rjust(width)}")
     else:
         lines.append(f"{'AF/A0':<10}{_number(ratio, width)}" + ("  (A0 = 0)" if ratio is None else ""))
+    unseen = [k for k in keys if grid and result[k] == 0 and result["errors"][k] == 0]
+    if unseen:
+        lines.append(
+            f"{', '.join(unseen)} = 0 ± 0: no cell centre lies inside; a part thinner than a cell "
+            f"({result['cell'] * 1000:.3f} mm) is not seen (--method exact, or a finer --resolution)"
+        )
     return "\n".join(lines)
 
 
@@ -964,13 +970,17 @@ def sweep(
         out=out,
         force=force,
     )
+    from ftw._io import stream_fd
+
     unresolved = len(result.meta.get("unresolved", []))
+    aside = out is not None and stream_fd(out) == 1  # the CSV went to standard output
     click.echo(
         f"{_plural(len(result.designs), 'design')}, {int(result.pareto.sum())} Pareto optimal"
         + (f", {unresolved} unresolved (NaN)" if unresolved else "")
-        + f"; {_set_text(failures, arm.tolerate)}; A0max = {result.A0max:.6f} m^2"
+        + f"; {_set_text(failures, arm.tolerate)}; A0max = {result.A0max:.6f} m^2",
+        err=aside,
     )
-    click.echo("wrote " + ", ".join(map(str, result.paths)))
+    click.echo("wrote " + ", ".join(map(str, result.paths)), err=aside)
 
 
 @cli.command()
@@ -1779,7 +1789,7 @@ def _quiet_stdout() -> None:
 
 
 class _Stopped(BaseException):
-    """SIGINT or SIGTERM arrived (raised by our handler, so click does not intercept it)."""
+    """SIGINT, SIGTERM or SIGHUP arrived (raised by our handler, so click does not intercept it)."""
 
     def __init__(self, signum: int):
         super().__init__(signum)
@@ -1793,8 +1803,10 @@ def _stop(signum, frame):
 def _install_signal_handlers():
     import signal
 
+    from ftw_entry import STOP_WORDS
+
     previous = {}
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in STOP_WORDS:
         try:
             if signal.getsignal(signum) is signal.SIG_IGN:
                 continue  # ignored by whoever started us (`ftw ... &` in a script): keep it so
@@ -1883,8 +1895,10 @@ def _main(argv):
         except (_Stopped, KeyboardInterrupt, click.exceptions.Abort) as error:
             import signal
 
-            terminated = isinstance(error, _Stopped) and error.signum == signal.SIGTERM
-            word = "terminated" if terminated else "interrupted"
+            from ftw_entry import STOP_WORDS
+
+            signum = error.signum if isinstance(error, _Stopped) else signal.SIGINT
+            word = STOP_WORDS.get(signum, "interrupted")
             resumable = any(a in ("sweep", "reproduce") for a in argv[:1])
             # a sweep's finished parts on disk (click wraps a KeyboardInterrupt in an Abort)
             kept = getattr(error, "ftw_kept", getattr(error.__cause__, "ftw_kept", None))
@@ -1896,7 +1910,7 @@ def _main(argv):
                 text = f"ftw: {word}" + ("; rerun the same command to resume" if resumable else "")
             with contextlib.suppress(OSError, ValueError):
                 click.echo(text, err=True)
-            sys.exit(143 if terminated else 130)
+            sys.exit(128 + signum)
         except click.UsageError as error:
             if type(error).__name__.startswith("NoArgsIsHelp"):  # click >= 8.2: bare `ftw`
                 click.echo(error.ctx.get_help() if error.ctx else "", err=True)
