@@ -24,7 +24,8 @@ def _early_stop(signum, frame):
     os._exit(128 + signum)
 
 
-# What ftw says when each signal stops it (exit status 128 + the signal's number).
+# What ftw says when each signal stops it (exit status 128 + the signal's number): a copy of
+# ftw._compat.STOP_WORDS, which this module cannot import in its first instant (a test holds them equal).
 STOP_WORDS = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated"}
 if hasattr(signal, "SIGHUP"):  # the terminal closed (not on Windows)
     STOP_WORDS[signal.SIGHUP] = "hung up (the terminal closed)"

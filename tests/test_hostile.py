@@ -7,6 +7,7 @@ user typed (see :func:`hostile_helpers.assert_user_error`); the Python API raise
 
 import json
 import math
+import os
 import pickle
 import re
 import shutil
@@ -1175,10 +1176,10 @@ def test_an_unknown_kernel_in_the_environment_is_named(capsys, workdir, monkeypa
 def test_a_joint_given_twice_in_a_failure_set_is_refused(capsys, workdir):
     # Found by a hostile run: `--fail 1 1` was taken as F = {1} without a word.
     line = assert_user_error(cli(capsys, "area", "--robot", "pa10", *P2, "--fail", "1", "1"), "--fail")
-    assert "joint 1 is given twice" in line
+    assert "joint 1 is given more than once" in line
     run = cli(capsys, "optimize", "--robot", "pa10", "--fail", "2", "--fail", "2")
-    assert "given twice" in assert_user_error(run, "--fail")
-    with pytest.raises(ftw.FtwInputError, match="given twice") as info:
+    assert "given more than once" in assert_user_error(run, "--fail")
+    with pytest.raises(ftw.FtwInputError, match="given more than once") as info:
         ftw.in_wf(
             ftw.preset("pa10"),
             [[0.5, 0.5]],
@@ -1282,3 +1283,58 @@ def test_a_descriptor_not_open_for_writing_is_refused(tmp_path):
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
     assert "--out: cannot write /dev/stdin: that descriptor is open for reading only" in proc.stderr
     assert (tmp_path / "in.txt").read_text() == "x\n"
+
+
+def test_standard_output_closed_is_refused_not_written_to_dev_null(tmp_path):
+    # Found by a review: with fd 1 closed, /dev/null took its number and the CSV went there (exit 0).
+    proc = subprocess.run(
+        [*FTW, *EIGHT_DESIGNS, "--resolution", "20", "--out", "/dev/stdout"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+        env=ftw_env(),
+        timeout=120,
+        preexec_fn=lambda: os.close(1),
+    )
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "--out: cannot write /dev/stdout: that descriptor was closed when ftw started" in proc.stderr
+
+
+def test_a_sweep_down_a_pipe_that_closes_early_is_a_success(tmp_path):
+    # Found by a review: `--out /dev/stdout | head -1` exited 2 with "Broken pipe" (ftw pareto | head: 0).
+    shell = (
+        f"{' '.join(FTW)} {' '.join(EIGHT_DESIGNS)} --to 90 50 60 --resolution 12 --out /dev/stdout | head -1"
+    )
+    proc = subprocess.run(
+        ["bash", "-o", "pipefail", "-c", shell],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=ftw_env(),
+        timeout=300,
+    )
+    assert proc.stdout.startswith("d1,d2,d3,A0,AF") and proc.stdout.count("\n") == 1
+    assert proc.returncode == 0, proc.stderr  # 432 designs: more than a pipe's 64 KiB buffer
+    assert "Traceback" not in proc.stderr and "error" not in proc.stderr
+
+
+def test_a_figure_to_standard_output_is_the_figure_alone(tmp_path):
+    # Found by a review: the report was printed into the PNG (text, then the image, then "wrote").
+    with open(tmp_path / "m.png", "w") as image:
+        run = run_ftw(
+            "manifold", "--robot", "pa10", *P2, "--point", "0.5", "0.5", "--plot", "/dev/stdout", stdout=image
+        )
+    assert run.code == 0, run.err
+    data = (tmp_path / "m.png").read_bytes()
+    assert data.startswith(b"\x89PNG\r\n\x1a\n") and data.rstrip().endswith(b"IEND\xaeB`\x82")
+    assert "self-motion manifold" in run.err and "wrote /dev/stdout" in run.err
+
+
+def test_a_grid_area_of_zero_says_that_a_thin_part_is_not_seen(capsys, workdir):
+    run = cli(capsys, "area", "--robot", "pa10", "--dtheta", "90", "50", "60", "--resolution", "50")
+    assert run.code == 0, run.err
+    line = run.out.strip().splitlines()[-1]
+    assert line.startswith("AF = 0 ± 0: no cell centre lies inside") and "(56.000 mm)" in line
+    run = cli(capsys, "area", "--robot", "pa10", *P2, "--resolution", "50")
+    assert "± 0: no cell centre" not in run.out  # every area seen: no such line

@@ -409,7 +409,8 @@ def test_a_sweep_stopped_before_any_part_finished_says_nothing_was_kept(tmp_path
     assert run.err.strip() == "ftw: interrupted before any part of the sweep had finished; nothing was kept"
     assert list(tmp_path.iterdir()) == []
     run = run_inprocess(capsys, "sweep", "--robot", "planar4r", "--step", "20", "--out", "/dev/null")
-    assert run.code == 130 and run.err.strip().endswith("nothing was kept")  # a device: no journal
+    line = run.err.strip()  # a device: no journal
+    assert run.code == 130 and line.endswith("keeps no journal, so nothing was kept: a rerun starts over")
 
 
 def test_a_4r_sweep_with_two_zero_ranges_equals_its_designs():
@@ -571,6 +572,15 @@ def test_a_witness_lock_for_a_point_left_out():
     lock[0] = np.radians(29.775)
     lock[2] = np.radians(3.9989)
     assert not brute_ws(arm, point, type("L", (), {"array": lock})(), [1, 3], samples=1)[0]
+
+
+@pytest.mark.parametrize(
+    "degrees, text",
+    [(-24.4, "-24.4"), (20.0, "20"), (100.0, "100"), (-6.1934, "-6.193"), (-1e-4, "0"), (0.0, "0")],
+)
+def test_angles_in_words_have_three_decimals_and_no_trailing_zeros(degrees, text):
+    assert _degrees_text(degrees, degrees=True) == text
+    assert _degrees_text(np.radians(degrees)) == text
 
 
 class _Held:

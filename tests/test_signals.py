@@ -203,3 +203,10 @@ def test_a_terminated_pool_leaves_no_pipe_for_the_exit_hook():
     assert wakeup._closed
     assert all(f.done() for f in futures)
     terminate(pool)  # a second call is harmless
+
+
+def test_the_console_script_stops_on_the_same_signals_with_the_same_words():
+    import ftw_entry
+    from ftw._compat import STOP_WORDS
+
+    assert ftw_entry.STOP_WORDS == STOP_WORDS

@@ -60,9 +60,23 @@ def install() -> None:
         sys.meta_path.append(_Finder())
 
 
+def _stop_words() -> dict:
+    import signal
+
+    words = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated"}
+    if hasattr(signal, "SIGHUP"):  # the terminal closed (not on Windows)
+        words[signal.SIGHUP] = "hung up (the terminal closed)"
+    return words
+
+
+#: The signals that stop ftw, and what the command line says for each (exit status 128 + number).
+#: The console script's first instant (``ftw_entry``, which must not import ftw) keeps a copy.
+STOP_WORDS = _stop_words()
+
+
 @contextlib.contextmanager
 def signals_held():
-    """SIGINT, SIGTERM and SIGHUP held back inside: remembered, and handed on once the block is done.
+    """The signals of STOP_WORDS held back inside: remembered, and handed on once the block is done.
 
     Some third-party code catches BaseException (trimesh's imports, under yourdfpy, while they
     probe optional dependencies; llvmlite's callbacks while numba compiles), which would swallow
@@ -72,8 +86,6 @@ def signals_held():
     """
     import os
     import signal
-
-    from ftw_entry import STOP_WORDS
 
     got: list[int] = []
     previous = {}
@@ -98,7 +110,7 @@ def signals_held():
 
 
 def import_uninterrupted(name: str):
-    """Import a third-party module with SIGINT and SIGTERM held back until done (:func:`signals_held`)."""
+    """Import a third-party module with ftw's stop signals held back until done (:func:`signals_held`)."""
     import importlib
 
     with signals_held():

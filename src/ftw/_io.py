@@ -36,6 +36,7 @@ __all__ = [
     "config_key",
     "is_special",
     "stream_fd",
+    "CLOSED_AT_START",
     "json_ready",
     "check_output_folder",
     "check_output_path",
@@ -75,14 +76,21 @@ def umask_mode() -> int:
     return 0o666 & ~mask
 
 
+# Standard descriptors that were closed when ftw started (``ftw ... >&-``): the command line
+# fills them with /dev/null so that no file of ftw's takes their number, and a path naming one
+# (/dev/stdout) is refused rather than written to /dev/null.
+CLOSED_AT_START: set[int] = set()
+
+
 def stream_fd(path) -> int | None:
     """The descriptor that ``path`` names if it is /dev/stdout, /dev/stderr, /dev/fd/N or /proc/self/fd/N.
 
     Such a path is written through the descriptor ftw inherited, as the shell opened it (``>``,
     ``>>`` or a pipe): opening the name again would truncate a file redirected with ``>>``, and
-    the name of a pipe does not resolve to a path.
+    the name of a pipe does not resolve to a path.  Spelled as given, up to redundant separators
+    (``/dev//stdout``); other names of the same file (``/proc/1234/fd/1``) are written as files.
     """
-    text = os.fspath(path) if path is not None else ""
+    text = os.path.normpath(os.fspath(path)) if path is not None and os.fspath(path) else ""
     named = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}.get(text)
     if named is not None:
         return named
@@ -159,6 +167,8 @@ def check_output_path(path, argument: str) -> Path:
 
 def _check_stream(text: str, argument: str) -> None:
     """Refuse a descriptor name (/dev/stdout, /dev/fd/3) that is not open for writing."""
+    if stream_fd(text) in CLOSED_AT_START:
+        raise FtwInputError(argument, f"cannot write {text}: that descriptor was closed when ftw started")
     try:
         import fcntl
     except ImportError:  # not POSIX: the write itself will tell
@@ -220,6 +230,8 @@ def atomic_write(path, mode: str = "w", *, argument: str = "out", **kwargs):
         try:
             with open(os.dup(fd), mode, **kwargs) as file:
                 yield file
+        except BrokenPipeError:
+            raise  # the reader has what it wanted (`| head`): the command line exits 0
         except OSError as error:
             raise FtwInputError(argument, f"cannot write {shown} ({_reason(error)})") from None
         return

@@ -179,7 +179,8 @@ def check_failures(failures, joints: int, argument: str = "failures") -> tuple[i
     twice = sorted({j for j in checked if checked.count(j) > 1})
     if twice:
         raise FtwInputError(
-            argument, f"joint {twice[0]} is given twice; a set names each joint once, got {checked!r}"
+            argument,
+            f"joint {twice[0]} is given more than once; a set names each joint once, got {checked!r}",
         )
     return tuple(sorted(checked))
 

@@ -432,7 +432,8 @@ def cli():
     """Failure-tolerant workspace of planar robot arms (Naik et al.): areas, sweeps, Pareto fronts.
 
     Angles are in degrees and lengths in metres.  Bad input gives one line on stderr and exit
-    status 2; an exact boundary that cannot be resolved, exit status 3; Ctrl-C, exit status 130.
+    status 2; an exact boundary that cannot be resolved, exit status 3; Ctrl-C, exit status 130
+    (SIGTERM 143, SIGHUP 129).
     """
 
 
@@ -970,17 +971,13 @@ def sweep(
         out=out,
         force=force,
     )
-    from ftw._io import stream_fd
-
     unresolved = len(result.meta.get("unresolved", []))
-    aside = out is not None and stream_fd(out) == 1  # the CSV went to standard output
     click.echo(
         f"{_plural(len(result.designs), 'design')}, {int(result.pareto.sum())} Pareto optimal"
         + (f", {unresolved} unresolved (NaN)" if unresolved else "")
-        + f"; {_set_text(failures, arm.tolerate)}; A0max = {result.A0max:.6f} m^2",
-        err=aside,
+        + f"; {_set_text(failures, arm.tolerate)}; A0max = {result.A0max:.6f} m^2"
     )
-    click.echo("wrote " + ", ".join(map(str, result.paths)), err=aside)
+    click.echo("wrote " + ", ".join(map(str, result.paths)))
 
 
 @cli.command()
@@ -1780,11 +1777,16 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 def _quiet_stdout() -> None:
-    """After stdout failed (a closed pipe, a full disk), send what is left to /dev/null."""
+    """After stdout failed (a closed pipe, a full disk), send what is left to /dev/null.
+
+    Descriptor 1 itself, also when a file written to it (``--out /dev/stdout``) sent ftw's own
+    text to stderr.
+    """
+    stream = sys.__stdout__ if sys.stdout is sys.stderr else sys.stdout
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError):
+        os.dup2(devnull, stream.fileno())
+    except (OSError, ValueError, AttributeError):
         pass
 
 
@@ -1803,7 +1805,7 @@ def _stop(signum, frame):
 def _install_signal_handlers():
     import signal
 
-    from ftw_entry import STOP_WORDS
+    from ftw._compat import STOP_WORDS
 
     previous = {}
     for signum in STOP_WORDS:
@@ -1846,14 +1848,28 @@ def _extra_argument_text(error: click.UsageError, argv) -> str:
     return f"unexpected extra argument {extra!r}"
 
 
+def _names_stdout(token: str) -> bool:
+    """Whether a command-line word (``/dev/stdout`` or ``--out=/dev/stdout``) names descriptor 1."""
+    from ftw._io import stream_fd
+
+    return stream_fd(token.partition("=")[2] if token.startswith("--") else token) == 1
+
+
 def main(argv=None):
     """Entry point of the ``ftw`` console script."""
     import signal
 
+    from ftw._io import CLOSED_AT_START
+
     argv = _gather_argv(list(sys.argv[1:] if argv is None else argv))
-    for name in ("stdout", "stderr"):  # a closed stream (`ftw ... >&-`): nobody reads it
+    for fd, name in ((1, "stdout"), (2, "stderr")):  # a closed stream (`ftw ... >&-`): nobody reads it
         if getattr(sys, name) is None:
+            CLOSED_AT_START.add(fd)
             setattr(sys, name, open(os.devnull, "w"))  # noqa: SIM115 - lives as long as the process
+    if any(_names_stdout(token) for token in argv):
+        # A file written to standard output (--out /dev/stdout, --plot /dev/fd/1) has it to itself:
+        # what ftw prints goes to stderr (the file is written through descriptor 1 directly).
+        sys.stdout = sys.stderr
     previous = _install_signal_handlers()
     try:
         return _main(argv)
@@ -1895,14 +1911,19 @@ def _main(argv):
         except (_Stopped, KeyboardInterrupt, click.exceptions.Abort) as error:
             import signal
 
-            from ftw_entry import STOP_WORDS
+            from ftw._compat import STOP_WORDS
 
             signum = error.signum if isinstance(error, _Stopped) else signal.SIGINT
             word = STOP_WORDS.get(signum, "interrupted")
             resumable = any(a in ("sweep", "reproduce") for a in argv[:1])
             # a sweep's finished parts on disk (click wraps a KeyboardInterrupt in an Abort)
             kept = getattr(error, "ftw_kept", getattr(error.__cause__, "ftw_kept", None))
-            if kept == 0:
+            if kept == -1:
+                text = (
+                    f"ftw: {word}; an output that is a device or a stream keeps no journal, so nothing "
+                    "was kept: a rerun starts over"
+                )
+            elif kept == 0:
                 text = f"ftw: {word} before any part of the sweep had finished; nothing was kept"
             elif kept is not None:
                 text = f"ftw: {word}; {_plural(kept, 'finished part')} kept: rerun the same command to resume"

@@ -1144,20 +1144,24 @@ def _held_angles_covered(links, target, box, locks, anchors, step, angles, *, pe
 def _bad_lock(links, target, box, locks, anchors, step):
     """One lock of chain joints ``locks`` that leaves ``target`` out of reach (one row), or None.
 
-    The angles tried are those :func:`_locks_covered` tries (the range's ends, one angle inside
-    each piece between its cuts, level by level); the last lock is found where, with every lock
-    held, the free joints cannot reach the point (:func:`_chain_reach`), so a lock returned is
-    checked in closed form.  Angles in radians, in the order of ``locks``.
+    The angles tried are every angle :func:`_locks_covered` tries (the range's ends, one angle
+    inside each piece between the closed-form critical angles, then inside each piece cut at
+    the finer cuts too), level by level; the last lock is found where, with every lock held, the
+    free joints cannot reach the point (:func:`_chain_reach`), so a lock returned is checked in
+    closed form.  Angles in radians, in the order of ``locks``.
     """
     first = locks[0]
     lo, hi = float(box[first, 0]), float(box[first, 1])
-    if len(locks) == 1:
+    if hi - lo <= 0:
+        angles = np.array([lo])
+    elif len(locks) == 1:
         breaks, mids, known = _chain_breaks(links, target, box, first, np.array([lo, hi]))
         angles = np.concatenate([[lo, hi], mids[known]])
     else:
         critical = _lock_critical_angles(links, target, box, locks)
-        cuts = [critical, _fine_cuts(links, target, box, locks, anchors[0], step)]
-        angles = np.concatenate([[lo, hi], _whole_pieces(_cuts(cuts, lo, hi))[2][0]])
+        fine = [critical, _fine_cuts(links, target, box, locks, anchors[0], step)]
+        coarse, finer = (_whole_pieces(_cuts(cuts, lo, hi))[2][0] for cuts in ([critical], fine))
+        angles = np.concatenate([[lo, hi], coarse, finer])
     for angle in angles[np.isfinite(angles) & (angles >= lo) & (angles <= hi)]:
         chain, moved, smaller, left = _hold(links, target, box, locks, first, angle)
         if len(left) == 0:
@@ -1188,7 +1192,17 @@ def ws_witness(arm: Arm, point, limits, joints):
     (|S|,) array or None
         Lock angles (radians, one per joint of S in increasing order) after which no configuration
         of the other joints within their physical limits reaches the point (checked in closed
-        form); None where the point is in W_S.
+        form); None where the point is in W_S (exactly where :func:`in_ws` says so).
+
+    Examples
+    --------
+    >>> from ftw.robot import preset, symmetric_limits
+    >>> arm = preset("planar4r")
+    >>> limits = symmetric_limits(arm, [20, 20, 20, 20])
+    >>> print(ws_witness(arm, [0.6, 0.6], limits, [2, 3]))
+    None
+    >>> np.degrees(ws_witness(arm, [1.2, 0.1], limits, [1, 2])).round(6).tolist()
+    [20.0, 50.0]
     """
     check_arm(arm)
     limits = limits_array(limits, arm)
@@ -1605,12 +1619,12 @@ def _span_text(lo: float, hi: float, *, degrees: bool = False) -> str:
 def _bad_lock_entry(arm: Arm, point, limits, joints, locks: str) -> dict:
     """``why`` and ``lock`` (degrees) of a point out of W_S: a lock of S that leaves it out of reach."""
     found = ws_witness(arm, point, limits, joints)
-    if found is None:  # in_ws said no; the same angles give a witness, so this is a guard only
+    if found is None:  # in_ws said no, and ws_witness tries the same angles: a guard only
         return {"why": f"some lock {locks} deg leaves it out of reach of the other joints"}
     angles = ", ".join(f"θ{j} = {_degrees_text(a)}" for j, a in zip(joints, found, strict=True))
     named = " and ".join([", ".join(str(j) for j in joints[:-1]), str(joints[-1])])
     return {
         "why": f"if joints {named} lock at {angles} deg, no configuration within the physical limits "
         "reaches it",
-        "lock": [float(np.degrees(a)) for a in found],
+        "lock": [round(float(np.degrees(a)), 10) for a in found],
     }

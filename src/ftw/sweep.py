@@ -1133,7 +1133,8 @@ def sweep(
         return result
     except BaseException as error:
         with contextlib.suppress(AttributeError, TypeError):  # for the message: what a rerun resumes
-            error.ftw_kept = book.kept()  # 0 without a journal (an output that is a device)
+            # What a rerun resumes; -1 without a journal (an output that is a device or a stream).
+            error.ftw_kept = book.kept() if book.folder is not None else -1
         book.close(failed=True)
         raise
     finally:
