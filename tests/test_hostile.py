@@ -1230,7 +1230,7 @@ def test_a_far_point_prints_in_a_few_characters(capsys, workdir):
     (workdir / "far.csv").write_text("x,y\n1e308,0\n0.5,0.5\n")
     run = cli(capsys, "check", "--robot", "pa10", *P2, "--points", "far.csv")
     assert run.code == 0, run.err
-    assert "1.0000e+308" in run.out and max(len(line) for line in run.out.splitlines()) < 120
+    assert " 1.0e+308 " in run.out and max(len(line) for line in run.out.splitlines()) < 120
 
 
 EIGHT_DESIGNS = ["sweep", "--robot", "pa10", "--from", "5", "5", "5", "--to", "10", "10", "10", "--step", "5"]

@@ -274,7 +274,7 @@ def check_resolution(resolution, *, bytes_per_cell: float, argument: str = "reso
         largest = int(math.sqrt(have / bytes_per_cell))
         raise FtwInputError(
             argument,
-            f"{resolution} x {resolution} cells need about {need / 1024**3:.1f} GiB; "
+            f"{resolution} x {resolution} cells need about {need / 1024**3:.3g} GiB; "
             f"this machine allows at most about {largest} cells a side",
         )
     return resolution

@@ -470,8 +470,8 @@ def _number(value, width: int, decimals: int = 6) -> str:
     """``value`` right-aligned in ``width``, wider if needed, always with a space before it."""
     if value is None or not np.isfinite(value):
         text = "undefined"
-    elif abs(value) >= 1e9:  # a point far off (1e308 m): not 300 digits
-        text = f"{value:.{decimals}e}"
+    elif abs(round(value, decimals)) >= 1e9:  # a point far off (1e308 m): not 300 digits
+        text = f"{value:.{max(1, min(decimals, width - 9))}e}"  # -1.0e+308 fits a column of 10
     else:
         text = f"{value + 0.0:.{decimals}f}"
         if text.lstrip("-").strip("0.") == "":
@@ -1227,7 +1227,7 @@ def manifold(robot, point, dtheta, lower, upper, fail, tolerate, plot, as_json, 
             else "no self-motion manifold (out of the arm's reach)"
         )
         click.echo(
-            f"x = ({point[0]:g}, {point[1]:g}) m: {shape}"
+            f"x = ({point[0] + 0.0:g}, {point[1] + 0.0:g}) m: {shape}"
             + (f"; failure set {_set_text(failures, arm.tolerate)}" if limits is not None else "")
         )
         width = max((len(name) for name in out.get("membership", {})), default=2) + 1

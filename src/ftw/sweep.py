@@ -410,10 +410,13 @@ def read_sweep(path) -> SweepResult:
         raise FtwInputError(argument, "is a folder; give a sweep file (CSV or JSON)", path=True)
     try:
         text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as error:
+    except FileNotFoundError:
         raise FtwInputError(
-            argument, f"cannot read sweep file ({error.__class__.__name__})", path=True
+            argument, "no such sweep file (give the CSV or JSON path ftw sweep wrote)", path=True
         ) from None
+    except (OSError, UnicodeDecodeError) as error:
+        reason = error.strerror if isinstance(error, OSError) and error.strerror else error.__class__.__name__
+        raise FtwInputError(argument, f"cannot read sweep file ({reason})", path=True) from None
     meta = {}
     try:
         if path.suffix == ".json":
