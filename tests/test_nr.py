@@ -743,6 +743,26 @@ def test_corners_of_a_three_joint_free_chain_decide_as_a_fine_step(monkeypatch):
     assert 0 < corners.sum() < len(points) and (corners == fine).all()
 
 
+def test_the_corners_of_a_wider_lock_box_hold_those_of_a_narrower_one():
+    # What lets a tolerance-2 sweep find each point's corners once, for its widest box
+    # (membership._WidestCuts): every corner for a narrower range of the second lock is among them.
+    membership = importlib.import_module("ftw.membership")
+    arm = ftw.preset("planar4r")
+    points = ftw.measure.grid.make_grid(arm, 30).points
+    wide, narrow = ftw.symmetric_limits(arm, [20, 40, 20, 20]), ftw.symmetric_limits(arm, [20, 10, 20, 20])
+    found = []
+    for limits in (wide, narrow):
+        links, target, box, locks, _ = membership._lock_setup(arm, points, limits.array, (1, 2))
+        corners, failed = membership._corner_angles(links, target, box, locks)
+        found.append((membership._cuts([corners], *box[locks[0]]), failed))
+    (big, big_failed), (small, small_failed) = found
+    assert not (small_failed & ~big_failed).any()
+    gap = np.abs(small[:, :, None] - big[:, None, :])
+    missing = np.isfinite(small) & ~(np.nan_to_num(gap, nan=np.inf) <= 1e-9).any(axis=2)
+    assert np.isfinite(small).sum() > 100 and not missing.any()
+    assert np.isfinite(big).sum() > np.isfinite(small).sum()  # the wider box has more
+
+
 def test_the_closed_form_angles_and_the_corners_decide_without_a_step(monkeypatch):
     # planar4r, S = {2, 3}, 20 deg everywhere: the closed-form critical angles, the corners and the
     # range ends decide (a step changes nothing); without the angles and the corners points are

@@ -1029,17 +1029,21 @@ def _corner_angles(links, target, box, locks):
         tables.append((degree, table[:, middle, middle]))  # (N, u frequency, v frequency)
     # Only curves that enter the box of the two locks can meet there.
     enters = [~_trig.root_free_2d(table, box[[first, second]]) for _, table in tables]
+    # Every pair is solved, also on a row that failed on an earlier one (its other corners are
+    # kept beside the step): a larger lock box then gives a superset of the corners of a smaller
+    # one, so that a sweep can find them once for its widest box (ws_lattice_counts).
     found, failed = [], np.zeros(count, dtype=bool)
     for k in range(len(tables)):
         for m in range(k, len(tables)):
-            both = enters[k] & enters[m] & ~failed
+            both = enters[k] & enters[m]
             if m != k and tables[k][0] == tables[m][0]:
                 # Two strata on one circle (mirror-image limits give equal radii): one curve, no corner.
                 (_, tk), (_, tm) = tables[k], tables[m]
                 both &= np.abs(tk - tm).max(axis=(1, 2)) > _VANISHING * np.abs(tk).max(axis=(1, 2))
             rows = np.flatnonzero(both)
             if len(rows):
-                roots, failed[rows] = _resultant_roots(tables[k], tables[m] if m != k else None, rows, lo, hi)
+                roots, lost = _resultant_roots(tables[k], tables[m] if m != k else None, rows, lo, hi)
+                failed[rows] |= lost
                 out = np.full((count, roots.shape[1]), np.nan)
                 out[rows] = roots
                 found.append(out)
@@ -1335,6 +1339,7 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
     centre = arm.nominal[lead]
     singles = wi_half_widths(arm, points)
     out = np.zeros((len(points), *[len(v) for v in rest_values]), dtype=np.int64)
+    shared = _WidestCuts.make(arm, points, joints, values, rest_values)
     for index in itertools.product(*[range(len(v)) for v in rest_values]):
         limits = arm.physical.array.copy()
         limits[lead] = centre + np.array([-values.max(), values.max()])
@@ -1344,13 +1349,59 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
             within &= singles[joint - 1] >= axis[k] - _TOL
         for block in _blocks(np.flatnonzero(within), _CHUNK >> 4):
             out[(block, *index)] = _lattice_count(
-                arm, points[block], limits, joints, values, singles[lead][block]
+                arm, points[block], limits, joints, values, singles[lead][block], shared, block
             )
     return out
 
 
-def _lattice_count(arm: Arm, points, limits, joints, values, single):
-    """:func:`ws_lattice_counts` for one combination of the other locks' ranges."""
+class _WidestCuts:
+    """The finer cuts of S's first joint (:func:`_fine_cuts`) for a lattice's widest box, per point.
+
+    The corners of two locks found for the widest range of the second are a superset of those for
+    any narrower one (a curve that enters the smaller box enters the larger), and the cuts every
+    step are anchored at θ*, the same for every range: so one search serves every value of the
+    second joint's range, and each design is cut at least where it would be on its own.  Found
+    for a point the first time a design needs them, and kept.  Three locks or more: None (the
+    caller finds its cuts itself).
+    """
+
+    def __init__(self, arm: Arm, points, joints, values, rest_values):
+        self.arm, self.points, self.joints = arm, points, joints
+        lead = joints[0] - 1
+        self.limits = arm.physical.array.copy()
+        self.limits[lead] = arm.nominal[lead] + np.array([-values.max(), values.max()])
+        for joint, axis in zip(joints[1:], rest_values, strict=True):
+            self.limits[joint - 1] = arm.nominal[joint - 1] + np.array([-axis.max(), axis.max()])
+        self.found: dict[int, np.ndarray] = {}
+
+    @classmethod
+    def make(cls, arm: Arm, points, joints, values, rest_values):
+        return cls(arm, points, joints, values, rest_values) if len(joints) == 2 else None
+
+    def __call__(self, rows) -> np.ndarray:
+        """(len(rows), K) cuts of the points ``rows`` (indices into the points), NaN-padded."""
+        missing = np.array([r for r in rows if int(r) not in self.found], dtype=int)
+        if len(missing):
+            links, target, box, locks, anchors = _lock_setup(
+                self.arm, self.points[missing], self.limits, self.joints
+            )
+            cuts = _fine_cuts(links, target, box, locks, anchors[0], LOCK_STEP)
+            for r, row in zip(missing, cuts, strict=True):
+                self.found[int(r)] = row[np.isfinite(row)]
+        width = max((len(self.found[int(r)]) for r in rows), default=0)
+        out = np.full((len(rows), width), np.nan)
+        for k, r in enumerate(rows):
+            row = self.found[int(r)]
+            out[k, : len(row)] = row
+        return out
+
+
+def _lattice_count(arm: Arm, points, limits, joints, values, single, shared, indices):
+    """:func:`ws_lattice_counts` for one combination of the other locks' ranges.
+
+    ``shared``: the finer cuts for the lattice's widest box (:class:`_WidestCuts`) of the points
+    ``indices`` (these ``points``), or None to find them here.
+    """
     links, target, box, locks, anchors = _lock_setup(arm, points, limits, joints)
     lo, hi = box[locks[0]]
     centre = anchors[0]
@@ -1361,9 +1412,13 @@ def _lattice_count(arm: Arm, points, limits, joints, values, single):
     for fine in (False, True):
         # Only rows in W_S at the smallest value can count any design (as in_ws tests only those).
         rows = np.flatnonzero(member[:, 0])
-        cand = [critical[rows]] + (
-            [_fine_cuts(links[rows], target[rows], box, locks, centre, LOCK_STEP)] if fine else []
-        )
+        cand = [critical[rows]]
+        if fine:
+            cand.append(
+                shared(indices[rows])
+                if shared is not None
+                else _fine_cuts(links[rows], target[rows], box, locks, centre, LOCK_STEP)
+            )
         start, end, middle = _whole_pieces(_cuts(cand, lo, hi))
         passed = _held_angles_covered(
             links[rows], target[rows], box, locks, anchors, LOCK_STEP, middle, per_angle=True
