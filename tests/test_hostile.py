@@ -1338,3 +1338,31 @@ def test_a_grid_area_of_zero_says_that_a_thin_part_is_not_seen(capsys, workdir):
     assert line.startswith("AF = 0 ± 0: no cell centre lies inside") and "(56.000 mm)" in line
     run = cli(capsys, "area", "--robot", "pa10", *P2, "--resolution", "50")
     assert "± 0: no cell centre" not in run.out  # every area seen: no such line
+
+
+def test_only_an_output_option_on_standard_output_sends_ftw_text_to_stderr(capsys):
+    from ftw.cli import _writes_stdout
+
+    assert _writes_stdout(["sweep", "--out", "/dev/stdout"]) and _writes_stdout(["x", "--plot=/dev/fd/1"])
+    assert _writes_stdout(["sweep", "--out", "//dev//stdout"])
+    assert not _writes_stdout(["check", "--points", "/dev/stdout"]) and not _writes_stdout(["sweep", "--out"])
+    assert not _writes_stdout(["sweep", "--out", "/dev/stderr"])
+
+
+def test_a_closed_standard_input_is_not_written_through(tmp_path):
+    # Found by a review: with stdin and stdout closed, /dev/null took fd 0 and --out /dev/stdin wrote there.
+    proc = subprocess.run(
+        [*FTW, *EIGHT_DESIGNS, "--resolution", "20", "--out", "/dev/stdin"],
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=ftw_env(),
+        timeout=120,
+        preexec_fn=lambda: os.close(0),
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert (
+        proc.stderr.strip()
+        == "ftw: error: --out: cannot write /dev/stdin: that descriptor was closed when ftw started"
+    )

@@ -91,6 +91,8 @@ def stream_fd(path) -> int | None:
     (``/dev//stdout``); other names of the same file (``/proc/1234/fd/1``) are written as files.
     """
     text = os.path.normpath(os.fspath(path)) if path is not None and os.fspath(path) else ""
+    if text.startswith("//"):  # normpath keeps two leading slashes (POSIX leaves them to the system)
+        text = "/" + text.lstrip("/")
     named = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}.get(text)
     if named is not None:
         return named

@@ -923,7 +923,9 @@ def _lattice_or_limits(ctx, arm, start, stop, step, limits_file):
     callback=_nonempty,
     default="sweep.csv",
     show_default=True,
-    help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.",
+    help="CSV result; a JSON twin is written beside it.  An interrupted sweep resumes from OUT.partial/.  "
+    "/dev/stdout (or /dev/fd/N) writes the CSV alone there, with no twin and no journal; ftw's own "
+    "lines then go to stderr.",
 )
 @_force_option
 @click.pass_context
@@ -1848,11 +1850,20 @@ def _extra_argument_text(error: click.UsageError, argv) -> str:
     return f"unexpected extra argument {extra!r}"
 
 
-def _names_stdout(token: str) -> bool:
-    """Whether a command-line word (``/dev/stdout`` or ``--out=/dev/stdout``) names descriptor 1."""
+_OUTPUT_OPTIONS = ("--out", "--plot")  # the options that name a file ftw writes
+
+
+def _writes_stdout(argv) -> bool:
+    """Whether an output option's value (``--out /dev/stdout``, ``--plot=/dev/fd/1``) names descriptor 1."""
     from ftw._io import stream_fd
 
-    return stream_fd(token.partition("=")[2] if token.startswith("--") else token) == 1
+    for at, token in enumerate(argv):
+        name, equals, value = token.partition("=")
+        if name in _OUTPUT_OPTIONS:
+            value = value if equals else (argv[at + 1] if at + 1 < len(argv) else "")
+            if stream_fd(value) == 1:
+                return True
+    return False
 
 
 def main(argv=None):
@@ -1862,11 +1873,13 @@ def main(argv=None):
     from ftw._io import CLOSED_AT_START
 
     argv = _gather_argv(list(sys.argv[1:] if argv is None else argv))
-    for fd, name in ((1, "stdout"), (2, "stderr")):  # a closed stream (`ftw ... >&-`): nobody reads it
+    # A closed stream (`ftw ... >&-`): nobody reads it.  Filled in order, so that /dev/null takes
+    # the number of the stream it stands for and no file of ftw's can.
+    for fd, name, mode in ((0, "stdin", "r"), (1, "stdout", "w"), (2, "stderr", "w")):
         if getattr(sys, name) is None:
             CLOSED_AT_START.add(fd)
-            setattr(sys, name, open(os.devnull, "w"))  # noqa: SIM115 - lives as long as the process
-    if any(_names_stdout(token) for token in argv):
+            setattr(sys, name, open(os.devnull, mode))  # noqa: SIM115 - lives as long as the process
+    if _writes_stdout(argv):
         # A file written to standard output (--out /dev/stdout, --plot /dev/fd/1) has it to itself:
         # what ftw prints goes to stderr (the file is written through descriptor 1 directly).
         sys.stdout = sys.stderr

@@ -1318,9 +1318,10 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
     (N, K_2, ..., K_k) int array
         For each combination of the other joints' half-widths, the number c of leading values of
         ``first_values`` for which the point is in W_S (the designs 0 .. c - 1).  Each design is
-        decided on the angles :func:`in_ws` tests for it (both range ends and one angle inside
-        each whole piece), so a sweep equals its designs one at a time, except that a design is
-        also counted out where a smaller one of the lattice has a bad lock inside its range.
+        decided as :func:`in_ws` decides it (both range ends and one angle inside each whole piece
+        between cuts; the corners those of the lattice's widest box, :class:`_WidestCuts`, the
+        same inside the design's box), so a sweep equals its designs one at a time, except that a
+        design is also counted out where a smaller one of the lattice has a bad lock in its range.
     """
     check_arm(arm)
     points = check_points(points)
@@ -1357,12 +1358,13 @@ def ws_lattice_counts(arm: Arm, points, joints, first_values, rest_values) -> np
 class _WidestCuts:
     """The finer cuts of S's first joint (:func:`_fine_cuts`) for a lattice's widest box, per point.
 
-    The corners of two locks found for the widest range of the second are a superset of those for
-    any narrower one (a curve that enters the smaller box enters the larger), and the cuts every
-    step are anchored at θ*, the same for every range: so one search serves every value of the
-    second joint's range, and each design is cut at least where it would be on its own.  Found
-    for a point the first time a design needs them, and kept.  Three locks or more: None (the
-    caller finds its cuts itself).
+    The corners of two locks found for the widest range of the second hold every corner inside
+    any narrower box (a pair is left out only where its curves certainly do not meet in the wide
+    box, so nowhere in the narrow one), and the cuts every step are anchored at θ*, the same for
+    every range: so one search serves every value of the second joint's range.  (A design on its
+    own may solve fewer pairs, its box test being another sufficient one, or more; the corners
+    inside its box are the same.)  Found for a point the first time a design needs them, and
+    kept.  Three locks or more: None (the caller finds its cuts itself).
     """
 
     def __init__(self, arm: Arm, points, joints, values, rest_values):
