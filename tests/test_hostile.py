@@ -1366,3 +1366,16 @@ def test_a_closed_standard_input_is_not_written_through(tmp_path):
         proc.stderr.strip()
         == "ftw: error: --out: cannot write /dev/stdin: that descriptor was closed when ftw started"
     )
+
+
+def test_a_dangling_link_into_a_missing_folder_is_refused(capsys, workdir, tmp_path):
+    # Found by a hostile run: ftw created the missing folders at the link's target (as root: anywhere).
+    target = tmp_path / "nowhere" / "deeper" / "x.csv"
+    (workdir / "dangle.csv").symlink_to(target)
+    run = cli(capsys, *EIGHT_DESIGNS, "--resolution", "20", "--out", "dangle.csv")
+    assert "is a symbolic link to" in assert_user_error(run, "--out") and "does not exist" in run.err
+    assert not (tmp_path / "nowhere").exists()
+    (tmp_path / "nowhere" / "deeper").mkdir(parents=True)  # its folder there: the link is written through
+    run = cli(capsys, *EIGHT_DESIGNS, "--resolution", "20", "--out", "dangle.csv")
+    assert run.code == 0, run.err
+    assert target.read_text().startswith("d1,d2,d3")

@@ -147,6 +147,11 @@ def check_output_path(path, argument: str) -> Path:
         return Path(text)
     refuse_folder_name(text, argument)
     path = Path(os.path.realpath(text))
+    if os.path.islink(text) and not path.parent.is_dir():
+        # A dangling link into a folder that does not exist: ftw would create folders there.
+        raise FtwInputError(
+            argument, f"{text} is a symbolic link to {path}, whose folder {path.parent} does not exist"
+        )
     # room for the ".partial" journal folder and the ".json" twin beside a sweep's CSV
     _check_name_length(path, argument, extra=len(".partial"))
     if path.name == MANIFEST or path.with_suffix(".json").name == MANIFEST:
