@@ -23,6 +23,7 @@ import browser_helpers
 import ftw
 from ftw.robot import Arm, Limits
 from hostile_helpers import (
+    as_from_a_terminal,
     assert_user_error,
     err_lines,
     ftw_env,
@@ -344,3 +345,48 @@ def test_in_a_real_browser(browser, tmp_path):
         err = server.stop(signal.SIGINT)
     assert server.proc.returncode == 130, err
     assert "Traceback" not in err
+
+
+_CTRL_C_IN_A_CALLBACK = """
+import os, signal, sys, time
+import ftw
+from ftw import explorer
+from ftw.cli import _Stopped, _stop
+
+signal.signal(signal.SIGINT, _stop)  # as the command line has it: raises its own exception
+
+
+def on_start(url):
+    import tornado.ioloop
+
+    def busy():  # a redraw, say: the signal arrives while it runs
+        os.kill(os.getpid(), signal.SIGINT)
+        start = time.monotonic()
+        while time.monotonic() - start < 1.0:
+            pass
+
+    tornado.ioloop.IOLoop.current().call_later(0.3, busy)
+
+
+arm = ftw.preset("pa10")
+try:
+    explorer.serve(arm, port=0, open_browser=False, compute_background=False, on_start=on_start)
+except _Stopped:
+    sys.exit(130)
+"""
+
+
+def test_ctrl_c_during_a_redraw_stops_the_server():
+    # Found by CI: the command line's signal handler raised inside a Bokeh callback, asyncio
+    # caught the exception there (it lets only KeyboardInterrupt and SystemExit through), printed
+    # a traceback, and the server kept running.
+    proc = subprocess.run(
+        [sys.executable, "-c", _CTRL_C_IN_A_CALLBACK],
+        capture_output=True,
+        text=True,
+        env=ftw_env(),
+        timeout=60,
+        preexec_fn=as_from_a_terminal,
+    )
+    assert proc.returncode == 130, proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr and "Exception in callback" not in proc.stderr, proc.stderr[-2000:]

@@ -1851,6 +1851,7 @@ def _extra_argument_text(error: click.UsageError, argv) -> str:
 
 
 _OUTPUT_OPTIONS = ("--out", "--plot")  # the options that name a file ftw writes
+_STAND_INS: dict = {}  # /dev/null in place of a standard stream that was closed, per stream name
 
 
 def _writes_stdout(argv) -> bool:
@@ -1874,11 +1875,16 @@ def main(argv=None):
 
     argv = _gather_argv(list(sys.argv[1:] if argv is None else argv))
     # A closed stream (`ftw ... >&-`): nobody reads it.  Filled in order, so that /dev/null takes
-    # the number of the stream it stands for and no file of ftw's can.
+    # the number of the stream it stands for and no file of ftw's can; opened once a process (a
+    # program calling main() again, or a test, finds the same stand-in, not a new file each time).
+    CLOSED_AT_START.clear()
     for fd, name, mode in ((0, "stdin", "r"), (1, "stdout", "w"), (2, "stderr", "w")):
-        if getattr(sys, name) is None:
+        stream = getattr(sys, name)
+        if stream is None or stream is _STAND_INS.get(name):
             CLOSED_AT_START.add(fd)
-            setattr(sys, name, open(os.devnull, mode))  # noqa: SIM115 - lives as long as the process
+            if name not in _STAND_INS:
+                _STAND_INS[name] = open(os.devnull, mode)  # noqa: SIM115 - lives as long as the process
+            setattr(sys, name, _STAND_INS[name])
     if _writes_stdout(argv):
         # A file written to standard output (--out /dev/stdout, --plot /dev/fd/1) has it to itself:
         # what ftw prints goes to stderr (the file is written through descriptor 1 directly).
