@@ -673,7 +673,14 @@ class _Page:
         )
 
     def show_background(self):
-        """Draw whatever the background jobs have produced so far (and their status)."""
+        """Draw whatever the background jobs have produced so far (and their status), in one message."""
+        self.doc.hold("combine")
+        try:
+            self._show_background()
+        finally:
+            self.doc.unhold()
+
+    def _show_background(self):
         background = self.background
         if background.lattice is not None:
             ratios, mask = background.lattice
