@@ -75,25 +75,37 @@ STOP_WORDS = _stop_words()
 
 
 @contextlib.contextmanager
-def signals_held():
+def signals_held(on_first=None):
     """The signals of STOP_WORDS held back inside: remembered, and handed on once the block is done.
 
     Some third-party code catches BaseException (trimesh's imports, under yourdfpy, while they
-    probe optional dependencies; llvmlite's callbacks while numba compiles), which would swallow
-    the exception ftw's signal handler raises: Ctrl-C would be lost, or reported as another
-    error.  Once the block ends the signal goes to the handler that was in place (which raises,
-    or exits, as before).
+    probe optional dependencies; llvmlite's callbacks while numba compiles; asyncio's loop around
+    each callback of the explorer's server), which would swallow the exception ftw's signal
+    handler raises: Ctrl-C would be lost, or reported as another error.  Once the block ends the
+    signal goes to the handler that was in place (which raises, or exits, as before).
+
+    ``on_first``: called at the first signal, to end the block soon (the explorer stops its
+    server's loop); a second signal before the block ends then ends the process at once.
     """
     import os
     import signal
 
     got: list[int] = []
     previous = {}
+
+    def hold(number, frame):
+        if got and on_first is not None:  # asked twice: leave now (the explorer holds no file open)
+            os.write(2, f"ftw: {STOP_WORDS.get(number, 'interrupted')}\n".encode())
+            os._exit(128 + number)
+        got.append(number)
+        if on_first is not None:
+            on_first()
+
     try:
         for signum in STOP_WORDS:
             handler = signal.getsignal(signum)
             if handler is not signal.SIG_IGN:
-                previous[signum] = signal.signal(signum, lambda number, frame: got.append(number))
+                previous[signum] = signal.signal(signum, hold)
     except ValueError:  # not the main thread: signals are not ours to handle
         pass
     try:

@@ -15,7 +15,6 @@ degrees), so everything the explorer prints can be had without a browser.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import socket
@@ -760,7 +759,7 @@ def serve(
         Compute the exact lattice (5°; 10° for 4R arms) and the exact front in a worker process
         for the Pareto plot.
     """
-    from ftw._compat import import_uninterrupted
+    from ftw._compat import import_uninterrupted, signals_held
 
     try:
         Server = import_uninterrupted("bokeh.server.server").Server
@@ -811,53 +810,12 @@ def serve(
             import webbrowser
 
             server.io_loop.add_callback(lambda: webbrowser.open(url))
-        with _stop_signals_between_callbacks(server.io_loop):
+        # A signal handler that raises would raise inside whatever callback runs (a redraw), where
+        # asyncio catches every exception but KeyboardInterrupt and SystemExit: it printed a
+        # traceback and the server kept running.  Held, a signal only stops the loop.
+        loop = server.io_loop
+        with signals_held(on_first=lambda: loop.asyncio_loop.call_soon_threadsafe(loop.stop)):
             try:
-                server.io_loop.start()
+                loop.start()
             finally:
                 server.stop()
-
-
-@contextlib.contextmanager
-def _stop_signals_between_callbacks(io_loop):
-    """Ctrl-C (and SIGTERM, SIGHUP) stop the server's loop between callbacks, then act as before.
-
-    A signal handler that raises (ftw's command line raises its own exception, not
-    KeyboardInterrupt) would raise inside whatever callback runs, a redraw say, and asyncio
-    catches every exception there but KeyboardInterrupt and SystemExit: it printed a traceback
-    and the server kept running.  Inside, a signal only asks the loop to stop; once it has,
-    the signal goes to the handler that was in place (which raises, or exits, as before).  A
-    second signal before that (a redraw of many seconds holds the loop) ends the process at once.
-    """
-    import os
-    import signal
-
-    from ftw._compat import STOP_WORDS
-
-    got: list[int] = []
-    previous = {}
-
-    def stop_soon(signum, frame):
-        if got:  # a second signal while a long redraw holds the loop: leave now (no file is open)
-            os.write(2, f"ftw: {STOP_WORDS.get(signum, 'interrupted')}\n".encode())
-            os._exit(128 + signum)
-        got.append(signum)
-        io_loop.asyncio_loop.call_soon_threadsafe(io_loop.stop)
-
-    try:
-        for signum in STOP_WORDS:
-            if signal.getsignal(signum) is not signal.SIG_IGN:
-                previous[signum] = signal.signal(signum, stop_soon)
-    except ValueError:  # not the main thread: signals are not ours to handle
-        pass
-    try:
-        yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-    if got:
-        handler = previous[got[0]]
-        if callable(handler):
-            handler(got[0], None)
-        else:
-            os.kill(os.getpid(), got[0])  # the default action, now that it can act
