@@ -1379,3 +1379,31 @@ def test_a_dangling_link_into_a_missing_folder_is_refused(capsys, workdir, tmp_p
     run = cli(capsys, *EIGHT_DESIGNS, "--resolution", "20", "--out", "dangle.csv")
     assert run.code == 0, run.err
     assert target.read_text().startswith("d1,d2,d3")
+
+
+def test_main_gives_back_stdout_after_a_file_written_to_it(tmp_path, monkeypatch):
+    # Found on reading the change: main() sent stdout to stderr for --out /dev/stdout and left it so,
+    # for whatever the calling program printed next.
+    from ftw.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    before = sys.stdout
+    with pytest.raises(SystemExit):
+        main(
+            [
+                "sweep",
+                "--robot",
+                "pa10",
+                "--out",
+                "/dev/stdout",
+                "--from",
+                "5",
+                "5",
+                "5",
+                "--to",
+                "1",
+                "5",
+                "5",
+            ]
+        )
+    assert sys.stdout is before

@@ -174,14 +174,15 @@ def check_output_path(path, argument: str) -> Path:
 
 def _check_stream(text: str, argument: str) -> None:
     """Refuse a descriptor name (/dev/stdout, /dev/fd/3) that is not open for writing."""
-    if stream_fd(text) in CLOSED_AT_START:
+    fd = stream_fd(text)
+    if fd in CLOSED_AT_START:
         raise FtwInputError(argument, f"cannot write {text}: that descriptor was closed when ftw started")
     try:
         import fcntl
     except ImportError:  # not POSIX: the write itself will tell
         return
     try:
-        flags = fcntl.fcntl(stream_fd(text), fcntl.F_GETFL)
+        flags = fcntl.fcntl(fd, fcntl.F_GETFL)
     except OSError:
         raise FtwInputError(argument, f"cannot write {text}: that descriptor is not open") from None
     if flags & os.O_ACCMODE == os.O_RDONLY:

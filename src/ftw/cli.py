@@ -1885,6 +1885,7 @@ def main(argv=None):
             if name not in _STAND_INS:
                 _STAND_INS[name] = open(os.devnull, mode)  # noqa: SIM115 - lives as long as the process
             setattr(sys, name, _STAND_INS[name])
+    stdout = sys.stdout
     if _writes_stdout(argv):
         # A file written to standard output (--out /dev/stdout, --plot /dev/fd/1) has it to itself:
         # what ftw prints goes to stderr (the file is written through descriptor 1 directly).
@@ -1893,6 +1894,7 @@ def main(argv=None):
     try:
         return _main(argv)
     finally:
+        sys.stdout = stdout  # a program (or a test) calling main() again finds its own stdout
         for signum, handler in previous.items():
             signal.signal(signum, handler)
 

@@ -1030,8 +1030,8 @@ def _corner_angles(links, target, box, locks):
     # Only curves that enter the box of the two locks can meet there.
     enters = [~_trig.root_free_2d(table, box[[first, second]]) for _, table in tables]
     # Every pair is solved, also on a row that failed on an earlier one (its other corners are
-    # kept beside the step): a larger lock box then gives a superset of the corners of a smaller
-    # one, so that a sweep can find them once for its widest box (ws_lattice_counts).
+    # kept beside the step): the corners found for a larger lock box then hold every corner inside
+    # a smaller one, so that a sweep can find them once for its widest box (_WidestCuts).
     found, failed = [], np.zeros(count, dtype=bool)
     for k in range(len(tables)):
         for m in range(k, len(tables)):
@@ -1159,7 +1159,7 @@ def _bad_lock(links, target, box, locks, anchors, step):
     if hi - lo <= 0:
         angles = np.array([lo])
     elif len(locks) == 1:
-        breaks, mids, known = _chain_breaks(links, target, box, first, np.array([lo, hi]))
+        _, mids, known = _chain_breaks(links, target, box, first, np.array([lo, hi]))
         angles = np.concatenate([[lo, hi], mids[known]])
     else:
         critical = _lock_critical_angles(links, target, box, locks)
