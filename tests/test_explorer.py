@@ -325,7 +325,10 @@ def test_in_a_real_browser(browser, tmp_path):
             "return Bokeh.documents[0].get_model_by_name('lattice').data.x.length == 2160",
             timeout=300,
         )
-        # The points and the status come in one message (CI once saw the points first: two messages).
+        # The status is its own model and may reach the page a moment after the points (CI saw
+        # the points with the old status twice, under load): it must come to say done.
+        status = "return Bokeh.documents[0].get_model_by_name('status').text"
+        wait(browser, f"{status}.includes('5° exact lattice: done')", timeout=30)
         assert "5° exact lattice: done" in model(browser, "status", "text")
 
         # Redraws: asymmetric now (a click on the check box), q3's upper end moved 30 times.
