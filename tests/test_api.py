@@ -105,3 +105,32 @@ def test_undefined_ratio_is_nan_not_zero():
     empty = ftw.Limits.from_degrees(PA10, [0, 90, 90], [0, 90, 90])
     result = ftw.exact_areas(PA10, empty)
     assert result.A0 == 0 and math.isnan(result.AF_over_A0) and result.to_dict()["AF_over_A0"] is None
+
+
+PAIRS = "a function of \\(done, total\\)"
+
+
+@pytest.mark.parametrize(
+    ("call", "expected"),
+    [
+        (lambda p: ftw.grid_areas(PA10, p2_limits(), resolution=20, progress=p), PAIRS),
+        (lambda p: ftw.areas(PA10, p2_limits(), method="exact", progress=p), PAIRS),
+        (lambda p: ftw.sweep(PA10, [[10], [10], [10]], resolution=20, progress=p), PAIRS),
+        (lambda p: ftw.reproduce("unused-folder", progress=p), "a function of a line of text"),
+    ],
+)
+def test_a_progress_that_is_not_a_function_is_refused_before_any_work(call, expected, tmp_path, monkeypatch):
+    # Before: grid_areas and sweep raised TypeError ("'int' object is not callable") at the first report.
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ftw.FtwInputError, match=f"^progress: expected {expected}, got int$"):
+        call(3)
+    assert not (tmp_path / "unused-folder").exists()
+
+
+def test_exact_areas_report_progress_region_by_region():
+    calls = []
+    four = ftw.preset("planar4r")
+    result = ftw.exact_areas(four, ftw.symmetric_limits(four, [20] * 4), progress=lambda *a: calls.append(a))
+    # W0, W1-W4, WF: 6 regions, one call before the first and one after each.
+    assert calls == [(k, 6) for k in range(7)]
+    assert round(result.AF, 6) == 0.321353

@@ -183,3 +183,32 @@ def test_unresolved_design_says_so_with_status_3(capsys, monkeypatch):
     assert err.count("\n") == 1
     with pytest.raises(BoundaryError):
         ftw.exact_areas(arm, limits)
+
+
+def test_a_slow_exact_area_shows_its_progress_on_a_terminal(tmp_path):
+    # A 5R arm's exact areas take a minute, tolerating 2 hours: stderr on a terminal gets a bar
+    # that moves region by region (W0, W1-W4, WF here), and stdout the table alone.
+    import os
+    import subprocess
+
+    from hostile_helpers import FTW
+
+    leader, follower = os.openpty()
+    command = [*FTW, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4]
+    done = subprocess.run(
+        [*command, "--method", "exact"], stdout=subprocess.PIPE, stderr=follower, cwd=tmp_path, timeout=120
+    )
+    os.close(follower)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:  # the terminal's other side is closed: all read
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(leader)
+    assert done.returncode == 0
+    assert b"exact" in shown and b"100%" in shown and b"16%" in shown
+    assert done.stdout.decode().startswith("robot planar4r, method exact")

@@ -230,6 +230,13 @@ def check_flag(value, argument: str) -> bool:
     raise FtwInputError(argument, f"expected True or False, got {value!r}")
 
 
+def check_callback(value, argument: str, expected: str):
+    """``value`` if it is None or callable (a progress report, say); otherwise raise saying what it takes."""
+    if value is not None and not callable(value):
+        raise FtwInputError(argument, f"expected {expected}, got {type(value).__name__}")
+    return value
+
+
 def check_choice(value, choices: type[enum.Enum] | Iterable[str], argument: str):
     """Return ``value`` if it is one of ``choices``; otherwise raise listing them."""
     names = [c.value for c in choices] if isinstance(choices, type) else list(choices)

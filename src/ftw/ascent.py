@@ -32,6 +32,7 @@ import numpy as np
 from ftw._validation import (
     FtwInputError,
     check_arm,
+    check_callback,
     check_choice,
     check_finite_array,
     check_flag,
@@ -372,8 +373,7 @@ def _check_options(symmetric, links, link_bounds, progress, called: str) -> tupl
     symmetric, links = check_flag(symmetric, "symmetric"), check_flag(links, "links")
     if link_bounds is not None and not links:
         raise FtwInputError("link_bounds", "applies with links=True (--links free)")
-    if progress is not None and not callable(progress):
-        raise FtwInputError("progress", f"expected {called}, got {type(progress).__name__}")
+    check_callback(progress, "progress", called)
     return symmetric, links
 
 

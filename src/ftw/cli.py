@@ -560,14 +560,15 @@ def area(robot, dtheta, lower, upper, fail, tolerate, method, resolution, gradie
             f"--gradient needs single failures (--tolerate 1): exact gradients of {arm.tolerate} joints "
             "locking at once are not implemented",
         )
-    # seconds to hours: a fine grid, an arm of more joints (8R at 100²: minutes), several locks
-    slow = resolution >= 1000 or arm.moving > 3 or arm.tolerate > 1
-    progress = _progress_bar("grid") if method == "grid" and slow else None
+    # seconds to hours: a fine grid, an arm of more joints (8R at 100²: minutes; exact 5R: a
+    # minute, tolerating 2: hours), several locks
+    slow = (method == "grid" and resolution >= 1000) or arm.moving > 3 or arm.tolerate > 1
+    progress = _progress_bar(method) if slow else None
     if method == "exact":
         from ftw.measure.exact import exact_areas
 
         # What resolves is printed (W0 and A0max for any arm); the rest is named, exit status 3.
-        result = exact_areas(arm, limits, failures=failures, partial=True)
+        result = exact_areas(arm, limits, failures=failures, partial=True, progress=progress)
     else:
         result = areas(
             arm, limits, method=method, resolution=resolution, failures=failures, progress=progress

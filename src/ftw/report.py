@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ftw._io import OutputGuard, check_output_folder, config_key
-from ftw._validation import FtwInputError, check_arm, check_integer
+from ftw._validation import FtwInputError, check_arm, check_callback, check_integer
 from ftw.ascent import FRONT_ALGORITHM, exact_front, read_front
 from ftw.measure.exact import exact_areas, exact_boundaries
 from ftw.measure.grid import grid_areas
@@ -260,6 +260,7 @@ def reproduce(
 
     arm = preset("pa10") if arm is None else check_arm(arm)
     front_points = check_integer(front_points, "front_points", minimum=0, maximum=2000)
+    check_callback(progress, "progress", "a function of a line of text")
     check_output_folder(folder, "out")
     folder = Path(folder)
     guard = OutputGuard(config_key(["reproduce", arm.to_dict(), resolution, samples]), force=force)

@@ -30,6 +30,7 @@ from ftw._pool import worker_pool
 from ftw._validation import (
     FtwInputError,
     check_arm,
+    check_callback,
     check_choice,
     check_finite_array,
     check_joint_count,
@@ -1081,6 +1082,7 @@ def sweep(
     check_arm(arm).check_tolerate()  # a 2-joint arm: no failure leaves it an area, as ftw area says
     method = check_choice(method, Method, "method")
     failures = failure_set(arm, failures)
+    check_callback(progress, "progress", "a function of (done, total)")
     if workers is not None:
         workers = check_workers(workers)
     if isinstance(scheduler, str) and not scheduler.strip():

@@ -36,7 +36,7 @@ def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=
     failures : sequence of int, optional, keyword-only
         The failure index set F (1-based joints); default ``arm.failures``.
     progress : callable(done, total), optional, keyword-only
-        Progress of a grid computation.
+        Progress: blocks of grid points, or the exact regions (W0, each W_i and W_S, WF).
 
     Returns
     -------
@@ -63,4 +63,4 @@ def areas(arm, limits, *, method: str = "grid", resolution: int = 400, failures=
         return grid_areas(arm, limits, resolution=resolution, failures=failures, progress=progress)
     from ftw.measure.exact import exact_areas
 
-    return exact_areas(arm, limits, failures=failures)
+    return exact_areas(arm, limits, failures=failures, progress=progress)

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_arm
+from ftw._validation import FtwInputError, check_arm, check_callback
 from ftw.boundary import Boundary, BoundaryError, region_boundary
 from ftw.measure.result import Areas, set_keys
 from ftw.membership import failure_set, limits_array, region_name
@@ -109,8 +109,13 @@ def _post_failure_regions(arm: Arm, failures=None) -> list[str]:
     return [*singles, *sets, "WF"]
 
 
-def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, Boundary], dict[str, str]]:
+def resolved_boundaries(
+    arm: Arm, limits, *, failures=None, progress=None
+) -> tuple[dict[str, Boundary], dict[str, str]]:
     """The exact boundaries that resolve into closed loops, and why each other one does not.
+
+    ``progress(done, total)``, if given, is called before the first region and after each
+    (W0, W1 ... Wn, each W_S, WF: from milliseconds for 3R to hours for a 5R arm tolerating 2).
 
     Returns
     -------
@@ -125,31 +130,39 @@ def resolved_boundaries(arm: Arm, limits, *, failures=None) -> tuple[dict[str, B
     check_arm(arm).check_tolerate()  # a 2-joint arm: no failure leaves it an area
     limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
+    check_callback(progress, "progress", "a function of (done, total)")
     parts, unresolved = {}, {}
+    regions = _post_failure_regions(arm, failures)
+    sets = regions[arm.n : -1]  # each W_S of the arm's tolerance (none for 1)
+    total = 1 + len(regions)
+    if progress:
+        progress(0, total)
 
     def attempt(name, make):
         try:
             parts[name] = make()
         except BoundaryError as error:
             unresolved[name] = str(error)
+        if progress:
+            progress(len(parts) + len(unresolved), total)
 
     attempt("W0", lambda: region_boundary(arm, limits, "W0"))
     for j in range(1, arm.n + 1):
         attempt(f"W{j}", lambda j=j: _wi_boundary(arm, limits, j))
-    regions = _post_failure_regions(arm, failures)
-    sets = regions[arm.n : -1]  # each W_S of the arm's tolerance (none for 1)
     for name in sets:
         attempt(name, lambda name=name: _ws_boundary(arm, limits, name))
     needed = sets if arm.tolerate > 1 else [f"W{j}" for j in failures]
     missing = [name for name in ("W0", *needed) if name in unresolved]
     if missing:
         unresolved["WF"] = f"WF needs {', '.join(missing)}: {unresolved[missing[0]]}"
+        if progress:
+            progress(total, total)
     else:
         attempt("WF", lambda: region_boundary(arm, limits, "WF", failures=failures, parts=parts))
     return parts, unresolved
 
 
-def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
+def exact_boundaries(arm: Arm, limits, *, failures=None, progress=None) -> dict[str, Boundary]:
     """Boundaries of W0, W1, W2, W3 and WF (Tables II-III), each as closed loops of arcs.
 
     W1-W3 are cached by [a_i, ā_i] (they do not depend on the other joints' artificial limits), so
@@ -162,13 +175,15 @@ def exact_boundaries(arm: Arm, limits, *, failures=None) -> dict[str, Boundary]:
         or more joints locking at once: :func:`resolved_boundaries` gives what does resolve).
     """
     check_arm(arm)
-    parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
+    parts, unresolved = resolved_boundaries(arm, limits, failures=failures, progress=progress)
     if unresolved:
         raise BoundaryError(next(iter(unresolved.values())))
     return parts
 
 
-def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, partial: bool = False) -> Areas:
+def exact_areas(
+    arm: Arm, limits, *, failures=None, boundaries: bool = True, partial: bool = False, progress=None
+) -> Areas:
     """A0, AF, A1 ... An (and each A_S of the arm's tolerance) and A0max from the exact boundaries.
 
     Eqs. 8-13 of the paper, for any number of joints.
@@ -185,6 +200,8 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
         ``details["unresolved"]`` (present only then) maps each to the reason (with a tolerance of
         two or more joints locking together, a W_S whose boundary needs curves outside the
         candidate families is NaN, and so is WF).
+    progress : callable(done, total), optional, keyword-only
+        Called before the first region and after each (:func:`resolved_boundaries`).
 
     Raises
     ------
@@ -208,9 +225,9 @@ def exact_areas(arm: Arm, limits, *, failures=None, boundaries: bool = True, par
     (0.609269, 0.295019, 0.016017, False)
     """
     if not partial:
-        parts = exact_boundaries(arm, limits, failures=failures)
+        parts = exact_boundaries(arm, limits, failures=failures, progress=progress)
         return areas_from_boundaries(arm, parts, boundaries=boundaries)
-    parts, unresolved = resolved_boundaries(arm, limits, failures=failures)
+    parts, unresolved = resolved_boundaries(arm, limits, failures=failures, progress=progress)
     try:
         a0max = exact_a0max(arm)
     except BoundaryError as error:  # the physical workspace itself: NaN, the rest still exact

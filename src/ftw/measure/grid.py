@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from ftw._validation import check_arm, check_resolution
+from ftw._validation import check_arm, check_callback, check_resolution
 from ftw.measure.result import Areas, set_key
 from ftw.membership import Membership, failure_set, in_w0, limits_array, load_kernel, membership
 from ftw.robot import Arm
@@ -121,6 +121,7 @@ def grid_areas(arm: Arm, limits, *, resolution: int = 400, failures=None, progre
     check_arm(arm)
     limits = limits_array(limits, arm)
     failures = failure_set(arm, failures)
+    check_callback(progress, "progress", "a function of (done, total)")
     grid = make_grid(arm, resolution)
     load_kernel(arm, points=len(grid.points) * (arm.n + 2))  # W0, each Wi and A0max's W0 at once
     # Blocks of points between progress calls: an arm of five or more joints, or several locks,
