@@ -210,3 +210,35 @@ def test_the_console_script_stops_on_the_same_signals_with_the_same_words():
     from ftw._compat import STOP_WORDS
 
     assert ftw_entry.STOP_WORDS == STOP_WORDS
+
+
+def test_ctrl_c_gives_the_terminal_its_cursor_back(tmp_path):
+    # A progress bar hides the cursor; Ctrl-C used to leave it hidden (the shell's prompt then had
+    # no cursor) and printed "ftw: interrupted" on the bar's line.  Stderr is a terminal here.
+    import pty
+    import select
+
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: ftw with stderr (and stdout) on the terminal
+        os.chdir(tmp_path)
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        os.execv(FTW[0], [*FTW, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4, "--tolerate", "2"])
+    shown, start = b"", time.monotonic()
+    while b"%" not in shown and time.monotonic() - start < 60:
+        if select.select([fd], [], [], 0.2)[0]:
+            shown += os.read(fd, 4096)
+    os.kill(pid, signal.SIGINT)
+    while True:
+        try:
+            chunk = os.read(fd, 4096)
+        except OSError:  # the child is gone and the terminal closed
+            break
+        if not chunk:
+            break
+        shown += chunk
+    _, status = os.waitpid(pid, 0)
+    os.close(fd)
+    assert os.waitstatus_to_exitcode(status) == 130
+    assert b"\x1b[?25l" in shown  # the bar was drawn (and hid the cursor)
+    after = shown[shown.rindex(b"\x1b[?25l") :]
+    assert b"\x1b[?25h\r\nftw: interrupted" in after

@@ -35,6 +35,7 @@ _OPTION_NAMES = {
 
 
 def _fail(message: str, status: int = 2):
+    _close_bars()
     with contextlib.suppress(OSError, ValueError):
         click.echo(f"ftw: error: {_one_line(message)}", err=True)
     sys.exit(status)
@@ -809,6 +810,17 @@ def _progress_lines(label):
     return lambda line: click.echo(f"{label}: {line}", err=True)
 
 
+# Bars on the terminal not yet finished: an error or a stop closes them first, so that the
+# terminal gets its cursor back (a bar hides it) and the message a line of its own.
+_OPEN_BARS: list = []
+
+
+def _close_bars() -> None:
+    while _OPEN_BARS:
+        with contextlib.suppress(OSError, ValueError):
+            _OPEN_BARS.pop().__exit__(None, None, None)
+
+
 def _progress_bar(label):
     if not sys.stderr.isatty():
         return None  # no bar in logs and pipes
@@ -818,12 +830,14 @@ def _progress_bar(label):
         bar = state.get("bar")
         if bar is None:
             bar = click.progressbar(length=total, label=label, file=sys.stderr, show_eta=True)
+            _OPEN_BARS.append(bar)  # before it is drawn: a stop at once still closes it
             bar.__enter__()
             state["bar"] = bar
             state["last"] = 0
         bar.update(done - state["last"])
         state["last"] = done
-        if done >= total:
+        if done >= total and bar in _OPEN_BARS:
+            _OPEN_BARS.remove(bar)
             bar.__exit__(None, None, None)
 
     return update
@@ -1895,6 +1909,7 @@ def main(argv=None):
     try:
         return _main(argv)
     finally:
+        _close_bars()  # one left open by an error nobody caught: the terminal's cursor back
         sys.stdout = stdout  # a program (or a test) calling main() again finds its own stdout
         for signum, handler in previous.items():
             signal.signal(signum, handler)
@@ -1951,6 +1966,7 @@ def _main(argv):
                 text = f"ftw: {word}; {_plural(kept, 'finished part')} kept: rerun the same command to resume"
             else:
                 text = f"ftw: {word}" + ("; rerun the same command to resume" if resumable else "")
+            _close_bars()
             with contextlib.suppress(OSError, ValueError):
                 click.echo(text, err=True)
             sys.exit(128 + signum)
