@@ -113,3 +113,18 @@ def test_sweep_tables_agree_with_direct_membership():
                 assert ((table[:, k2, k3] <= np.radians(d1) + 1e-9) == direct.w0).sum() >= len(points) - 1
                 for j, dj in enumerate([d1, d2, d3]):
                     assert ((half[j] >= np.radians(dj) - 1e-9) == direct.wi[j]).all()
+
+
+def test_a_single_reachable_lock_angle_is_written_as_open_ends():
+    # At full reach only the straight arm at θ1 = 10° reaches the point: every other lock of
+    # joint 1 fails.  The text said "[-24.4, 10], [10, 24.4]", as if 10 failed too.
+    import ftw
+
+    arm = ftw.preset("pa10")
+    reach = sum(arm.links)
+    point = [reach * np.cos(np.radians(10)), reach * np.sin(np.radians(10))]
+    entry = ftw.explain_point(arm, point, ftw.symmetric_limits(arm, [24.4, 45.1, 40.9]))["W1"]
+    assert not entry["member"]
+    assert "θ1 in [-24.4, 10), (10, 24.4] deg" in entry["why"]
+    (a, b), (c, d) = entry["uncovered"]
+    assert (a, d) == (-24.4, 24.4) and 0 < c - b < 1e-5

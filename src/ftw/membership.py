@@ -1635,7 +1635,7 @@ def explain_point(arm: Arm, point, limits, *, failures=None) -> dict:
                 "joints reach it within their physical limits"
             )
         else:
-            spans = ", ".join(_span_text(a, b, degrees=True) for a, b in uncovered)
+            spans = _spans_text(uncovered)
             why = (
                 f"if joint {j + 1} locks at θ{j + 1} in {spans} deg, no configuration within the physical "
                 "limits reaches it"
@@ -1671,6 +1671,21 @@ def _degrees_text(value: float, *, degrees: bool = False) -> str:
 
 def _span_text(lo: float, hi: float, *, degrees: bool = False) -> str:
     return f"[{_degrees_text(lo, degrees=degrees)}, {_degrees_text(hi, degrees=degrees)}]"
+
+
+def _spans_text(spans) -> str:
+    """Spans in degrees, "[a, b], [c, d]", with ends that meet written open: "[a, b), (b, d]".
+
+    Two spans that meet at the printed digits are split by one reachable angle (a point at full
+    reach, say), which belongs to neither.
+    """
+    ends = [[_degrees_text(a, degrees=True), _degrees_text(b, degrees=True)] for a, b in spans]
+    opens = [False] + [ends[k][1] == ends[k + 1][0] for k in range(len(ends) - 1)]
+    closes = [*opens[1:], False]
+    return ", ".join(
+        f"{'(' if o else '['}{a}, {b}{')' if c else ']'}"
+        for (a, b), o, c in zip(ends, opens, closes, strict=True)
+    )
 
 
 def _bad_lock_entry(arm: Arm, point, limits, joints, locks: str) -> dict:
