@@ -560,3 +560,42 @@ def test_the_asymmetric_front_reports_progress_on_one_fixed_total():
     assert len({total for _, total in calls}) == 1
     assert [done for done, _ in calls] == sorted(done for done, _ in calls)
     assert calls[-1][0] == calls[-1][1]
+
+
+P2_FRONT_ROW = "0.9931996225279837,0.2223491697225404,0.18377810425869173,0.22387158097845095"
+
+
+@pytest.mark.parametrize(
+    ("header", "row", "words"),
+    [
+        # limits swapped, AF 10 % high: the re-evaluation raised an input error, which skipped the check
+        (
+            "lower1,lower2,lower3,upper1,upper2,upper3,A0,AF,A0_over_A0max,AF_over_A0",
+            "24.4,135.1,130.9,-24.4,44.9,49.1,0.9931996225279837,0.2445840866947944,0.18377810425869173,0.2462587",
+            "front.csv, design 1: joint 1's lower limit 24.4 is above its upper limit -24.4",
+        ),
+        # a co-designed front with a NaN link: the message named --links
+        (
+            "lower1,lower2,lower3,upper1,upper2,upper3,link1,link2,link3,A0,AF,A0max,A0_over_A0max,AF_over_A0",
+            "-24.4,44.9,49.1,24.4,135.1,130.9,nan,0.5,0.45,0.99319962,0.2445840,5.4043414,0.18377810,0.2462587",
+            r"front.csv, design 1: its links must be positive lengths in metres, got \[nan, 0.5, 0.45\]",
+        ),
+        # a sweep's CSV has both ratio columns: it was told it had not
+        (
+            "d1,d2,d3,A0,AF,A1,A2,A3,A0max,A0_over_A0max,AF_over_A0,pareto",
+            "24.4,45.1,40.9,0.99,0.22,1,1,1,5.4,0.18,0.22,1",
+            r"front.csv is a sweep \(ftw sweep\), not a front",
+        ),
+    ],
+)
+def test_a_front_file_that_is_not_this_arms_front_is_refused(tmp_path, header, row, words):
+    from ftw.ascent import read_front
+
+    path = tmp_path / "front.csv"
+    path.write_text(f"{header}\n{row}\n", encoding="utf-8")
+    with pytest.raises(ftw.FtwInputError, match=f"^front: .*{words}"):
+        read_front(path, ftw.preset("pa10"))
+    # the same file with the P2 design the right way round is this arm's front
+    if header.startswith("lower") and "link1" not in header:
+        path.write_text(f"{header}\n-24.4,44.9,49.1,24.4,135.1,130.9,{P2_FRONT_ROW}\n", encoding="utf-8")
+        assert read_front(path, ftw.preset("pa10")).objectives.shape == (1, 2)

@@ -750,11 +750,15 @@ def read_front(path, arm: Arm, *, failures=None, argument: str = "front") -> Exa
         raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
     try:
         reader = csv.DictReader(text.splitlines())
-        if "pareto" in (reader.fieldnames or []):
-            raise FtwInputError(
-                argument,
-                f"{path} is a sweep (ftw sweep), not a front; give the CSV of ftw optimize --objective front",
-            )
+        fields = reader.fieldnames or []
+    except csv.Error:
+        fields = []
+    if "pareto" in fields:  # outside the try below: FtwInputError is a ValueError
+        raise FtwInputError(
+            argument,
+            f"{path} is a sweep (ftw sweep), not a front; give the CSV of ftw optimize --objective front",
+        )
+    try:
         rows = list(reader)
         ratios = np.array([[float(r["A0_over_A0max"]), float(r["AF_over_A0"])] for r in rows], dtype=float)
     except (KeyError, ValueError, TypeError, csv.Error):
@@ -826,10 +830,26 @@ def _check_front_arm(path, arm: Arm, failures, lower, upper, links, a0, af, writ
         return
     another = f"{path} was written for another arm or failure set"
     low, high = np.degrees(arm.lower), np.degrees(arm.upper)
+    reversed_ = rows[(lower[rows] > upper[rows]).any(axis=1)]
+    if len(reversed_):
+        k = reversed_[0]
+        j = int(np.argmax(lower[k] > upper[k]))
+        raise FtwInputError(
+            argument,
+            f"{path}, design {k + 1}: joint {j + 1}'s lower limit {lower[k, j]:g} is above its upper "
+            f"limit {upper[k, j]:g} (degrees)",
+        )
     outside = rows[((lower[rows] < low - 1e-6) | (upper[rows] > high + 1e-6)).any(axis=1)]
     if len(outside):
         raise FtwInputError(argument, f"{another}: design {outside[0] + 1}'s limits lie outside this arm's")
     if links is not None:
+        bad = rows[~((links[rows] > 0) & np.isfinite(links[rows])).all(axis=1)]
+        if len(bad):
+            raise FtwInputError(
+                argument,
+                f"{path}, design {bad[0] + 1}: its links must be positive lengths in metres, "
+                f"got {links[bad[0]].tolist()}",
+            )
         reach = float(np.sum(arm.links))
         off = rows[np.abs(np.sum(links[rows], axis=1) - reach) > 1e-6 * reach]
         if len(off):
@@ -837,17 +857,19 @@ def _check_front_arm(path, arm: Arm, failures, lower, upper, links, a0, af, writ
                 argument, f"{another}: design {off[0] + 1}'s links do not sum to this arm's reach {reach:g} m"
             )
     k = rows[np.argmin(np.sum(upper[rows] - lower[rows], axis=1))]
-    checked = (
-        arm
-        if links is None
-        else Arm(arm.name, links[k], arm.lower, arm.upper, arm.nominal, arm.failures, arm.tolerate)
-    )
     try:
+        checked = (
+            arm
+            if links is None
+            else Arm(arm.name, links[k], arm.lower, arm.upper, arm.nominal, arm.failures, arm.tolerate)
+        )
         found = exact_areas(
             checked, Limits.from_degrees(checked, lower[k], upper[k]), failures=failures, boundaries=False
         )
-    except (BoundaryError, FtwInputError):
+    except BoundaryError:
         return  # not resolved exactly here: nothing to compare
+    except FtwInputError as error:  # the design itself is not one ftw can evaluate
+        raise FtwInputError(argument, f"{path}, design {k + 1}: {error.message}") from None
     if not np.allclose([found.A0, found.AF], [a0[k], af[k]], rtol=1e-6, atol=1e-9):
         raise FtwInputError(
             argument,
