@@ -393,6 +393,18 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         "truncated": text[: text.index('<origin xyz="0.35 0 0.05"') + 20],
         "duplicate": text.replace('<joint name="j3"', '<joint name="j2"'),
         "nan_axis": text.replace('<axis xyz="0 0 -1"/>', '<axis xyz="0 nan -1"/>'),
+        # Hostile run (2026-12-22): these were refused in yourdfpy's words ("list index out of
+        # range", "('name')", "operands could not be broadcast ..."), a loop as "0 joints left
+        # free", and two roots were accepted with one of them picked silently.
+        "not_robot": '<?xml version="1.0"?><html><body/></html>',
+        "bad_type": text.replace('<joint name="j3" type="revolute">', '<joint name="j3" type="banana">'),
+        "undefined": text.replace('<link name="link3"/>', ""),
+        "short_axis": text.replace('<axis xyz="0 0 -1"/>', '<axis xyz="0 0"/>'),
+        "loop": text.replace(
+            "</robot>",
+            '<joint name="back" type="fixed"><parent link="tip"/><child link="world"/></joint></robot>',
+        ),
+        "two_roots": text.replace('<link name="world"/>', '<link name="world"/><link name="other"/>'),
     }
     out = {}
     for name, content in files.items():
@@ -413,6 +425,31 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ("truncated", [], r"--urdf: .*truncated\.urdf: not well-formed XML"),
         ("duplicate", [], r"--urdf: .*duplicate\.urdf: joint names must be unique; j2 repeats"),
         ("nan_axis", [], r"--urdf: joint j3 of .*nan_axis\.urdf has a non-finite origin or axis"),
+        (
+            "not_robot",
+            [],
+            r"--urdf: .*not_robot\.urdf: not a URDF file \(its top element is <html>, not <robot>\)$",
+        ),
+        ("bad_type", [], r"--urdf: .*bad_type\.urdf: joint j3 has type 'banana'; URDF joints are revolute, "),
+        ("undefined", [], r"--urdf: .*undefined\.urdf: joint j3's child link 'link3' is not defined$"),
+        ("short_axis", [], r"--urdf: .*short_axis\.urdf: joint j3's <axis xyz='0 0'> is not three numbers$"),
+        ("loop", [], r"--urdf: .*loop\.urdf: every link is the child of a joint, so the joints form a loop"),
+        (
+            "two_roots",
+            [],
+            r"--base: .*two_roots\.urdf has 2 root links \(other, world\): not one tree; choose",
+        ),
+        ("two_roots", ["--base", "world"], None),  # named: the chain from it is read
+        (
+            "good",
+            ["--lock"],
+            r"--lock: expected NAME=DEG \(a joint name and an angle\), got '--dtheta'",
+        ),
+        (
+            "good",
+            ["--tool", "1e6", "0", "0"],
+            r"--tool: the planar arm of planar4r\.urdf reaches 1000001 m; ftw measures arms of at most",
+        ),
         ("good", ["--lock", "j1=nan"], r"--lock: joint j1: NaN is not a number"),
         ("good", ["--lock", "j1=1_0"], r"--lock: expected NAME=DEG with a number"),
         ("good", ["--tip", "hand"], r"--tip: planar4r\.urdf has no link 'hand'"),
@@ -421,10 +458,19 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ("good", ["--lock", "j2"], r"--lock: expected NAME=DEG"),
         ("good", ["--lock", "j2=abc"], r"--lock: expected NAME=DEG with a number"),
         ("good", ["--lock", "j2=500"], r"--lock: joint j2: 500 deg is outside its limits \[-180, 120\] deg"),
-        ("good", ["--lock", "j1=0", "j2=0", "j3=0"], r"--lock: 1 joint\(s\) of planar4r\.urdf are left free"),
+        (
+            "good",
+            ["--lock", "j1=0", "j2=0", "j3=0"],
+            r"--lock: 1 of the 4 movable joints of planar4r\.urdf's chain is left free \(j4\); "
+            r".*: lock fewer of them$",
+        ),
         ("good", ["--nominal", "0", "0"], r"--nominal: give 4 angles in degrees, one per free joint"),
         ("good", ["--nominal", "0", "0", "0", "200"], r"--nominal: joint j4: 200 deg is outside its limits"),
-        ("good", ["--tip", "link1"], r"--lock: 1 joint\(s\)"),
+        (
+            "good",
+            ["--tip", "link1"],
+            r"--lock: 1 of the 1 movable joint of .* is left free .*: choose a chain with more joints",
+        ),
         ("good", ["--robot", "pa10"], r"--urdf: give one robot, not --robot and --urdf"),
         ("good", ["--planar-tolerance", "-1"], r"--planar-tolerance: every value must be >= 0"),
     ],
@@ -436,7 +482,10 @@ def test_bad_urdf_input(capsys, tmp_path, case, extra, pattern):
     result = run_inprocess(
         capsys, *["area", "--urdf", str(path), *nominal, *extra, "--dtheta", "5", "5", "5", "5"]
     )
-    assert_bad_input(result, pattern)
+    if pattern is None:
+        assert result.code == 0, result.err
+    else:
+        assert_bad_input(result, pattern)
 
 
 def test_model_options_need_a_model(capsys):
@@ -590,3 +639,17 @@ def test_ctrl_c_during_an_import_that_swallows_exceptions_is_kept(tmp_path, monk
         assert "swallower" in sys.modules  # the import finished first
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def test_a_zero_pose_outside_the_limits_asks_for_nominal_without_blaming_it(tmp_path):
+    # Hostile run: "--nominal: joint j2: 0 deg is outside its limits" when no --nominal was given.
+    text = PLANAR4R_URDF.read_text().replace(
+        'lower="-3.141592653589793" upper="2.0943951023931953"', 'lower="0.5" upper="2.0"'
+    )
+    path = tmp_path / "offset.urdf"
+    path.write_text(text)
+    with pytest.raises(
+        ftw.FtwInputError, match=r"^nominal: joint j2: the default θ\* of 0 deg \(the model's"
+    ):
+        ftw.from_urdf(path)
+    assert ftw.from_urdf(path, nominal=[0, 60, 0, 0]).n == 4

@@ -82,8 +82,13 @@ def check_finite_array(
     allow_inf : bool, keyword-only
         Accept ``inf`` and ``-inf`` (physical limits of a free joint); NaN is always refused.
     """
-    if isinstance(value, (bool, np.bool_, str, bytes)) or (
-        isinstance(value, (list, tuple)) and any(isinstance(v, (bool, np.bool_, str, bytes)) for v in value)
+    if (
+        value is None
+        or isinstance(value, (bool, np.bool_, str, bytes))
+        or (
+            isinstance(value, (list, tuple))
+            and any(isinstance(v, (bool, np.bool_, str, bytes)) for v in value)
+        )
     ):
         raise FtwInputError(argument, f"expected numbers, got {value!r}")
     try:
@@ -291,6 +296,8 @@ def _shape_text(shape) -> str:
     """'a list of numbers', '3 numbers', 'N x 2 numbers': what a shape asks for, in words."""
     if shape == (-1,):
         return "a list of numbers"
+    if shape == ():
+        return "one number"
     return " x ".join("N" if s == -1 else str(s) for s in shape) + " numbers"
 
 

@@ -410,6 +410,11 @@ def _gather_argv(argv):
             break
         if token == "--lock" or token.startswith("--lock="):
             first = token == "--lock"
+            if first and k < len(argv) and argv[k].startswith("--"):
+                # --lock --dtheta 20 20 20: --lock is given the option's name, which it refuses as
+                # NAME=DEG, and --dtheta keeps its numbers (else they were "extra arguments")
+                out.append(argv[k])
+                continue
             while k < len(argv) and (first or ("=" in argv[k] and not argv[k].startswith("-"))):
                 out.extend([argv[k]] if first else ["--lock", argv[k]])
                 first = False

@@ -197,7 +197,8 @@ def _boundary_from_candidates_once(
     if len(pieces) > MAX_PIECES:
         raise BoundaryError(
             f"{region} has {len(pieces):,} candidate pieces, more than the {MAX_PIECES:,} ftw probes "
-            "(every piece costs two membership tests); use --method grid (areas with an error bound)"
+            "(every piece costs two membership tests); its area with an error bound comes from the grid "
+            "(ftw area --method grid, ftw.grid_areas)"
         )
     left, right, middles = _probes(arm, circles, pieces)
     n = len(pieces)
@@ -346,7 +347,8 @@ def region_boundary(arm: Arm, limits, region: str, *, failures=None, parts=None)
         raise BoundaryError(
             f"{region} of {n_joint_arm(arm.n)} is not computed exactly: past "
             f"{MAX_EXACT_FAILURE_JOINTS} joints its candidate curves pair up beyond this "
-            "machine's memory; use --method grid (areas with an error bound)"
+            "machine's memory; its area with an error bound comes from the grid (ftw area --method grid, "
+            "ftw.grid_areas)"
         )
     if locked_set is not None:
         return _set_boundary(arm, limits, region, locked_set)

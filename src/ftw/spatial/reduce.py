@@ -27,7 +27,7 @@ import numpy as np
 
 from ftw._validation import FtwInputError, check_finite_array, warn
 from ftw.kinematics import wrap_angle
-from ftw.robot import MAX_JOINTS, MIN_JOINTS, Arm
+from ftw.robot import MAX_JOINTS, MAX_REACH, MIN_JOINTS, Arm
 
 __all__ = ["ChainJoint", "PlanarReduction", "SpatialChain", "reduce_chain"]
 
@@ -136,6 +136,16 @@ class PlanarReduction:
         )
 
 
+def short_list(names, *, ordered: bool = False) -> str:
+    """Names for a message, "a, b, c", the first 12 of a longer list and how many there are.
+
+    Sorted unless ``ordered`` (a chain's joints keep their order).
+    """
+    names = list(names) if ordered else sorted(names)
+    shown = ", ".join(names[:12])
+    return shown + (f", ... ({len(names)} in all)" if len(names) > 12 else "")
+
+
 def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
     """Locked joints as {name: value in model units}, checked against the chain and its limits."""
     if lock is None:
@@ -162,19 +172,23 @@ def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
     return values
 
 
-def _on_joint(joint: ChainJoint, value: float, argument: str) -> float:
+def _on_joint(joint: ChainJoint, value: float, argument: str, *, given: bool = True) -> float:
     """``value`` (model units) checked against the joint's limits; within LIMIT_SLACK it is put on them.
 
     A model's limits are rounded (1.57079632679 for π/2), so a value 1e-6 rad outside is on them.
+    ``given``: the user gave ``value`` (else it is a default, and the message says so).
     """
     low = -math.inf if joint.lower is None else joint.lower
     high = math.inf if joint.upper is None else joint.upper
     if not low - LIMIT_SLACK <= value <= high + LIMIT_SLACK:
         unit, scale = ("m", 1.0) if joint.kind == "prismatic" else ("deg", 180.0 / math.pi)
+        shown = (
+            f"{value * scale:.10g} {unit}" if given else f"the default θ* of 0 {unit} (the model's zero pose)"
+        )
         raise FtwInputError(
             argument,
-            f"joint {joint.name}: {value * scale:.10g} {unit} is outside its limits "
-            f"[{low * scale:.10g}, {high * scale:.10g}] {unit}",
+            f"joint {joint.name}: {shown} is outside its limits [{low * scale:.10g}, {high * scale:.10g}] "
+            f"{unit}" + ("" if given else "; give θ* of every free joint"),
         )
     return min(max(value, low), high)
 
@@ -190,11 +204,19 @@ def _free_joints(chain: SpatialChain, locked: dict) -> list[int]:
                 "(value in metres) or choose a tip before it",
             )
     if not MIN_JOINTS <= len(free) <= MAX_JOINTS:
+        named = short_list((chain.joints[k].name for k in free), ordered=True) or "none"
+        if len(free) > MAX_JOINTS:
+            advice = f"lock the others ({chain.lock_hint})"
+        elif len(free) < len(chain.joints):
+            advice = "lock fewer of them"
+        else:  # every joint of the chain is free and still too few
+            advice = "choose a chain with more joints (--base, --tip)"
+        total = len(chain.joints)
         raise FtwInputError(
             "lock",
-            f"{len(free)} joint(s) of {chain.source} are left free "
-            f"({', '.join(chain.joints[k].name for k in free) or 'none'}); a planar arm needs "
-            f"{MIN_JOINTS} to {MAX_JOINTS}: lock the others ({chain.lock_hint})",
+            f"{len(free)} of the {total} movable joint{'s' * (total != 1)} of {chain.source}'s chain "
+            f"{'is' if len(free) == 1 else 'are'} left free ({named}); a planar arm needs "
+            f"{MIN_JOINTS} to {MAX_JOINTS}: {advice}",
         )
     return free
 
@@ -276,7 +298,7 @@ def _nominal(chain, free, nominal) -> np.ndarray:
             )
         q_star = np.radians(q_star)
     for i, k in enumerate(free):
-        q_star[i] = _on_joint(chain.joints[k], q_star[i], "nominal")
+        q_star[i] = _on_joint(chain.joints[k], q_star[i], "nominal", given=nominal is not None)
     return q_star
 
 
@@ -361,12 +383,20 @@ def reduce_chain(
             end = "the tip" if last else free_names[i + 1]
             raise FtwInputError(
                 ("tip" if chain.kind == "URDF" else "tool") if last else "lock",
-                f"joint {free_names[i]} and {end} are 0 m apart in the plane: the arm has a link of no "
-                "length (choose another tip, give a tool offset, or lock one of the joints)",
+                f"joint{'' if last else 's'} {free_names[i]} and {end} are 0 m apart in the plane: the arm "
+                "has a link of no length (choose another tip, give a tool offset, or lock one of the joints)",
             )
     signs = np.where(axes[free] @ normal >= 0.0, 1, -1)
     heights = np.abs(np.concatenate([(points[free] - origin) @ normal, [(tip - origin) @ normal]]))
     lower, upper, theta_star = _ftw_ranges(chain, free, offsets, signs, q_star)
+    reach = float(np.sum(lengths))
+    if reach > MAX_REACH:  # Arm would refuse it, naming its own argument (links)
+        source = "urdf" if chain.kind == "URDF" else "dh"
+        raise FtwInputError(
+            "tool" if tool.any() else source,
+            f"the planar arm of {chain.source} reaches {reach:.7g} m; ftw measures arms of at most "
+            f"{MAX_REACH:g} m (lengths are in metres)",
+        )
     arm = Arm.from_degrees(
         name=name if name is not None else chain.name,
         links=np.round(lengths, LENGTH_DIGITS),

@@ -19,7 +19,7 @@ import numpy as np
 
 from ftw._compat import import_uninterrupted
 from ftw._validation import FtwInputError
-from ftw.spatial.reduce import PLANAR_TOLERANCE_DEG, ChainJoint, SpatialChain, reduce_chain
+from ftw.spatial.reduce import PLANAR_TOLERANCE_DEG, ChainJoint, SpatialChain, reduce_chain, short_list
 
 __all__ = ["from_urdf", "urdf_chain"]
 
@@ -64,16 +64,19 @@ def _repeated(names) -> list[str]:
     return sorted(name for name, count in collections.Counter(names).items() if count > 1)
 
 
-def _load(path: Path):
+def _load(path: Path, base: str | None = None):
     yourdfpy = _yourdfpy()
     data = _read(path)
     from lxml import etree
 
     try:  # strict first: yourdfpy's parser recovers from broken XML and reads what is left
-        etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False))
+        tree = etree.fromstring(
+            data, etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
+        )
     except etree.XMLSyntaxError as error:
         detail = " ".join(str(error).split())[:200]
         raise FtwInputError("urdf", f"{_shown(path)}: not well-formed XML ({detail})") from None
+    _check_structure(tree, _shown(path), base)
     quiet = logging.getLogger("yourdfpy")
     level = quiet.level
     quiet.setLevel(logging.CRITICAL)
@@ -112,6 +115,78 @@ def _load(path: Path):
                 "urdf", f"joint {joint.name} of {_shown(path)} has a non-finite origin or axis"
             )
     return robot
+
+
+_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+
+
+def _numbers(text, count: int):
+    """``count`` floats from an attribute's text, or None."""
+    try:
+        values = [float(v) for v in str(text).split()]
+    except ValueError:
+        return None
+    return values if len(values) == count else None
+
+
+def _check_structure(tree, shown: str, base: str | None) -> None:
+    """What the URDF format requires of the tags ftw reads, said in its words before yourdfpy reads them.
+
+    yourdfpy reports these as Python errors ("list index out of range" for an unknown joint type,
+    "('name')" for a file that is not a robot); every link a joint names must exist, and the
+    links must form a tree with one root (a loop has none; with two roots the chain's first link
+    must be named, ``base``).
+    """
+    if _tag(tree) != "robot":
+        raise FtwInputError(
+            "urdf", f"{shown}: not a URDF file (its top element is <{_tag(tree)}>, not <robot>)"
+        )
+    links = [link.get("name") for link in tree.findall("link")]
+    if any(name is None for name in links):
+        raise FtwInputError("urdf", f"{shown}: a <link> has no name")
+    known = set(links)
+    children = set()
+    for joint in tree.findall("joint"):
+        name = joint.get("name")
+        if name is None:
+            raise FtwInputError("urdf", f"{shown}: a <joint> has no name")
+        kind = joint.get("type")
+        if kind not in _JOINT_TYPES:
+            raise FtwInputError(
+                "urdf", f"{shown}: joint {name} has type {kind!r}; URDF joints are {', '.join(_JOINT_TYPES)}"
+            )
+        for tag in ("parent", "child"):
+            element = joint.find(tag)
+            link = None if element is None else element.get("link")
+            if link is None:
+                raise FtwInputError("urdf", f"{shown}: joint {name} has no <{tag} link=...>")
+            if link not in known:
+                raise FtwInputError("urdf", f"{shown}: joint {name}'s {tag} link {link!r} is not defined")
+        children.add(joint.find("child").get("link"))
+        for tag, attribute in (("origin", "xyz"), ("origin", "rpy"), ("axis", "xyz")):
+            element = joint.find(tag)
+            text = None if element is None else element.get(attribute)
+            if text is not None and _numbers(text, 3) is None:
+                raise FtwInputError(
+                    "urdf", f"{shown}: joint {name}'s <{tag} {attribute}={text!r}> is not three numbers"
+                )
+    roots = [name for name in links if name not in children]
+    if links and not roots:
+        raise FtwInputError(
+            "urdf", f"{shown}: every link is the child of a joint, so the joints form a loop (no root link)"
+        )
+    if len(roots) > 1 and base is None:
+        raise FtwInputError(
+            "base",
+            f"{shown} has {len(roots)} root links ({short_list(roots)}): not one tree; choose the chain's "
+            "first link with --base",
+        )
+
+
+def _tag(element) -> str:
+    """An element's tag without its namespace."""
+    tag = element.tag if isinstance(element.tag, str) else "?"
+    return tag.rsplit("}", 1)[-1]
 
 
 def _chain_joints(robot, path: Path, base: str, tip: str):
@@ -160,21 +235,22 @@ def urdf_chain(path, *, base: str | None = None, tip: str | None = None) -> Spat
         if value is not None and not isinstance(value, str):
             raise FtwInputError(name, f"expected a link name, got {value!r}")
     path = Path(path)
-    robot = _load(path)
+    robot = _load(path, base)
     links = set(robot.link_map)
     if base is None:
         base = robot.base_link
     elif base not in links:
-        raise FtwInputError("base", f"{path.name} has no link {base!r} (links: {_listing(links)})")
+        raise FtwInputError("base", f"{path.name} has no link {base!r} (links: {short_list(links)})")
     if tip is None:
         leaves = _leaves_below(robot, base)
         if len(leaves) != 1:
             raise FtwInputError(
-                "tip", f"{path.name} branches below {base!r}: choose the tip link, one of {_listing(leaves)}"
+                "tip",
+                f"{path.name} branches below {base!r}: choose the tip link, one of {short_list(leaves)}",
             )
         tip = leaves[0]
     elif tip not in links:
-        raise FtwInputError("tip", f"{path.name} has no link {tip!r} (links: {_listing(links)})")
+        raise FtwInputError("tip", f"{path.name} has no link {tip!r} (links: {short_list(links)})")
     joints = []
     for joint in _chain_joints(robot, path, base, tip):
         if joint.type == "fixed":
@@ -226,12 +302,6 @@ def urdf_chain(path, *, base: str | None = None, tip: str | None = None) -> Spat
 
     name = robot.robot.name or path.stem
     return SpatialChain(name, path.name, "URDF", tuple(j for _, j in joints), frames)
-
-
-def _listing(names) -> str:
-    names = sorted(names)
-    shown = ", ".join(names[:12])
-    return shown + (f", ... ({len(names)} in all)" if len(names) > 12 else "")
 
 
 def from_urdf(
