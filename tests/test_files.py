@@ -285,3 +285,47 @@ def test_second_writer_is_refused_while_the_first_runs(tmp_path):
         kill_group(first.pid)
         first.wait()
         log.close()
+
+
+ROBOT_TOML = "\n".join(
+    [
+        "links = [0.45, 0.48, 0.5]",
+        "lower = [-94, -143, -150]",
+        "upper = [94, 143, 150]",
+        "nominal = [0, 90, 90]",
+        "",
+    ]
+)
+LATTICE = ["--from", "5", "5", "5", "--to", "10", "10", "10", "--resolution", "20"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (
+            ["sweep", "--robot-file", "arm.toml", *LATTICE, "--out", "arm.toml", "--force"],
+            "arm.toml is the file",
+        ),
+        (
+            ["sweep", "--robot-file=arm.toml", *LATTICE, "--out=./arm.toml"],
+            "./arm.toml is the file --robot-file",
+        ),
+        (
+            ["sweep", "--robot-file", "arm.json", *LATTICE, "--out", "arm.csv", "--force"],
+            "JSON twin arm.json",
+        ),
+        (["area", "--robot-file", "arm.toml", "--dtheta", "5", "5", "5", "--resolution", "20"], None),
+    ],
+)
+def test_an_output_is_never_a_file_the_command_reads(tmp_path, argv, words):
+    # Hostile run: `ftw sweep --urdf arm.urdf --out arm.urdf --force` replaced the URDF it read.
+    for name in ("arm.toml", "arm.json"):
+        (tmp_path / name).write_text(ROBOT_TOML)
+    run = run_ftw(*argv, cwd=tmp_path)
+    if words is None:
+        assert run.code == 0, run.err
+    else:
+        assert_user_error(run, "--out")
+        assert words in run.err and "ftw does not write over its input" in run.err
+    for name in ("arm.toml", "arm.json"):
+        assert (tmp_path / name).read_text() == ROBOT_TOML

@@ -451,6 +451,7 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
             r"--tool: the planar arm of planar4r\.urdf reaches 1000001 m; ftw measures arms of at most",
         ),
         ("good", ["--lock", "j1=nan"], r"--lock: joint j1: NaN is not a number"),
+        ("good", ["--lock", "j1=0,j2=0"], r"--lock: expected one NAME=DEG per lock, separated by spaces"),
         ("good", ["--lock", "j1=1_0"], r"--lock: expected NAME=DEG with a number"),
         ("good", ["--tip", "hand"], r"--tip: planar4r\.urdf has no link 'hand'"),
         ("good", ["--base", "floor"], r"--base: planar4r\.urdf has no link 'floor'"),

@@ -235,6 +235,23 @@ def check_flag(value, argument: str) -> bool:
     raise FtwInputError(argument, f"expected True or False, got {value!r}")
 
 
+def read_user_text(path, argument: str, *, what: str | None = None) -> str:
+    """The text of a file the user named (UTF-8, a byte-order mark dropped), or raise naming ``argument``.
+
+    The reason is the system's words ("No such file or directory", "Is a directory"), or "not
+    UTF-8 text"; ``what`` names the file in the message (default its path).
+    """
+    from pathlib import Path
+
+    try:
+        return Path(path).read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        reason = "not UTF-8 text"
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+    raise FtwInputError(argument, f"cannot read {what or path} ({reason})")
+
+
 def check_callback(value, argument: str, expected: str):
     """``value`` if it is None or callable (a progress report, say); otherwise raise saying what it takes."""
     if value is not None and not callable(value):

@@ -38,6 +38,7 @@ from ftw._validation import (
     check_flag,
     check_integer,
     check_workers,
+    read_user_text,
 )
 from ftw.boundary import BoundaryError
 from ftw.measure.exact import exact_a0max
@@ -744,10 +745,7 @@ def read_front(path, arm: Arm, *, failures=None, argument: str = "front") -> Exa
         raise FtwInputError(
             argument, f"{path} is a folder; give the CSV of ftw optimize --objective front --out"
         )
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as error:
-        raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
+    text = read_user_text(path, argument)
     try:
         reader = csv.DictReader(text.splitlines())
         fields = reader.fieldnames or []

@@ -260,6 +260,11 @@ def _lock_mapping(lock) -> dict:
     for item in lock:
         name, equals, value = item.rpartition("=")
         name = name.strip()
+        if item.count("=") > 1:  # S1=0,S3=0
+            raise FtwInputError(
+                "lock",
+                f"expected one NAME=DEG per lock, separated by spaces (--lock S1=0 S3=0), got {item!r}",
+            )
         if not equals or not name:
             raise FtwInputError("lock", f"expected NAME=DEG (a joint name and an angle), got {item!r}")
         try:
@@ -1874,17 +1879,51 @@ _OUTPUT_OPTIONS = ("--out", "--plot")  # the options that name a file ftw writes
 _STAND_INS: dict = {}  # /dev/null in place of a standard stream that was closed, per stream name
 
 
+# the options that name a file ftw reads
+_INPUT_OPTIONS = (
+    "--robot-file", "--urdf", "--dh", "--limits", "--points", "--task", "--polygon", "--front", "--compare",
+)  # fmt: skip
+
+
+def _option_values(argv, names):
+    """(option, value) for each of ``names`` in ``argv``, as ``--out x`` or ``--out=x``."""
+    for at, token in enumerate(argv):
+        name, equals, value = token.partition("=")
+        if name in names:
+            yield name, value if equals else (argv[at + 1] if at + 1 < len(argv) else "")
+
+
 def _writes_stdout(argv) -> bool:
     """Whether an output option's value (``--out /dev/stdout``, ``--plot=/dev/fd/1``) names descriptor 1."""
     from ftw._io import stream_fd
 
-    for at, token in enumerate(argv):
-        name, equals, value = token.partition("=")
-        if name in _OUTPUT_OPTIONS:
-            value = value if equals else (argv[at + 1] if at + 1 < len(argv) else "")
-            if stream_fd(value) == 1:
-                return True
-    return False
+    return any(stream_fd(value) == 1 for _, value in _option_values(argv, _OUTPUT_OPTIONS))
+
+
+def _check_outputs_are_not_inputs(argv) -> None:
+    """Refuse an output (or a sweep's JSON twin) that is a file the same command reads.
+
+    ``--force`` replaces files ftw did not write; the robot file or URDF it is reading is never
+    one of those (a hostile run had ``ftw sweep --urdf arm.urdf --out arm.urdf --force`` replace it).
+    """
+    from ftw._io import stream_fd
+
+    inputs = {}
+    for name, value in _option_values(argv, _INPUT_OPTIONS):
+        if value and stream_fd(value) is None and os.path.isfile(value):
+            inputs[os.path.realpath(value)] = (name, value)
+    for name, value in _option_values(argv, _OUTPUT_OPTIONS):
+        if not value or stream_fd(value) is not None:
+            continue
+        path = Path(os.path.realpath(value))
+        for target in (path, path.with_suffix(".json")):
+            if str(target) in inputs:
+                given, shown = inputs[str(target)]
+                what = f"{value} is" if target == path else f"{value}'s JSON twin {target.name} would be"
+                also = "" if shown in (value, target.name) else f" ({shown})"
+                raise FtwInputError(
+                    name, f"{what} the file {given} reads{also}; ftw does not write over its input"
+                )
 
 
 def main(argv=None):
@@ -1932,6 +1971,7 @@ def _main(argv):
                 from ftw.membership import check_kernel_choice
 
                 check_kernel_choice()  # FTW_KERNEL, for every command (also one that tests no 3R point)
+                _check_outputs_are_not_inputs(argv)
             try:
                 cli.main(args=argv, prog_name="ftw", standalone_mode=False)
             except SystemExit as error:

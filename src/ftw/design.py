@@ -15,7 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ftw._validation import FtwInputError, check_arm, check_finite_array, check_joint_count, check_points
+from ftw._validation import (
+    FtwInputError,
+    check_arm,
+    check_finite_array,
+    check_joint_count,
+    check_points,
+    read_user_text,
+)
 from ftw.membership import failure_set, in_w0, membership
 from ftw.pareto import pareto_mask
 from ftw.robot import Arm
@@ -40,10 +47,7 @@ def read_points(path, *, argument: str = "task") -> np.ndarray:
     x and y.  Lines starting with ``#`` and a UTF-8 byte-order mark are ignored.
     """
     path = Path(path)
-    try:
-        rows = list(csv.reader(path.read_text(encoding="utf-8-sig").splitlines()))
-    except (OSError, UnicodeDecodeError) as error:
-        raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
+    rows = list(csv.reader(read_user_text(path, argument).splitlines()))
     points = []
     columns = (0, 1)
     first = True

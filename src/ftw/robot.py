@@ -25,6 +25,7 @@ from ftw._validation import (
     check_finite_array,
     check_integer,
     n_joint_arm,
+    read_user_text,
     warn,
 )
 
@@ -561,10 +562,7 @@ def load_arm(path) -> Arm:
         Naming the file and the key that is wrong.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as error:
-        raise FtwInputError(str(path), f"cannot read robot file ({error.__class__.__name__})") from None
+    text = read_user_text(path, str(path), what="robot file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

@@ -37,6 +37,7 @@ from ftw._validation import (
     check_points,
     check_workers,
     n_joint_arm,
+    read_user_text,
 )
 from ftw.boundary import BoundaryError, region_boundary
 from ftw.boundary.loops import CircleTable
@@ -1346,10 +1347,7 @@ def read_limits(path, *, argument: str = "limits") -> np.ndarray:
     A UTF-8 byte-order mark and spaces around the column names are accepted.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as error:
-        raise FtwInputError(argument, f"cannot read {path} ({error.__class__.__name__})") from None
+    text = read_user_text(path, argument)
     rows = [{(k or "").strip(): v for k, v in row.items()} for row in csv.DictReader(text.splitlines())]
     n = 0
     while rows and f"lower{n + 1}" in rows[0]:
