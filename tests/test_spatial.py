@@ -404,7 +404,13 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
             "</robot>",
             '<joint name="back" type="fixed"><parent link="tip"/><child link="world"/></joint></robot>',
         ),
-        "two_roots": text.replace('<link name="world"/>', '<link name="world"/><link name="other"/>'),
+        "two_roots": text.replace(
+            '<link name="world"/>',
+            '<link name="world"/><link name="other"/><link name="more"/><joint name="j9" type="fixed">'
+            '<parent link="other"/><child link="more"/></joint>',
+        ),
+        # a link joined to nothing is no tree of its own: the root is the other one
+        "dummy_link": text.replace('<link name="world"/>', '<link name="dummy"/><link name="world"/>'),
     }
     out = {}
     for name, content in files.items():
@@ -440,6 +446,7 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
             r"--base: .*two_roots\.urdf has 2 root links \(other, world\): not one tree; choose",
         ),
         ("two_roots", ["--base", "world"], None),  # named: the chain from it is read
+        ("dummy_link", [], None),
         (
             "good",
             ["--lock"],

@@ -76,7 +76,7 @@ def _load(path: Path, base: str | None = None):
     except etree.XMLSyntaxError as error:
         detail = " ".join(str(error).split())[:200]
         raise FtwInputError("urdf", f"{_shown(path)}: not well-formed XML ({detail})") from None
-    _check_structure(tree, _shown(path), base)
+    root = _check_structure(tree, _shown(path), base)
     quiet = logging.getLogger("yourdfpy")
     level = quiet.level
     quiet.setLevel(logging.CRITICAL)
@@ -114,7 +114,7 @@ def _load(path: Path, base: str | None = None):
             raise FtwInputError(
                 "urdf", f"joint {joint.name} of {_shown(path)} has a non-finite origin or axis"
             )
-    return robot
+    return robot, root
 
 
 _JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -129,13 +129,13 @@ def _numbers(text, count: int):
     return values if len(values) == count else None
 
 
-def _check_structure(tree, shown: str, base: str | None) -> None:
+def _check_structure(tree, shown: str, base: str | None) -> str | None:
     """What the URDF format requires of the tags ftw reads, said in its words before yourdfpy reads them.
 
     yourdfpy reports these as Python errors ("list index out of range" for an unknown joint type,
     "('name')" for a file that is not a robot); every link a joint names must exist, and the
     links must form a tree with one root (a loop has none; with two roots the chain's first link
-    must be named, ``base``).
+    must be named, ``base``).  Returns the root (None for a file of no links).
     """
     if _tag(tree) != "robot":
         raise FtwInputError(
@@ -175,12 +175,17 @@ def _check_structure(tree, shown: str, base: str | None) -> None:
         raise FtwInputError(
             "urdf", f"{shown}: every link is the child of a joint, so the joints form a loop (no root link)"
         )
-    if len(roots) > 1 and base is None:
+    # A link joined to nothing (a leftover "dummy") is no tree of its own: the root is the one
+    # with joints below it, when there is one.
+    parents = {joint.find("parent").get("link") for joint in tree.findall("joint")}
+    trees = [name for name in roots if name in parents] or roots
+    if len(trees) > 1 and base is None:
         raise FtwInputError(
             "base",
-            f"{shown} has {len(roots)} root links ({short_list(roots)}): not one tree; choose the chain's "
+            f"{shown} has {len(trees)} root links ({short_list(trees)}): not one tree; choose the chain's "
             "first link with --base",
         )
+    return trees[0] if trees else None
 
 
 def _tag(element) -> str:
@@ -235,10 +240,10 @@ def urdf_chain(path, *, base: str | None = None, tip: str | None = None) -> Spat
         if value is not None and not isinstance(value, str):
             raise FtwInputError(name, f"expected a link name, got {value!r}")
     path = Path(path)
-    robot = _load(path, base)
+    robot, root = _load(path, base)
     links = set(robot.link_map)
     if base is None:
-        base = robot.base_link
+        base = root or robot.base_link
     elif base not in links:
         raise FtwInputError("base", f"{path.name} has no link {base!r} (links: {short_list(links)})")
     if tip is None:
