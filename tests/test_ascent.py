@@ -599,3 +599,16 @@ def test_a_front_file_that_is_not_this_arms_front_is_refused(tmp_path, header, r
     if header.startswith("lower") and "link1" not in header:
         path.write_text(f"{header}\n-24.4,44.9,49.1,24.4,135.1,130.9,{P2_FRONT_ROW}\n", encoding="utf-8")
         assert read_front(path, ftw.preset("pa10")).objectives.shape == (1, 2)
+
+
+def test_a_front_of_ratios_and_limits_alone_has_its_limits_checked(tmp_path):
+    # Review: the reversed-limit check ran only on designs with area columns.
+    from ftw.ascent import read_front
+
+    path = tmp_path / "front.csv"
+    header = "lower1,lower2,lower3,upper1,upper2,upper3,A0_over_A0max,AF_over_A0"
+    path.write_text(f"{header}\n24.4,135.1,130.9,-24.4,44.9,49.1,0.18,0.22\n", encoding="utf-8")
+    with pytest.raises(ftw.FtwInputError, match="design 1: joint 1's lower limit 24.4 is above its upper"):
+        read_front(path, ftw.preset("pa10"))
+    path.write_text(f"{header}\n-24.4,44.9,49.1,24.4,135.1,130.9,0.18,0.22\n", encoding="utf-8")
+    assert read_front(path, ftw.preset("pa10")).objectives.tolist() == [[0.18, 0.22]]

@@ -329,3 +329,36 @@ def test_an_output_is_never_a_file_the_command_reads(tmp_path, argv, words):
         assert words in run.err and "ftw does not write over its input" in run.err
     for name in ("arm.toml", "arm.json"):
         assert (tmp_path / name).read_text() == ROBOT_TOML
+
+
+def test_the_input_check_follows_links_and_knows_only_a_sweep_writes_a_twin(tmp_path):
+    # Review: the twin was worked out from the link's target (ftw writes it beside the link's
+    # name), and every --out or --plot was given a twin (only a sweep's --out has one).
+    (tmp_path / "d").mkdir()
+    os.symlink("d/x.csv", tmp_path / "sym.csv")
+    (tmp_path / "sym.json").write_text(ROBOT_TOML)
+    (tmp_path / "lim.csv").write_text("lower1,lower2,lower3,upper1,upper2,upper3\n-10,80,80,10,100,100\n")
+    argv = ["sweep", "--robot-file", "sym.json", "--limits", "lim.csv", "--resolution", "20", "--force"]
+    run = run_ftw(*argv, "--out", "sym.csv", cwd=tmp_path)
+    assert_user_error(run, "--out")
+    assert "JSON twin sym.json would be the file --robot-file reads" in run.err
+    assert (tmp_path / "sym.json").read_text() == ROBOT_TOML and not (tmp_path / "d" / "x.csv").exists()
+    os.link(tmp_path / "sym.json", tmp_path / "hard.toml")  # the same file by another name
+    run = run_ftw(*argv, "--out", "hard.toml", cwd=tmp_path)
+    assert_user_error(run, "--out")
+    assert "hard.toml is the file --robot-file reads (sym.json)" in run.err
+    # ftw area writes no twin: a --plot beside a JSON robot file of the same stem is fine
+    run = run_ftw(
+        "boundary",
+        "--robot-file",
+        "sym.json",
+        "--dtheta",
+        "20",
+        "20",
+        "20",
+        "--plot",
+        "sym.png",
+        cwd=tmp_path,
+    )
+    assert run.code == 0, run.err
+    assert (tmp_path / "sym.json").read_text() == ROBOT_TOML

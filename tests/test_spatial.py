@@ -411,6 +411,7 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ),
         # a link joined to nothing is no tree of its own: the root is the other one
         "dummy_link": text.replace('<link name="world"/>', '<link name="dummy"/><link name="world"/>'),
+        "dup_link": text.replace('<link name="world"/>', '<link name="world"/><link name="world"/>'),
     }
     out = {}
     for name, content in files.items():
@@ -447,6 +448,7 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ),
         ("two_roots", ["--base", "world"], None),  # named: the chain from it is read
         ("dummy_link", [], None),
+        ("dup_link", [], r"--urdf: .*dup_link\.urdf: link names must be unique; world repeats$"),
         (
             "good",
             ["--lock"],

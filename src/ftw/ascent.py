@@ -819,11 +819,13 @@ def _check_front_arm(path, arm: Arm, failures, lower, upper, links, a0, af, writ
     Each design's limits must lie within this arm's physical limits (and, with link columns, its
     links must sum to this arm's reach); then the design with the narrowest ranges is evaluated
     exactly (milliseconds for 3R, about a second for 4R) and its A0 and AF must be the file's.
-    Designs without limit or area columns (a front from another tool) are not checked.
+    Designs without limit columns (a front from another tool) are not checked, and designs without
+    area columns only by their limits and links.
     """
     from ftw.measure.exact import exact_areas
 
-    rows = np.flatnonzero(written & np.isfinite(lower).all(axis=1) & np.isfinite(upper).all(axis=1))
+    # The limits and links of every design that has them are checked; the areas of those written.
+    rows = np.flatnonzero(np.isfinite(lower).all(axis=1) & np.isfinite(upper).all(axis=1))
     if not len(rows):
         return
     another = f"{path} was written for another arm or failure set"
@@ -854,6 +856,9 @@ def _check_front_arm(path, arm: Arm, failures, lower, upper, links, a0, af, writ
             raise FtwInputError(
                 argument, f"{another}: design {off[0] + 1}'s links do not sum to this arm's reach {reach:g} m"
             )
+    rows = rows[written[rows]]
+    if not len(rows):
+        return
     k = rows[np.argmin(np.sum(upper[rows] - lower[rows], axis=1))]
     try:
         checked = (

@@ -1905,25 +1905,36 @@ def _check_outputs_are_not_inputs(argv) -> None:
 
     ``--force`` replaces files ftw did not write; the robot file or URDF it is reading is never
     one of those (a hostile run had ``ftw sweep --urdf arm.urdf --out arm.urdf --force`` replace it).
+    The same file is the same inode (through symbolic and hard links); the twin is beside the
+    path as given, where ``ftw sweep`` writes it.
     """
     from ftw._io import stream_fd
 
-    inputs = {}
-    for name, value in _option_values(argv, _INPUT_OPTIONS):
-        if value and stream_fd(value) is None and os.path.isfile(value):
-            inputs[os.path.realpath(value)] = (name, value)
+    def same(a, b) -> bool:
+        try:
+            return os.path.samefile(a, b)
+        except OSError:  # one of them does not exist (yet): not the same file
+            return False
+
+    inputs = [
+        (name, value)
+        for name, value in _option_values(argv, _INPUT_OPTIONS)
+        if value and stream_fd(value) is None and os.path.isfile(value)
+    ]
     for name, value in _option_values(argv, _OUTPUT_OPTIONS):
         if not value or stream_fd(value) is not None:
             continue
-        path = Path(os.path.realpath(value))
-        for target in (path, path.with_suffix(".json")):
-            if str(target) in inputs:
-                given, shown = inputs[str(target)]
-                what = f"{value} is" if target == path else f"{value}'s JSON twin {target.name} would be"
-                also = "" if shown in (value, target.name) else f" ({shown})"
-                raise FtwInputError(
-                    name, f"{what} the file {given} reads{also}; ftw does not write over its input"
-                )
+        targets = [(value, f"{value} is")]
+        if argv[:1] == ["sweep"] and name == "--out":  # only a sweep writes a JSON twin
+            twin = str(Path(value).with_suffix(".json"))
+            targets.append((twin, f"{value}'s JSON twin {Path(twin).name} would be"))
+        for target, what in targets:
+            for given, shown in inputs:
+                if same(target, shown):
+                    also = "" if shown in (value, target, Path(target).name) else f" ({shown})"
+                    raise FtwInputError(
+                        name, f"{what} the file {given} reads{also}; ftw does not write over its input"
+                    )
 
 
 def main(argv=None):

@@ -156,7 +156,7 @@ def _lock_values(chain: SpatialChain, lock) -> dict[str, float]:
     values = {}
     for name, value in lock.items():
         if name not in names:
-            movable = ", ".join(names) or "none"
+            movable = short_list(names, ordered=True) or "none"
             raise FtwInputError(
                 "lock",
                 f"{name!r} is not a movable joint between base and tip of {chain.source} "
@@ -207,7 +207,7 @@ def _free_joints(chain: SpatialChain, locked: dict) -> list[int]:
         named = short_list((chain.joints[k].name for k in free), ordered=True) or "none"
         if len(free) > MAX_JOINTS:
             advice = f"lock the others ({chain.lock_hint})"
-        elif len(free) < len(chain.joints):
+        elif len(chain.joints) >= MIN_JOINTS:
             advice = "lock fewer of them"
         else:  # every joint of the chain is free and still too few
             advice = "choose a chain with more joints (--base, --tip)"
@@ -391,9 +391,10 @@ def reduce_chain(
     lower, upper, theta_star = _ftw_ranges(chain, free, offsets, signs, q_star)
     reach = float(np.sum(lengths))
     if reach > MAX_REACH:  # Arm would refuse it, naming its own argument (links)
+        bare = _planar_angles((points[free] - origin) @ basis.T, basis @ (tip_frame[:3, 3] - origin))[0]
         source = "urdf" if chain.kind == "URDF" else "dh"
         raise FtwInputError(
-            "tool" if tool.any() else source,
+            "tool" if tool.any() and float(np.sum(bare)) <= MAX_REACH else source,
             f"the planar arm of {chain.source} reaches {reach:.7g} m; ftw measures arms of at most "
             f"{MAX_REACH:g} m (lengths are in metres)",
         )

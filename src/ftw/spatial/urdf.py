@@ -97,14 +97,6 @@ def _load(path: Path, base: str | None = None):
         quiet.setLevel(level)
     if not robot.robot.links:
         raise FtwInputError("urdf", f"{_shown(path)}: the file describes no links")
-    joints = _repeated(j.name for j in robot.robot.joints)
-    if joints:
-        raise FtwInputError(
-            "urdf", f"{_shown(path)}: joint names must be unique; {', '.join(joints)} repeats"
-        )
-    links = _repeated(link.name for link in robot.robot.links)
-    if links:
-        raise FtwInputError("urdf", f"{_shown(path)}: link names must be unique; {', '.join(links)} repeats")
     children = _repeated(j.child for j in robot.robot.joints)
     if children:
         raise FtwInputError("urdf", f"{_shown(path)}: link {children[0]} is the child of two joints (a loop)")
@@ -144,6 +136,12 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
     links = [link.get("name") for link in tree.findall("link")]
     if any(name is None for name in links):
         raise FtwInputError("urdf", f"{shown}: a <link> has no name")
+    for kind, names in (("link", links), ("joint", [joint.get("name") for joint in tree.findall("joint")])):
+        repeated = _repeated(name for name in names if name is not None)
+        if repeated:
+            raise FtwInputError(
+                "urdf", f"{shown}: {kind} names must be unique; {', '.join(repeated)} repeats"
+            )
     known = set(links)
     children = set()
     for joint in tree.findall("joint"):
