@@ -9,6 +9,7 @@ import time
 
 import pytest
 
+import ftw
 from hostile_helpers import (
     FTW,
     SMALL_SWEEP,
@@ -362,3 +363,50 @@ def test_the_input_check_follows_links_and_knows_only_a_sweep_writes_a_twin(tmp_
     )
     assert run.code == 0, run.err
     assert (tmp_path / "sym.json").read_text() == ROBOT_TOML
+
+
+def test_the_input_check_covers_figures_streams_and_knows_counts(tmp_path, monkeypatch):
+    # Hostile run: `ftw figures figs/fig2_tradeoff.png --out figs --force` replaced its sweep file by
+    # the figure; --robot-file /dev/stdin (< r.json) let the sweep's twin replace r.json; --plot
+    # /dev/fd/3 (3<>arm.toml) wrote a PNG into the robot file; optimize --points 3 (a count) was
+    # taken for a file named 3.
+    from ftw.cli import _check_outputs_are_not_inputs
+
+    (tmp_path / "figs").mkdir()
+    sweep_csv = tmp_path / "figs" / "fig2_tradeoff.png"
+    run = run_ftw(*SMALL_SWEEP, "--out", "s.csv", cwd=tmp_path)
+    assert run.code == 0, run.err
+    shutil.copy(tmp_path / "s.csv", sweep_csv)
+    before = sweep_csv.read_bytes()
+    run = run_ftw("figures", "figs/fig2_tradeoff.png", "--out", "figs", "--force", cwd=tmp_path)
+    assert_user_error(run, "--out")
+    assert "would be the file ftw figures reads" in run.err and sweep_csv.read_bytes() == before
+    (tmp_path / "r.json").write_text(ROBOT_TOML)
+    with open(tmp_path / "r.json") as stdin:
+        done = subprocess.run(
+            [
+                *FTW,
+                *SMALL_SWEEP[:1],
+                "--robot-file",
+                "/dev/stdin",
+                *SMALL_SWEEP[1:],
+                "--out",
+                "r.csv",
+                "--force",
+            ],
+            cwd=tmp_path,
+            stdin=stdin,
+            capture_output=True,
+            text=True,
+            env=ftw_env(),
+            timeout=120,
+        )
+    assert done.returncode == 2 and "r.csv's JSON twin r.json would be the file --robot-file" in done.stderr
+    assert (tmp_path / "r.json").read_text() == ROBOT_TOML
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "3").write_text("a count, not a file\n")
+    _check_outputs_are_not_inputs(["optimize", "--points", "3", "--out", "3"])  # no error
+    with pytest.raises(ftw.FtwInputError, match="^--plot: /dev/fd/.* is the file --robot-file reads"):
+        with open(tmp_path / "r.json", "r+") as handle:
+            fd = handle.fileno()
+            _check_outputs_are_not_inputs(["boundary", "--robot-file", "r.json", "--plot", f"/dev/fd/{fd}"])

@@ -412,6 +412,13 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         # a link joined to nothing is no tree of its own: the root is the other one
         "dummy_link": text.replace('<link name="world"/>', '<link name="dummy"/><link name="world"/>'),
         "dup_link": text.replace('<link name="world"/>', '<link name="world"/><link name="world"/>'),
+        "namespaced": text.replace("<robot name=", '<robot xmlns="http://www.ros.org" name='),
+        "self_joint": text.replace(
+            '<parent link="link2"/>\n    <child link="link3"/>',
+            '<parent link="link3"/>\n    <child link="link3"/>',
+        ),
+        "limit_text": text.replace('lower="-2.6179938779914944"', 'lower="abc"', 1),
+        "underscore": text.replace('xyz="0.35 0 0.02"', 'xyz="0.3_5 0 0.02"'),
     }
     out = {}
     for name, content in files.items():
@@ -448,6 +455,18 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ),
         ("two_roots", ["--base", "world"], None),  # named: the chain from it is read
         ("dummy_link", [], None),
+        (
+            "namespaced",
+            [],
+            r"--urdf: .*namespaced\.urdf: its elements are in the XML namespace 'http://www\.ros\.org'",
+        ),
+        ("self_joint", [], r"--urdf: .*self_joint\.urdf: joint j3 joins link 'link3' to itself$"),
+        ("limit_text", [], r"--urdf: .*limit_text\.urdf: joint j1's <limit lower='abc'> is not a number$"),
+        (
+            "underscore",
+            [],
+            r"--urdf: .*underscore\.urdf: joint j2's <origin xyz='0\.3_5 0 0\.02'> is not three",
+        ),
         ("dup_link", [], r"--urdf: .*dup_link\.urdf: link names must be unique; world repeats$"),
         (
             "good",

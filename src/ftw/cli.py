@@ -820,6 +820,13 @@ def _progress_lines(label):
     return lambda line: click.echo(f"{label}: {line}", err=True)
 
 
+def _isatty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):  # closed, or not a file
+        return False
+
+
 # Bars on the terminal not yet finished: an error or a stop closes them first, so that the
 # terminal gets its cursor back (a bar hides it) and the message a line of its own.
 _OPEN_BARS: list = []
@@ -1060,7 +1067,10 @@ def figures(sweep_file, out, force):
 
     result = read_sweep(sweep_file)
     config = ["figures", result.meta.get("config_key"), result.areas.tolist()]
-    guard = _plot_guard(out, ["fig2_tradeoff", "fig3_tradeoff_normalised"], config, force, argument="out")
+    stems = ["fig2_tradeoff", "fig3_tradeoff_normalised"]
+    for target in (Path(out) / f"{stem}{suffix}" for stem in stems for suffix in (".png", ".svg")):
+        _refuse_if_input("out", target, f"{target} would be", [("ftw figures", sweep_file)])
+    guard = _plot_guard(out, stems, config, force, argument="out")
     for path in sweep_figures(result, out, guard=guard):
         click.echo(f"wrote {path}")
 
@@ -1900,41 +1910,54 @@ def _writes_stdout(argv) -> bool:
     return any(stream_fd(value) == 1 for _, value in _option_values(argv, _OUTPUT_OPTIONS))
 
 
+def _same_file(a, b) -> bool:
+    """Whether two paths name one file (one inode: through links, /dev/stdin, /dev/fd/N)."""
+    try:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):  # one of them does not exist (yet): not the same file
+        return False
+
+
+def _refuse_if_input(name: str, target, what: str, inputs) -> None:
+    """Refuse writing ``target`` (``what`` says which output it is) if it is one of ``inputs``."""
+    for given, shown in inputs:
+        if _same_file(target, shown):
+            also = (
+                ""
+                if os.path.normpath(shown) in (os.path.normpath(target), Path(target).name)
+                else f" ({shown})"
+            )
+            raise FtwInputError(
+                name, f"{what} the file {given} reads{also}; ftw does not write over its input"
+            )
+
+
 def _check_outputs_are_not_inputs(argv) -> None:
     """Refuse an output (or a sweep's JSON twin) that is a file the same command reads.
 
     ``--force`` replaces files ftw did not write; the robot file or URDF it is reading is never
     one of those (a hostile run had ``ftw sweep --urdf arm.urdf --out arm.urdf --force`` replace it).
-    The same file is the same inode (through symbolic and hard links); the twin is beside the
-    path as given, where ``ftw sweep`` writes it.
+    The same file is the same inode (through symbolic and hard links, /dev/stdin, /dev/fd/N); the
+    twin is beside the path as given, where ``ftw sweep`` writes it.  ``ftw figures`` checks its
+    own figures against its sweep file.
     """
-    from ftw._io import stream_fd
-
-    def same(a, b) -> bool:
-        try:
-            return os.path.samefile(a, b)
-        except OSError:  # one of them does not exist (yet): not the same file
-            return False
-
+    command = argv[:1]
+    numbers = {"--points"} if command == ["optimize"] else set()  # optimize --points is a count
     inputs = [
         (name, value)
         for name, value in _option_values(argv, _INPUT_OPTIONS)
-        if value and stream_fd(value) is None and os.path.isfile(value)
+        if value and name not in numbers and os.path.exists(value) and not os.path.isdir(value)
     ]
     for name, value in _option_values(argv, _OUTPUT_OPTIONS):
-        if not value or stream_fd(value) is not None:
+        if not value:
             continue
-        targets = [(value, f"{value} is")]
-        if argv[:1] == ["sweep"] and name == "--out":  # only a sweep writes a JSON twin
-            twin = str(Path(value).with_suffix(".json"))
-            targets.append((twin, f"{value}'s JSON twin {Path(twin).name} would be"))
-        for target, what in targets:
-            for given, shown in inputs:
-                if same(target, shown):
-                    also = "" if shown in (value, target, Path(target).name) else f" ({shown})"
-                    raise FtwInputError(
-                        name, f"{what} the file {given} reads{also}; ftw does not write over its input"
-                    )
+        _refuse_if_input(name, value, f"{value} is", inputs)
+        if command == ["sweep"] and name == "--out":  # only a sweep writes a JSON twin
+            try:
+                twin = str(Path(value).with_suffix(".json"))
+            except ValueError:  # ".", "/": no file name, which the sweep refuses itself
+                continue
+            _refuse_if_input(name, twin, f"{value}'s JSON twin {Path(twin).name} would be", inputs)
 
 
 def main(argv=None):
@@ -2022,7 +2045,10 @@ def _main(argv):
                 text = f"ftw: {word}; {_plural(kept, 'finished part')} kept: rerun the same command to resume"
             else:
                 text = f"ftw: {word}" + ("; rerun the same command to resume" if resumable else "")
-            _close_bars()
+            if _OPEN_BARS:
+                _close_bars()  # its last line ends the bar's line
+            elif signum == signal.SIGINT and _isatty(sys.stderr):
+                text = "\n" + text  # the terminal echoed ^C where the cursor was: a line of its own
             with contextlib.suppress(OSError, ValueError):
                 click.echo(text, err=True)
             sys.exit(128 + signum)

@@ -113,12 +113,13 @@ _JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "pla
 
 
 def _numbers(text, count: int):
-    """``count`` floats from an attribute's text, or None."""
+    """``count`` floats from an attribute's text, or None (float() alone would read "0.3_5" as 0.35)."""
+    words = str(text).split()
     try:
-        values = [float(v) for v in str(text).split()]
+        values = [float(v) for v in words if "_" not in v]
     except ValueError:
         return None
-    return values if len(values) == count else None
+    return values if len(values) == count == len(words) else None
 
 
 def _check_structure(tree, shown: str, base: str | None) -> str | None:
@@ -133,6 +134,15 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
         raise FtwInputError(
             "urdf", f"{shown}: not a URDF file (its top element is <{_tag(tree)}>, not <robot>)"
         )
+    if tree.tag.startswith("{"):
+        namespace = tree.tag[1 : tree.tag.index("}")]
+        raise FtwInputError(
+            "urdf",
+            f"{shown}: its elements are in the XML namespace {namespace!r}, and URDF's are in none "
+            '(remove xmlns="..." from <robot>)',
+        )
+    if not tree.get("name"):
+        raise FtwInputError("urdf", f"{shown}: <robot> has no name (URDF requires <robot name=...>)")
     links = [link.get("name") for link in tree.findall("link")]
     if any(name is None for name in links):
         raise FtwInputError("urdf", f"{shown}: a <link> has no name")
@@ -160,7 +170,17 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
                 raise FtwInputError("urdf", f"{shown}: joint {name} has no <{tag} link=...>")
             if link not in known:
                 raise FtwInputError("urdf", f"{shown}: joint {name}'s {tag} link {link!r} is not defined")
-        children.add(joint.find("child").get("link"))
+        child = joint.find("child").get("link")
+        if child == joint.find("parent").get("link"):
+            raise FtwInputError("urdf", f"{shown}: joint {name} joins link {child!r} to itself")
+        children.add(child)
+        limit = joint.find("limit")
+        for attribute in ("lower", "upper", "effort", "velocity"):
+            text = None if limit is None else limit.get(attribute)
+            if text is not None and _numbers(text, 1) is None:
+                raise FtwInputError(
+                    "urdf", f"{shown}: joint {name}'s <limit {attribute}={text!r}> is not a number"
+                )
         for tag, attribute in (("origin", "xyz"), ("origin", "rpy"), ("axis", "xyz")):
             element = joint.find(tag)
             text = None if element is None else element.get(attribute)
