@@ -999,7 +999,7 @@ def sweep(
         method=method,
         resolution=resolution,
         workers=workers,
-        progress=_progress_bar(f"sweep of {count:,} designs"),
+        progress=_progress_bar(f"sweep of {count:,} design{'s' * (count != 1)}"),
         failures=failures,
         scheduler=scheduler,
         out=out,
@@ -1946,7 +1946,8 @@ def _check_outputs_are_not_inputs(argv) -> None:
     inputs = [
         (name, value)
         for name, value in _option_values(argv, _INPUT_OPTIONS)
-        if value and name not in numbers and os.path.exists(value) and not os.path.isdir(value)
+        # regular files only: writing to a terminal or a pipe (also the one a command reads) loses nothing
+        if value and name not in numbers and os.path.isfile(value)
     ]
     for name, value in _option_values(argv, _OUTPUT_OPTIONS):
         if not value:

@@ -1155,7 +1155,7 @@ def _configuration(arm, lattice, limits, method, resolution, failures):
         if lattice is not None:
             raise FtwInputError("limits", "give a lattice or a list of limits, not both")
         limits_rad = _limits_radians(arm, limits)
-        dtheta = np.degrees(arm.nominal - limits_rad[:, :, 0])
+        dtheta = np.round(np.degrees(arm.nominal - limits_rad[:, :, 0]), 10) + 0.0  # as the limits columns
         symmetric = np.isclose(limits_rad[:, :, 0] + limits_rad[:, :, 1], 2 * arm.nominal, atol=1e-12, rtol=0)
         designs = np.where(symmetric.all(axis=1)[:, None], dtheta, np.nan)
         meta["limits"] = np.degrees(limits_rad).tolist()
