@@ -185,7 +185,8 @@ def test_unresolved_design_says_so_with_status_3(capsys, monkeypatch):
         ftw.exact_areas(arm, limits)
 
 
-def test_a_slow_exact_area_shows_its_progress_on_a_terminal(tmp_path):
+@pytest.mark.parametrize("term", ["xterm", "dumb"])
+def test_a_slow_exact_area_shows_its_progress_on_a_terminal(tmp_path, term):
     # A 5R arm's exact areas take a minute, tolerating 2 hours: stderr on a terminal gets a bar
     # that moves region by region (W0, W1-W4, WF here), and stdout the table alone.
     import os
@@ -195,8 +196,14 @@ def test_a_slow_exact_area_shows_its_progress_on_a_terminal(tmp_path):
 
     leader, follower = os.openpty()
     command = [*FTW, "area", "--robot", "planar4r", "--dtheta", *["20"] * 4]
+    env = {**os.environ, "TERM": term}
     done = subprocess.run(
-        [*command, "--method", "exact"], stdout=subprocess.PIPE, stderr=follower, cwd=tmp_path, timeout=120
+        [*command, "--method", "exact"],
+        stdout=subprocess.PIPE,
+        stderr=follower,
+        cwd=tmp_path,
+        timeout=120,
+        env=env,
     )
     os.close(follower)
     shown = b""
@@ -210,5 +217,8 @@ def test_a_slow_exact_area_shows_its_progress_on_a_terminal(tmp_path):
         shown += chunk
     os.close(leader)
     assert done.returncode == 0
-    assert b"exact" in shown and b"100%" in shown and b"16%" in shown
+    if term == "dumb":  # a terminal that cannot move its cursor gets no bar (and no cursor escapes)
+        assert shown == b""
+    else:
+        assert b"exact" in shown and b"100%" in shown and b"16%" in shown
     assert done.stdout.decode().startswith("robot planar4r, method exact")

@@ -839,8 +839,8 @@ def _close_bars() -> None:
 
 
 def _progress_bar(label):
-    if not sys.stderr.isatty():
-        return None  # no bar in logs and pipes
+    if not _isatty(sys.stderr) or os.environ.get("TERM") == "dumb":
+        return None  # no bar in logs and pipes, nor on a terminal that cannot move its cursor
     state = {}
 
     def update(done, total):
