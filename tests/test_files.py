@@ -410,3 +410,16 @@ def test_the_input_check_covers_figures_streams_and_knows_counts(tmp_path, monke
         with open(tmp_path / "r.json", "r+") as handle:
             fd = handle.fileno()
             _check_outputs_are_not_inputs(["boundary", "--robot-file", "r.json", "--plot", f"/dev/fd/{fd}"])
+
+
+def test_a_file_named_with_a_trailing_separator_is_told_apart_from_a_folder(tmp_path):
+    # Hostile run: --plot arm.toml/ suggested "arm.toml/out.csv", a CSV inside a file.
+    (tmp_path / "arm.toml").write_text(ROBOT_TOML)
+    argv = ["manifold", "--robot-file", "arm.toml", "--dtheta", "20", "20", "20", "--point", "0.5", "0.5"]
+    run = run_ftw(*argv, "--plot", "arm.toml/", cwd=tmp_path)
+    assert_user_error(run, "--plot")
+    assert "arm.toml/ ends in '/', but arm.toml is a file, not a folder" in run.err
+    run = run_ftw(*argv, "--plot", "new/", cwd=tmp_path)
+    assert_user_error(run, "--plot")
+    assert "new/ names a folder; give a file name (such as new/out.png)" in run.err
+    assert (tmp_path / "arm.toml").read_text() == ROBOT_TOML

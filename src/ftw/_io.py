@@ -134,7 +134,11 @@ def _check_name_length(path: Path, argument: str, extra: int = 0) -> None:
 def refuse_folder_name(text: str, argument: str) -> None:
     """A file name ending in a separator names a folder (Path() would drop the slash and write a file)."""
     if text.endswith(os.sep):
-        raise FtwInputError(argument, f"{text} names a folder; give a file name (such as {text}out.csv)")
+        stem = text.rstrip(os.sep)
+        if stem and os.path.isfile(stem):  # arm.toml/: a file, with a separator after it
+            raise FtwInputError(argument, f"{text} ends in '{os.sep}', but {stem} is a file, not a folder")
+        example = "out.png" if argument.lstrip("-") == "plot" else "out.csv"
+        raise FtwInputError(argument, f"{text} names a folder; give a file name (such as {text}{example})")
 
 
 def check_output_path(path, argument: str) -> Path:
