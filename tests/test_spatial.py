@@ -419,6 +419,10 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ),
         "limit_text": text.replace('lower="-2.6179938779914944"', 'lower="abc"', 1),
         "underscore": text.replace('xyz="0.35 0 0.02"', 'xyz="0.3_5 0 0.02"'),
+        "two_parents": text.replace(
+            "</robot>",
+            '<joint name="x" type="fixed"><parent link="world"/><child link="link2"/></joint></robot>',
+        ),
     }
     out = {}
     for name, content in files.items():
@@ -455,6 +459,11 @@ def _bad_urdfs(tmp_path) -> dict[str, Path]:
         ),
         ("two_roots", ["--base", "world"], None),  # named: the chain from it is read
         ("dummy_link", [], None),
+        (
+            "two_parents",
+            [],
+            r"--urdf: .*two_parents\.urdf: link link2 is the child of two joints \(a loop\)$",
+        ),
         (
             "namespaced",
             [],

@@ -813,18 +813,18 @@ def segment(robot, through, samples, as_json, plot, force):
         plt.close(artists["ax"].figure)
 
 
-def _progress_lines(label):
-    """A callable printing progress lines on stderr when it is a terminal (None in logs and pipes)."""
-    if not sys.stderr.isatty():
-        return None
-    return lambda line: click.echo(f"{label}: {line}", err=True)
-
-
 def _isatty(stream) -> bool:
     try:
         return stream.isatty()
     except (AttributeError, ValueError):  # closed, or not a file
         return False
+
+
+def _progress_lines(label):
+    """A callable printing progress lines on stderr when it is a terminal (None in logs and pipes)."""
+    if not _isatty(sys.stderr):
+        return None
+    return lambda line: click.echo(f"{label}: {line}", err=True)
 
 
 # Bars on the terminal not yet finished: an error or a stop closes them first, so that the

@@ -135,16 +135,19 @@ def resolved_boundaries(
     regions = _post_failure_regions(arm, failures)
     sets = regions[arm.n : -1]  # each W_S of the arm's tolerance (none for 1)
     total = 1 + len(regions)
-    if progress:
-        progress(0, total)
+
+    def report():
+        if progress:
+            progress(len(parts) + len(unresolved), total)
 
     def attempt(name, make):
         try:
             parts[name] = make()
         except BoundaryError as error:
             unresolved[name] = str(error)
-        if progress:
-            progress(len(parts) + len(unresolved), total)
+        report()
+
+    report()
 
     attempt("W0", lambda: region_boundary(arm, limits, "W0"))
     for j in range(1, arm.n + 1):
@@ -155,8 +158,7 @@ def resolved_boundaries(
     missing = [name for name in ("W0", *needed) if name in unresolved]
     if missing:
         unresolved["WF"] = f"WF needs {', '.join(missing)}: {unresolved[missing[0]]}"
-        if progress:
-            progress(total, total)
+        report()
     else:
         attempt("WF", lambda: region_boundary(arm, limits, "WF", failures=failures, parts=parts))
     return parts, unresolved

@@ -205,13 +205,13 @@ def _free_joints(chain: SpatialChain, locked: dict) -> list[int]:
             )
     if not MIN_JOINTS <= len(free) <= MAX_JOINTS:
         named = short_list((chain.joints[k].name for k in free), ordered=True) or "none"
+        total = len(chain.joints)
         if len(free) > MAX_JOINTS:
             advice = f"lock the others ({chain.lock_hint})"
-        elif len(chain.joints) >= MIN_JOINTS:
+        elif total >= MIN_JOINTS:
             advice = "lock fewer of them"
         else:  # every joint of the chain is free and still too few
             advice = "choose a chain with more joints (--base, --tip)"
-        total = len(chain.joints)
         raise FtwInputError(
             "lock",
             f"{len(free)} of the {total} movable joint{'s' * (total != 1)} of {chain.source}'s chain "

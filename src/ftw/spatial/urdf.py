@@ -97,9 +97,6 @@ def _load(path: Path, base: str | None = None):
         quiet.setLevel(level)
     if not robot.robot.links:
         raise FtwInputError("urdf", f"{_shown(path)}: the file describes no links")
-    children = _repeated(j.child for j in robot.robot.joints)
-    if children:
-        raise FtwInputError("urdf", f"{_shown(path)}: link {children[0]} is the child of two joints (a loop)")
     for joint in robot.robot.joints:
         values = [joint.origin] + ([] if joint.axis is None else [joint.axis])
         if not all(np.isfinite(np.asarray(v, dtype=float)).all() for v in values if v is not None):
@@ -153,7 +150,7 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
                 "urdf", f"{shown}: {kind} names must be unique; {', '.join(repeated)} repeats"
             )
     known = set(links)
-    children = set()
+    children, parents = [], set()
     for joint in tree.findall("joint"):
         name = joint.get("name")
         if name is None:
@@ -163,6 +160,7 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
             raise FtwInputError(
                 "urdf", f"{shown}: joint {name} has type {kind!r}; URDF joints are {', '.join(_JOINT_TYPES)}"
             )
+        ends = {}
         for tag in ("parent", "child"):
             element = joint.find(tag)
             link = None if element is None else element.get("link")
@@ -170,10 +168,11 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
                 raise FtwInputError("urdf", f"{shown}: joint {name} has no <{tag} link=...>")
             if link not in known:
                 raise FtwInputError("urdf", f"{shown}: joint {name}'s {tag} link {link!r} is not defined")
-        child = joint.find("child").get("link")
-        if child == joint.find("parent").get("link"):
-            raise FtwInputError("urdf", f"{shown}: joint {name} joins link {child!r} to itself")
-        children.add(child)
+            ends[tag] = link
+        if ends["child"] == ends["parent"]:
+            raise FtwInputError("urdf", f"{shown}: joint {name} joins link {ends['child']!r} to itself")
+        children.append(ends["child"])
+        parents.add(ends["parent"])
         limit = joint.find("limit")
         for attribute in ("lower", "upper", "effort", "velocity"):
             text = None if limit is None else limit.get(attribute)
@@ -188,14 +187,17 @@ def _check_structure(tree, shown: str, base: str | None) -> str | None:
                 raise FtwInputError(
                     "urdf", f"{shown}: joint {name}'s <{tag} {attribute}={text!r}> is not three numbers"
                 )
-    roots = [name for name in links if name not in children]
+    twice = _repeated(children)
+    if twice:
+        raise FtwInputError("urdf", f"{shown}: link {twice[0]} is the child of two joints (a loop)")
+    below = set(children)
+    roots = [name for name in links if name not in below]
     if links and not roots:
         raise FtwInputError(
             "urdf", f"{shown}: every link is the child of a joint, so the joints form a loop (no root link)"
         )
     # A link joined to nothing (a leftover "dummy") is no tree of its own: the root is the one
     # with joints below it, when there is one.
-    parents = {joint.find("parent").get("link") for joint in tree.findall("joint")}
     trees = [name for name in roots if name in parents] or roots
     if len(trees) > 1 and base is None:
         raise FtwInputError(
